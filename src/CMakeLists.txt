@@ -1,0 +1,16 @@
+add_library(multigoal_core
+  robot_model.cpp
+  status.cpp
+  instance.cpp
+  result.cpp
+  gauss_lobatto.cpp
+  torque_effort.cpp
+  transcription.cpp
+  nlp_solve.cpp
+  fixed_order_solver.cpp
+  verify.cpp
+)
+target_include_directories(multigoal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(multigoal_core
+  PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen
+  PRIVATE PkgConfig::IPOPT)

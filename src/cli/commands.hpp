@@ -1,0 +1,30 @@
+#pragma once
+// The command line: one subcommand per use. Each registers its options on the root
+// app and returns the action to run when it was chosen. Actions return exit codes:
+// 0 solved, 1 internal error, 2 bad input, 3 no feasible point / check failed.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "instance.hpp"
+#include "status.hpp"
+
+namespace multigoal::cli {
+
+enum ExitCode { kExitSolved = 0, kExitInternal = 1, kExitBadInput = 2, kExitNoSolution = 3 };
+
+inline int exit_code(Status s) { return has_solution(s) ? kExitSolved : kExitNoSolution; }
+
+using Action = std::function<int()>;
+
+Action register_solve(CLI::App& root);
+Action register_verify(CLI::App& root);
+
+// "12,11,10" or "reference:NAME" (an order stored in the instance). Throws InputError.
+std::vector<int> parse_order(const Instance& instance, const std::string& text);
+std::string format_order(const std::vector<int>& order);
+
+}  // namespace multigoal::cli

@@ -1,0 +1,85 @@
+#include <csignal>
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "nlp_solve.hpp"
+
+namespace multigoal::cli {
+
+std::vector<int> parse_order(const Instance& instance, const std::string& text) {
+  std::vector<int> order;
+  const std::string prefix = "reference:";
+  if (text.rfind(prefix, 0) == 0) {
+    const std::string name = text.substr(prefix.size());
+    auto it = instance.reference_orders.find(name);
+    if (it == instance.reference_orders.end()) {
+      std::string known;
+      for (const auto& [k, v] : instance.reference_orders) known += (known.empty() ? "" : ", ") + k;
+      throw InputError("--order: instance '" + instance.name + "' has no reference order '" + name +
+                       "' (it has: " + (known.empty() ? "none" : known) + ")");
+    }
+    order = it->second;
+  } else {
+    std::stringstream in(text);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+      std::size_t used = 0;
+      int id = 0;
+      try {
+        id = std::stoi(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != item.size())
+        throw InputError("--order: '" + item + "' is not a waypoint id (expected e.g. 12,11,10)");
+      order.push_back(id);
+    }
+  }
+  try {
+    check_visit_order(instance, order);
+  } catch (const InputError& e) {
+    throw InputError(std::string("--order: ") + e.what());
+  }
+  return order;
+}
+
+std::string format_order(const std::vector<int>& order) {
+  std::string s;
+  for (int id : order) s += (s.empty() ? "" : " ") + std::to_string(id);
+  return s;
+}
+
+}  // namespace multigoal::cli
+
+namespace {
+extern "C" void on_interrupt(int) { multigoal::interrupt_requested().store(true); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace multigoal::cli;
+  CLI::App root{"multigoal: energy-optimal motion of a planar RR arm through waypoints in a free order"};
+  root.require_subcommand(1);
+  root.set_version_flag("--version", "multigoal 0.1");
+  const Action solve = register_solve(root);
+  const Action verify = register_verify(root);
+  try {
+    root.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = root.exit(e);
+    return code == 0 ? 0 : kExitBadInput;
+  }
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  try {
+    if (root.got_subcommand("solve")) return solve();
+    if (root.got_subcommand("verify")) return verify();
+    return kExitBadInput;
+  } catch (const multigoal::InputError& e) {
+    std::cerr << "multigoal: " << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "multigoal: internal error: " << e.what() << '\n';
+    return kExitInternal;
+  }
+}

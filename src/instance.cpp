@@ -1,0 +1,309 @@
+#include "instance.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+// Validation rules beyond "right type, finite, present" (README, "Instance format"):
+//  - name is optional; a missing name becomes the file stem in load_instance and
+//    "unnamed" in instance_from_json. A present name must be a non-empty string.
+//  - robot is optional and so is each of its eight keys (defaults of RobotParams).
+//    Unknown keys inside robot are rejected: a typo such as "L1" would otherwise
+//    silently run with the default physics. Unknown top-level and per-waypoint keys
+//    are ignored, so files can carry comments or labels.
+//  - lengths, masses and inertias must be > 0 (positive inertias keep M(q) positive
+//    definite); r_i must lie in (0, l_i].
+//  - waypoint ids are integers (any int), unique.
+//  - start, goal and every waypoint must be reachable (RobotModel::reachable).
+//  - two waypoints closer than kCoincidenceTolerance are rejected, and so is a
+//    waypoint that close to the start or the goal: such a waypoint is almost surely a
+//    data error, and it would give a zero-length leg whose turning angle (used by the
+//    heuristic) is undefined. start == goal is allowed: a closed tour is meaningful.
+//  - reference orders must be permutations of the waypoint ids.
+
+namespace multigoal {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr double kCoincidenceTolerance = 1e-9;  // [m]
+
+[[noreturn]] void fail(const std::string& field, const std::string& what) {
+  throw InputError(field + ": " + what);
+}
+
+std::string format_number(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+
+std::string format_point(const Vec2& p) {
+  return "(" + format_number(p[0]) + ", " + format_number(p[1]) + ")";
+}
+
+// The offending value as the user wrote it; dump() would print inf as null.
+std::string describe(const json& value) {
+  if (value.is_number_float() && !std::isfinite(value.get<double>()))
+    return format_number(value.get<double>());
+  std::string text = value.dump();
+  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  return text;
+}
+
+std::string type_error(const char* expected, const json& value) {
+  return std::string("expected ") + expected + ", got " + describe(value);
+}
+
+const json* find_key(const json& object, const char* key) {
+  auto it = object.find(key);
+  return it == object.end() ? nullptr : &*it;
+}
+
+const json& require_key(const json& object, const char* key, const std::string& field) {
+  const json* value = find_key(object, key);
+  if (!value) fail(field, "missing (required)");
+  return *value;
+}
+
+double read_number(const json& value, const std::string& field) {
+  if (!value.is_number()) fail(field, type_error("a number", value));
+  const double x = value.get<double>();
+  if (!std::isfinite(x)) fail(field, "must be finite, got " + describe(value));
+  return x;
+}
+
+int read_int(const json& value, const std::string& field) {
+  if (value.is_number_integer()) {
+    // nlohmann stores non-negative integers as unsigned, negative ones as signed.
+    if (value.is_number_unsigned()) {
+      const auto u = value.get<std::uint64_t>();
+      if (u <= static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+        return static_cast<int>(u);
+    } else {
+      const auto i = value.get<std::int64_t>();
+      if (i >= std::numeric_limits<int>::min() && i <= std::numeric_limits<int>::max())
+        return static_cast<int>(i);
+    }
+    fail(field, "integer out of range, got " + describe(value));
+  }
+  fail(field, type_error("an integer", value));
+}
+
+Vec2 read_point(const json& value, const std::string& field) {
+  if (!value.is_array() || value.size() != 2)
+    fail(field, type_error("an array [x, y] of two numbers", value));
+  return {read_number(value[0], field + "[0]"), read_number(value[1], field + "[1]")};
+}
+
+RobotParams read_robot(const json& value) {
+  if (!value.is_object()) fail("robot", type_error("an object", value));
+  RobotParams robot;
+  struct Parameter {
+    const char* key;
+    double* target;
+  };
+  const Parameter parameters[] = {
+      {"l1", &robot.l1}, {"l2", &robot.l2}, {"m1", &robot.m1}, {"m2", &robot.m2},
+      {"r1", &robot.r1}, {"r2", &robot.r2}, {"I1", &robot.I1}, {"I2", &robot.I2},
+  };
+  for (auto it = value.begin(); it != value.end(); ++it) {
+    bool known = false;
+    for (const auto& p : parameters) known = known || it.key() == p.key;
+    if (!known)
+      fail("robot." + it.key(),
+           "unknown robot parameter (expected l1, l2, m1, m2, r1, r2, I1, I2)");
+  }
+  for (const auto& p : parameters) {
+    const std::string field = std::string("robot.") + p.key;
+    if (const json* v = find_key(value, p.key)) *p.target = read_number(*v, field);
+    if (*p.target <= 0.0) fail(field, "must be > 0, got " + format_number(*p.target));
+  }
+  if (robot.r1 > robot.l1)
+    fail("robot.r1", "must be in (0, l1] = (0, " + format_number(robot.l1) + "], got " +
+                         format_number(robot.r1));
+  if (robot.r2 > robot.l2)
+    fail("robot.r2", "must be in (0, l2] = (0, " + format_number(robot.l2) + "], got " +
+                         format_number(robot.r2));
+  return robot;
+}
+
+Elbow read_elbow(const json& value) {
+  if (!value.is_string()) fail("elbow", type_error("\"down\" or \"up\"", value));
+  const auto text = value.get<std::string>();
+  if (text == "down") return Elbow::Down;
+  if (text == "up") return Elbow::Up;
+  fail("elbow", "expected \"down\" or \"up\", got " + describe(value));
+}
+
+std::string waypoint_label(std::size_t index, int id) {
+  return "waypoints[" + std::to_string(index) + "] (id " + std::to_string(id) + ")";
+}
+
+void check_reachable(const RobotModel& model, const Vec2& p, const std::string& label) {
+  if (model.reachable(p)) return;
+  throw InputError(label + " at " + format_point(p) + " is out of reach: distance " +
+                   format_number(std::hypot(p[0], p[1])) + " not in [" +
+                   format_number(model.min_reach()) + ", " + format_number(model.max_reach()) +
+                   "]");
+}
+
+bool coincide(const Vec2& a, const Vec2& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1]) <= kCoincidenceTolerance;
+}
+
+std::vector<Waypoint> read_waypoints(const json& value) {
+  if (!value.is_array()) fail("waypoints", type_error("an array", value));
+  if (value.empty()) fail("waypoints", "must not be empty");
+  std::vector<Waypoint> waypoints;
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const std::string field = "waypoints[" + std::to_string(i) + "]";
+    const json& w = value[i];
+    if (!w.is_object()) fail(field, type_error("an object {\"id\", \"x\", \"y\"}", w));
+    Waypoint waypoint;
+    waypoint.id = read_int(require_key(w, "id", field + ".id"), field + ".id");
+    waypoint.p = {read_number(require_key(w, "x", field + ".x"), field + ".x"),
+                  read_number(require_key(w, "y", field + ".y"), field + ".y")};
+    waypoints.push_back(waypoint);
+  }
+  return waypoints;
+}
+
+void check_geometry(const Instance& instance) {
+  const RobotModel model(instance.robot);
+  check_reachable(model, instance.start, "start");
+  check_reachable(model, instance.goal, "goal");
+  const auto& w = instance.waypoints;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const std::string label = waypoint_label(i, w[i].id);
+    check_reachable(model, w[i].p, label);
+    for (std::size_t k = 0; k < i; ++k) {
+      if (w[k].id == w[i].id)
+        fail(label, "duplicate waypoint id " + std::to_string(w[i].id) + " (also waypoints[" +
+                        std::to_string(k) + "])");
+      if (coincide(w[k].p, w[i].p))
+        fail(label, "at " + format_point(w[i].p) + " coincides with " + waypoint_label(k, w[k].id) +
+                        " (closer than 1e-9 m)");
+    }
+    if (coincide(w[i].p, instance.start))
+      fail(label, "at " + format_point(w[i].p) + " coincides with start (closer than 1e-9 m)");
+    if (coincide(w[i].p, instance.goal))
+      fail(label, "at " + format_point(w[i].p) + " coincides with goal (closer than 1e-9 m)");
+  }
+}
+
+std::map<std::string, std::vector<int>> read_reference_orders(const json& value,
+                                                              const Instance& instance) {
+  if (!value.is_object()) fail("reference_orders", type_error("an object", value));
+  std::map<std::string, std::vector<int>> orders;
+  for (auto it = value.begin(); it != value.end(); ++it) {
+    const std::string field = "reference_orders." + it.key();
+    if (!it->is_array()) fail(field, type_error("an array of waypoint ids", *it));
+    std::vector<int> order;
+    for (std::size_t k = 0; k < it->size(); ++k)
+      order.push_back(read_int((*it)[k], field + "[" + std::to_string(k) + "]"));
+    try {
+      check_visit_order(instance, order);
+    } catch (const InputError& e) {
+      fail(field, e.what());
+    }
+    orders[it.key()] = order;
+  }
+  return orders;
+}
+
+}  // namespace
+
+int Instance::index_of(int id) const {
+  for (std::size_t i = 0; i < waypoints.size(); ++i)
+    if (waypoints[i].id == id) return static_cast<int>(i);
+  return -1;
+}
+
+Instance instance_from_json(const json& j) {
+  if (!j.is_object()) fail("instance", type_error("a JSON object", j));
+  Instance instance;
+
+  instance.name = "unnamed";
+  if (const json* name = find_key(j, "name")) {
+    if (!name->is_string()) fail("name", type_error("a string", *name));
+    instance.name = name->get<std::string>();
+    if (instance.name.empty()) fail("name", "must not be empty");
+  }
+  if (const json* robot = find_key(j, "robot")) instance.robot = read_robot(*robot);
+  instance.start = read_point(require_key(j, "start", "start"), "start");
+  instance.goal = read_point(require_key(j, "goal", "goal"), "goal");
+  if (const json* elbow = find_key(j, "elbow")) instance.elbow = read_elbow(*elbow);
+  instance.t_final = read_number(require_key(j, "t_final", "t_final"), "t_final");
+  if (instance.t_final <= 0.0)
+    fail("t_final", "must be > 0, got " + format_number(instance.t_final));
+  instance.waypoints = read_waypoints(require_key(j, "waypoints", "waypoints"));
+  check_geometry(instance);
+  if (const json* orders = find_key(j, "reference_orders"))
+    instance.reference_orders = read_reference_orders(*orders, instance);
+  return instance;
+}
+
+Instance load_instance(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError("instance file '" + path + "' is a directory");
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot open instance file '" + path + "': " + std::strerror(errno));
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    // parse_error for bad or truncated text, out_of_range for numbers like 1e999.
+    throw InputError("instance file '" + path + "' is not valid JSON: " + e.what());
+  }
+  if (j.is_object() && !j.contains("name")) j["name"] = fs::path(path).stem().string();
+  try {
+    return instance_from_json(j);
+  } catch (const InputError& e) {
+    throw InputError("instance file '" + path + "': " + e.what());
+  }
+}
+
+json instance_to_json(const Instance& instance) {
+  const RobotParams& r = instance.robot;
+  json j;
+  j["name"] = instance.name;
+  j["robot"] = {{"l1", r.l1}, {"l2", r.l2}, {"m1", r.m1}, {"m2", r.m2},
+                {"r1", r.r1}, {"r2", r.r2}, {"I1", r.I1}, {"I2", r.I2}};
+  j["start"] = {instance.start[0], instance.start[1]};
+  j["goal"] = {instance.goal[0], instance.goal[1]};
+  j["elbow"] = to_string(instance.elbow);
+  j["t_final"] = instance.t_final;
+  json waypoints = json::array();
+  for (const auto& w : instance.waypoints)
+    waypoints.push_back({{"id", w.id}, {"x", w.p[0]}, {"y", w.p[1]}});
+  j["waypoints"] = waypoints;
+  if (!instance.reference_orders.empty()) j["reference_orders"] = instance.reference_orders;
+  return j;
+}
+
+void check_visit_order(const Instance& instance, const std::vector<int>& order) {
+  if (order.size() != instance.waypoints.size())
+    throw InputError("visit order has " + std::to_string(order.size()) +
+                     " entries, expected one per waypoint (" +
+                     std::to_string(instance.waypoints.size()) + ")");
+  std::vector<int> seen_at(instance.waypoints.size(), -1);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::string entry = "visit order[" + std::to_string(k) + "]";
+    const int index = instance.index_of(order[k]);
+    if (index < 0) throw InputError(entry + ": unknown waypoint id " + std::to_string(order[k]));
+    if (seen_at[index] >= 0)
+      throw InputError(entry + ": waypoint id " + std::to_string(order[k]) +
+                       " repeated (also at [" + std::to_string(seen_at[index]) + "])");
+    seen_at[index] = static_cast<int>(k);
+  }
+}
+
+}  // namespace multigoal

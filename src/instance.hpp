@@ -1,0 +1,50 @@
+#pragma once
+// A problem instance: robot, start, goal, final time and waypoints (README, "Instance
+// format"). Validated once, when it is read; everything downstream trusts it.
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "robot_model.hpp"
+
+namespace multigoal {
+
+// Bad input from a user: an unreadable file, a malformed instance, a bad option. The
+// command line turns it into exit code 2 with what() on stderr.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Waypoint {
+  int id;
+  Vec2 p;
+};
+
+struct Instance {
+  std::string name;
+  RobotParams robot;
+  Vec2 start{};
+  Vec2 goal{};
+  Elbow elbow = Elbow::Down;  // branch of the start configuration
+  double t_final = 0.0;
+  std::vector<Waypoint> waypoints;
+  std::map<std::string, std::vector<int>> reference_orders;
+
+  // Index into `waypoints` of the waypoint with this id, or -1.
+  int index_of(int id) const;
+};
+
+// Throws InputError naming the field and the value on anything listed in the README.
+Instance instance_from_json(const nlohmann::json& j);
+Instance load_instance(const std::string& path);
+nlohmann::json instance_to_json(const Instance& instance);
+
+// Throws InputError unless `order` is a permutation of the instance's waypoint ids.
+void check_visit_order(const Instance& instance, const std::vector<int>& order);
+
+}  // namespace multigoal

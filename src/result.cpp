@@ -1,0 +1,128 @@
+#include "result.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+namespace multigoal {
+
+using nlohmann::json;
+
+json result_to_json(const Result& r) {
+  json j;
+  j["instance"] = instance_to_json(r.instance);
+  j["method"] = r.method;
+  j["status"] = to_string(r.status);
+  j["order"] = r.order;
+  j["energy"] = r.energy;
+  j["passage_times"] = r.passage_times;
+  j["wall_time_s"] = r.wall_time_s;
+  j["nlp_solves"] = r.nlp_solves;
+  j["solver"] = r.solver;
+  const auto& tr = r.trajectory;
+  j["trajectory"] = {{"t", tr.t},       {"q1", tr.q1},     {"q2", tr.q2},    {"dq1", tr.dq1},
+                     {"dq2", tr.dq2},   {"tau1", tr.tau1}, {"tau2", tr.tau2}};
+  for (const auto& [key, value] : r.extra.items()) j[key] = value;
+  return j;
+}
+
+namespace {
+
+const json& field(const json& j, const char* key) {
+  auto it = j.find(key);
+  if (it == j.end()) throw InputError(std::string("result: missing field '") + key + "'");
+  return *it;
+}
+
+template <typename T>
+T get_as(const json& j, const char* key) {
+  try {
+    return field(j, key).get<T>();
+  } catch (const json::exception& e) {
+    throw InputError(std::string("result: field '") + key + "' has the wrong type: " + e.what());
+  }
+}
+
+}  // namespace
+
+Result result_from_json(const json& j) {
+  if (!j.is_object()) throw InputError("result: expected a JSON object");
+  Result r;
+  r.instance = instance_from_json(field(j, "instance"));
+  r.method = get_as<std::string>(j, "method");
+  try {
+    r.status = status_from_string(get_as<std::string>(j, "status"));
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("result: status: ") + e.what());
+  }
+  r.order = get_as<std::vector<int>>(j, "order");
+  // An unsolved result has no energy: written as null, read back as NaN.
+  r.energy = field(j, "energy").is_null() ? std::nan("") : get_as<double>(j, "energy");
+  r.passage_times = get_as<std::vector<double>>(j, "passage_times");
+  if (j.contains("wall_time_s")) r.wall_time_s = get_as<double>(j, "wall_time_s");
+  if (j.contains("nlp_solves")) r.nlp_solves = get_as<int>(j, "nlp_solves");
+  if (j.contains("solver")) r.solver = j["solver"];
+  const json& tj = field(j, "trajectory");
+  if (!tj.is_object()) throw InputError("result: trajectory must be an object");
+  auto& tr = r.trajectory;
+  tr.t = get_as<std::vector<double>>(tj, "t");
+  tr.q1 = get_as<std::vector<double>>(tj, "q1");
+  tr.q2 = get_as<std::vector<double>>(tj, "q2");
+  tr.dq1 = get_as<std::vector<double>>(tj, "dq1");
+  tr.dq2 = get_as<std::vector<double>>(tj, "dq2");
+  tr.tau1 = get_as<std::vector<double>>(tj, "tau1");
+  tr.tau2 = get_as<std::vector<double>>(tj, "tau2");
+  static const char* kKnown[] = {"instance", "method", "status", "order",      "energy", "passage_times",
+                                 "wall_time_s", "nlp_solves", "solver", "trajectory"};
+  for (const auto& [key, value] : j.items()) {
+    bool known = false;
+    for (const char* k : kKnown) known = known || key == k;
+    if (!known) r.extra[key] = value;
+  }
+  return r;
+}
+
+Result load_result(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot read result file '" + path + "'");
+  json j;
+  try {
+    in >> j;
+  } catch (const json::exception& e) {
+    throw InputError("result file '" + path + "' is not valid JSON: " + e.what());
+  }
+  try {
+    return result_from_json(j);
+  } catch (const InputError& e) {
+    throw InputError("'" + path + "': " + e.what());
+  }
+}
+
+void check_writable(const std::string& path) {
+  // Probe with the same temporary name write_json_file uses, so the probe tests the
+  // directory as well as the target, and leaves an existing file untouched.
+  const std::string probe = path + ".tmp" + std::to_string(::getpid());
+  std::ofstream out(probe);
+  if (!out) throw InputError("cannot write to '" + path + "'");
+  out.close();
+  std::remove(probe.c_str());
+}
+
+void write_json_file(const std::string& path, const json& j) {
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp);
+    if (!out) throw InputError("cannot write to '" + path + "'");
+    out << j.dump(1) << '\n';
+    if (!out.flush()) throw InputError("writing '" + path + "' failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError("cannot rename the result into '" + path + "'");
+  }
+}
+
+}  // namespace multigoal

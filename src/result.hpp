@@ -1,0 +1,45 @@
+#pragma once
+// One result type for every method, written as the JSON contract of the README
+// ("Result format"). Methods add their own fields under `extra`.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "instance.hpp"
+#include "status.hpp"
+
+namespace multigoal {
+
+// Uniform samples of the motion over [0, t_final], both ends included.
+struct SampledTrajectory {
+  std::vector<double> t, q1, q2, dq1, dq2, tau1, tau2;
+  std::size_t size() const { return t.size(); }
+};
+
+struct Result {
+  Instance instance;
+  std::string method = "fixed-order";
+  Status status = Status::NotRun;
+  std::vector<int> order;              // waypoint ids in visit order
+  double energy = 0.0;                 // integral of tau1^2 + tau2^2 [N^2 m^2 s]
+  std::vector<double> passage_times;   // one per waypoint, in visit order [s]
+  double wall_time_s = 0.0;
+  int nlp_solves = 0;
+  nlohmann::json solver = nlohmann::json::object();  // what the NLP solver said and did
+  SampledTrajectory trajectory;        // empty when there is no solution
+  nlohmann::json extra = nlohmann::json::object();   // method-specific fields, merged at top level
+};
+
+nlohmann::json result_to_json(const Result& result);
+// Throws InputError naming the field when the file does not follow the contract.
+Result result_from_json(const nlohmann::json& j);
+Result load_result(const std::string& path);
+// Writes atomically (temporary file, then rename) so that an interrupted write never
+// leaves a truncated result. Throws InputError when the path cannot be written.
+void write_json_file(const std::string& path, const nlohmann::json& j);
+// Throws InputError when `path` cannot be created or written, before any long work.
+void check_writable(const std::string& path);
+
+}  // namespace multigoal

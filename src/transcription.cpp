@@ -1,0 +1,545 @@
+#include "transcription.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <utility>
+
+#include "gauss_lobatto.hpp"
+#include "torque_effort.hpp"
+
+namespace multigoal {
+
+namespace {
+constexpr double kInfinity = 2e19;  // Ipopt treats |bound| >= 1e19 as none
+using PairList = std::vector<std::pair<int, int>>;
+
+std::pair<int, int> lower(int a, int b) { return a >= b ? std::make_pair(a, b) : std::make_pair(b, a); }
+}  // namespace
+
+FixedOrderTranscription::FixedOrderTranscription(const TranscriptionSetup& setup)
+    : setup_(setup), robot_(setup.robot) {
+  if (setup_.segments < 1) throw std::invalid_argument("transcription: segments must be >= 1");
+  if (!(setup_.t_final > 0.0)) throw std::invalid_argument("transcription: t_final must be > 0");
+  num_phases_ = static_cast<int>(setup_.visit_points.size()) + 1;
+  if (setup_.min_phase_duration * num_phases_ >= setup_.t_final)
+    throw std::invalid_argument("transcription: min_phase_duration * phases must be < t_final");
+  num_nodes_ = num_phases_ * 2 * setup_.segments + 1;
+  controls_begin_ = num_phases_ + 4 * num_nodes_;
+  num_variables_ = controls_begin_ + num_phases_ * (4 * setup_.segments + 1) * 2;
+  build_defects();
+  build_cost_points();
+  build_point_constraints();
+  build_patterns();
+  build_initial_guess();
+}
+
+void FixedOrderTranscription::build_defects() {
+  const int S = setup_.segments;
+  for (int p = 0; p < num_phases_; ++p) {
+    for (int s = 0; s < S; ++s) {
+      const int node[3] = {p * 2 * S + 2 * s, p * 2 * S + 2 * s + 1, p * 2 * S + 2 * s + 2};
+      const int point[3] = {4 * s, 4 * s + 2, 4 * s + 4};  // controls at the nodes
+      for (int d = 0; d < 2; ++d) {
+        const auto& C = gl5::kDefect[d].C;
+        const auto& E = gl5::kDefect[d].E;
+        const auto& A = gl5::kInterpolation[d].A;
+        const auto& B = gl5::kInterpolation[d].B;
+        const double ec = gl5::kDefectCollocationWeight;
+        const int collocation_point = 4 * s + 1 + 2 * d;
+        for (int comp = 0; comp < 4; ++comp) {
+          const int joint = comp % 2;
+          std::map<int, DefectTerm> terms;
+          auto add = [&](int var, double c0, double c1, double c2) {
+            auto [it, fresh] = terms.try_emplace(var, DefectTerm{var, 0.0, 0.0, 0.0});
+            (void)fresh;
+            it->second.c0 += c0;
+            it->second.c1 += c1;
+            it->second.c2 += c2;
+          };
+          if (comp < 2) {
+            // position: f = qd, and f at the collocation point is the interpolated qd,
+            // itself A.qd + H B.qdd, hence the H^2 terms.
+            for (int i = 0; i < 3; ++i) {
+              add(state_index(node[i], joint), C[i], 0.0, 0.0);
+              add(state_index(node[i], 2 + joint), 0.0, E[i] + ec * A[i], 0.0);
+              add(control_index(p, point[i], joint), 0.0, 0.0, ec * B[i]);
+            }
+          } else {
+            // velocity: f = qdd, the control, which is a variable at the collocation point.
+            for (int i = 0; i < 3; ++i) {
+              add(state_index(node[i], 2 + joint), C[i], 0.0, 0.0);
+              add(control_index(p, point[i], joint), 0.0, E[i], 0.0);
+            }
+            add(control_index(p, collocation_point, joint), 0.0, ec, 0.0);
+          }
+          DefectRow row;
+          row.phase = p;
+          for (const auto& [var, term] : terms) row.terms.push_back(term);
+          defects_.push_back(std::move(row));
+        }
+      }
+    }
+  }
+}
+
+void FixedOrderTranscription::build_cost_points() {
+  const int S = setup_.segments;
+  for (int p = 0; p < num_phases_; ++p) {
+    for (int s = 0; s < S; ++s) {
+      const int node[3] = {p * 2 * S + 2 * s, p * 2 * S + 2 * s + 1, p * 2 * S + 2 * s + 2};
+      const int point[3] = {4 * s, 4 * s + 2, 4 * s + 4};
+      for (int m = 0; m < 5; ++m) {
+        // Each y component is a list of (var, c0, c1): y = sum (c0 + c1 H) z_var.
+        struct Term {
+          int var;
+          double c0, c1;
+        };
+        std::vector<Term> y[5];
+        const int pt = 4 * s + m;
+        if (m % 2 == 0) {
+          const int n = node[m / 2];
+          y[0] = {{state_index(n, 1), 1.0, 0.0}};
+          y[1] = {{state_index(n, 2), 1.0, 0.0}};
+          y[2] = {{state_index(n, 3), 1.0, 0.0}};
+        } else {
+          const auto& A = gl5::kInterpolation[m / 2].A;
+          const auto& B = gl5::kInterpolation[m / 2].B;
+          for (int i = 0; i < 3; ++i) {
+            y[0].push_back({state_index(node[i], 1), A[i], 0.0});
+            y[0].push_back({state_index(node[i], 3), 0.0, B[i]});
+            for (int j = 0; j < 2; ++j) {
+              y[1 + j].push_back({state_index(node[i], 2 + j), A[i], 0.0});
+              y[1 + j].push_back({control_index(p, point[i], j), 0.0, B[i]});
+            }
+          }
+        }
+        y[3] = {{control_index(p, pt, 0), 1.0, 0.0}};
+        y[4] = {{control_index(p, pt, 1), 1.0, 0.0}};
+
+        CostPoint cp;
+        cp.phase = p;
+        cp.weight = gl5::kQuadratureWeight[m];
+        for (const auto& comp : y)
+          for (const auto& t : comp)
+            if (std::find(cp.vars.begin(), cp.vars.end(), t.var) == cp.vars.end()) cp.vars.push_back(t.var);
+        const int n = static_cast<int>(cp.vars.size());
+        cp.P0 = Eigen::MatrixXd::Zero(5, n);
+        cp.P1 = Eigen::MatrixXd::Zero(5, n);
+        for (int r = 0; r < 5; ++r) {
+          for (const auto& t : y[r]) {
+            const int local = static_cast<int>(std::find(cp.vars.begin(), cp.vars.end(), t.var) - cp.vars.begin());
+            cp.P0(r, local) += t.c0;
+            cp.P1(r, local) += t.c1;
+          }
+        }
+        cost_points_.push_back(std::move(cp));
+      }
+    }
+  }
+}
+
+void FixedOrderTranscription::build_point_constraints() {
+  waypoint_rows_begin_ = static_cast<int>(defects_.size());
+  const int S = setup_.segments;
+  for (int k = 0; k < num_phases_; ++k) {
+    const int node = (k + 1) * 2 * S;  // end of phase k
+    const Vec2 target = k + 1 < num_phases_ ? setup_.visit_points[k] : setup_.goal;
+    point_constraints_.push_back({node, target, {-1, -1, -1}});
+  }
+  num_constraints_ = waypoint_rows_begin_ + 2 * num_phases_ + 1;  // + sum of durations
+}
+
+void FixedOrderTranscription::build_patterns() {
+  // Jacobian, row by row in constraint order.
+  auto& J = jacobian_pattern_;
+  int row = 0;
+  for (const auto& d : defects_) {
+    J.rows.push_back(row);
+    J.cols.push_back(duration_index(d.phase));
+    for (const auto& t : d.terms) {
+      J.rows.push_back(row);
+      J.cols.push_back(t.var);
+    }
+    ++row;
+  }
+  for (const auto& pc : point_constraints_) {
+    for (int r = 0; r < 2; ++r, ++row) {
+      J.rows.push_back(row);
+      J.cols.push_back(state_index(pc.node, 0));
+      J.rows.push_back(row);
+      J.cols.push_back(state_index(pc.node, 1));
+    }
+  }
+  for (int p = 0; p < num_phases_; ++p) {
+    J.rows.push_back(row);
+    J.cols.push_back(duration_index(p));
+  }
+
+  // Hessian: collect every lower-triangle pair, then index into the sorted unique list.
+  PairList pairs;
+  for (const auto& d : defects_) {
+    const int h = duration_index(d.phase);
+    for (const auto& t : d.terms) {
+      if (t.c1 != 0.0 || t.c2 != 0.0) pairs.push_back(lower(h, t.var));
+      if (t.c2 != 0.0) pairs.push_back({h, h});
+    }
+  }
+  for (const auto& cp : cost_points_) {
+    std::vector<int> g = {duration_index(cp.phase)};
+    g.insert(g.end(), cp.vars.begin(), cp.vars.end());
+    for (std::size_t a = 0; a < g.size(); ++a)
+      for (std::size_t b = 0; b <= a; ++b) pairs.push_back(lower(g[a], g[b]));
+  }
+  for (const auto& pc : point_constraints_) {
+    const int i1 = state_index(pc.node, 0), i2 = state_index(pc.node, 1);
+    pairs.push_back({i1, i1});
+    pairs.push_back({i2, i1});
+    pairs.push_back({i2, i2});
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  for (const auto& [r, c] : pairs) {
+    hessian_pattern_.rows.push_back(r);
+    hessian_pattern_.cols.push_back(c);
+  }
+  auto index = [&pairs](int a, int b) {
+    const auto key = lower(a, b);
+    return static_cast<int>(std::lower_bound(pairs.begin(), pairs.end(), key) - pairs.begin());
+  };
+  for (auto& d : defects_) {
+    const int h = duration_index(d.phase);
+    for (const auto& t : d.terms) d.hessian_hz.push_back(t.c1 != 0.0 || t.c2 != 0.0 ? index(h, t.var) : -1);
+    for (const auto& t : d.terms)
+      if (t.c2 != 0.0) d.hessian_hh = index(h, h);
+  }
+  for (auto& cp : cost_points_) {
+    std::vector<int> g = {duration_index(cp.phase)};
+    g.insert(g.end(), cp.vars.begin(), cp.vars.end());
+    const int n = static_cast<int>(g.size());
+    cp.hessian_index.resize(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b <= a; ++b) cp.hessian_index(a, b) = cp.hessian_index(b, a) = index(g[a], g[b]);
+  }
+  for (auto& pc : point_constraints_) {
+    const int i1 = state_index(pc.node, 0), i2 = state_index(pc.node, 1);
+    pc.hessian[0] = index(i1, i1);
+    pc.hessian[1] = index(i2, i1);
+    pc.hessian[2] = index(i2, i2);
+  }
+}
+
+void FixedOrderTranscription::bounds(std::vector<double>& xl, std::vector<double>& xu, std::vector<double>& gl,
+                                     std::vector<double>& gu) const {
+  xl.assign(num_variables_, -kInfinity);
+  xu.assign(num_variables_, kInfinity);
+  for (int p = 0; p < num_phases_; ++p) {
+    xl[duration_index(p)] = setup_.min_phase_duration;
+    xu[duration_index(p)] = setup_.t_final;
+  }
+  for (int j = 0; j < 2; ++j) {
+    xl[state_index(0, j)] = xu[state_index(0, j)] = setup_.start_q[j];
+    xl[state_index(0, 2 + j)] = xu[state_index(0, 2 + j)] = 0.0;
+    xl[state_index(num_nodes_ - 1, 2 + j)] = xu[state_index(num_nodes_ - 1, 2 + j)] = 0.0;
+  }
+  gl.assign(num_constraints_, 0.0);
+  gu.assign(num_constraints_, 0.0);
+  gl.back() = gu.back() = setup_.t_final;
+}
+
+namespace {
+// y = (P0 + H P1) z and dy/dH = P1 z for the local variables of a cost point.
+template <typename Vars>
+void local_values(const Vars& vars, const double* x, Eigen::VectorXd& z) {
+  z.resize(static_cast<int>(vars.size()));
+  for (int i = 0; i < z.size(); ++i) z(i) = x[vars[i]];
+}
+}  // namespace
+
+double FixedOrderTranscription::objective(const double* x) const {
+  double total = 0.0;
+  Eigen::VectorXd z;
+  for (const auto& cp : cost_points_) {
+    const double H = segment_length(x, cp.phase);
+    local_values(cp.vars, x, z);
+    const EffortPoint y = (cp.P0 + H * cp.P1) * z;
+    const Vec2 tau = robot_.inverse_dynamics({0.0, y(0)}, {y(1), y(2)}, {y(3), y(4)});
+    total += cp.weight * H * (tau[0] * tau[0] + tau[1] * tau[1]);
+  }
+  return total;
+}
+
+void FixedOrderTranscription::objective_gradient(const double* x, double* gradient) const {
+  std::fill(gradient, gradient + num_variables_, 0.0);
+  const int S = setup_.segments;
+  Eigen::VectorXd z;
+  for (const auto& cp : cost_points_) {
+    const double H = segment_length(x, cp.phase);
+    local_values(cp.vars, x, z);
+    const Eigen::Matrix<double, 5, Eigen::Dynamic> P = cp.P0 + H * cp.P1;
+    const EffortDerivatives e = torque_effort(robot_.constants(), P * z);
+    const Eigen::VectorXd gz = cp.weight * H * (P.transpose() * e.gradient);
+    for (int i = 0; i < z.size(); ++i) gradient[cp.vars[i]] += gz(i);
+    const double dy_dH_dot_grad = e.gradient.dot(cp.P1 * z);
+    gradient[duration_index(cp.phase)] += cp.weight / S * (e.value + H * dy_dH_dot_grad);
+  }
+}
+
+void FixedOrderTranscription::constraints(const double* x, double* g) const {
+  int row = 0;
+  for (const auto& d : defects_) {
+    const double H = segment_length(x, d.phase);
+    double v = 0.0;
+    for (const auto& t : d.terms) v += (t.c0 + H * (t.c1 + H * t.c2)) * x[t.var];
+    g[row++] = v;
+  }
+  for (const auto& pc : point_constraints_) {
+    const Vec2 p = robot_.forward_kinematics({x[state_index(pc.node, 0)], x[state_index(pc.node, 1)]});
+    g[row++] = p[0] - pc.target[0];
+    g[row++] = p[1] - pc.target[1];
+  }
+  double sum = 0.0;
+  for (int p = 0; p < num_phases_; ++p) sum += x[duration_index(p)];
+  g[row] = sum;
+}
+
+void FixedOrderTranscription::jacobian_values(const double* x, double* values) const {
+  const int S = setup_.segments;
+  int k = 0;
+  for (const auto& d : defects_) {
+    const double H = segment_length(x, d.phase);
+    double dh = 0.0;
+    for (const auto& t : d.terms) dh += (t.c1 + 2.0 * H * t.c2) * x[t.var];
+    values[k++] = dh / S;
+    for (const auto& t : d.terms) values[k++] = t.c0 + H * (t.c1 + H * t.c2);
+  }
+  for (const auto& pc : point_constraints_) {
+    const auto J = robot_.jacobian({x[state_index(pc.node, 0)], x[state_index(pc.node, 1)]});
+    for (int i = 0; i < 4; ++i) values[k++] = J[i];
+  }
+  for (int p = 0; p < num_phases_; ++p) values[k++] = 1.0;
+}
+
+void FixedOrderTranscription::hessian_values(const double* x, double objective_factor, const double* lambda,
+                                             double* values) const {
+  std::fill(values, values + hessian_pattern_.nonzeros(), 0.0);
+  const int S = setup_.segments;
+  const double l1 = setup_.robot.l1, l2 = setup_.robot.l2;
+
+  int row = 0;
+  for (const auto& d : defects_) {
+    const double H = segment_length(x, d.phase);
+    const double mult = lambda[row++];
+    double hh = 0.0;
+    for (std::size_t i = 0; i < d.terms.size(); ++i) {
+      const auto& t = d.terms[i];
+      if (d.hessian_hz[i] >= 0) values[d.hessian_hz[i]] += mult * (t.c1 + 2.0 * H * t.c2) / S;
+      hh += 2.0 * t.c2 * x[t.var];
+    }
+    if (d.hessian_hh >= 0) values[d.hessian_hh] += mult * hh / (S * S);
+  }
+  for (const auto& pc : point_constraints_) {
+    const double q1 = x[state_index(pc.node, 0)], q2 = x[state_index(pc.node, 1)];
+    const double lx = lambda[row++], ly = lambda[row++];
+    // Second derivatives of x = l1 cos q1 + l2 cos q12 and y = l1 sin q1 + l2 sin q12.
+    const double c1 = std::cos(q1), s1 = std::sin(q1), c12 = std::cos(q1 + q2), s12 = std::sin(q1 + q2);
+    const double xx11 = -l1 * c1 - l2 * c12, xx12 = -l2 * c12;
+    const double yy11 = -l1 * s1 - l2 * s12, yy12 = -l2 * s12;
+    values[pc.hessian[0]] += lx * xx11 + ly * yy11;
+    values[pc.hessian[1]] += lx * xx12 + ly * yy12;
+    values[pc.hessian[2]] += lx * xx12 + ly * yy12;
+  }
+  if (objective_factor == 0.0) return;
+
+  Eigen::VectorXd z;
+  for (const auto& cp : cost_points_) {
+    const double H = segment_length(x, cp.phase);
+    local_values(cp.vars, x, z);
+    const int n = static_cast<int>(z.size());
+    const Eigen::Matrix<double, 5, Eigen::Dynamic> P = cp.P0 + H * cp.P1;
+    const EffortDerivatives e = torque_effort(robot_.constants(), P * z);
+    // Jacobian of y with respect to the local variables (h, z).
+    Eigen::Matrix<double, 5, Eigen::Dynamic> Jy(5, n + 1);
+    Jy.col(0) = cp.P1 * z / S;
+    Jy.rightCols(n) = P;
+    const Eigen::VectorXd gamma = Jy.transpose() * e.gradient;
+    Eigen::MatrixXd local = H * (Jy.transpose() * e.hessian * Jy);
+    // y is bilinear in (h, z): d2y/dh dz_m = P1(:, m) / S.
+    const Eigen::RowVectorXd cross = e.gradient.transpose() * cp.P1 / S;
+    local.block(0, 1, 1, n) += H * cross;
+    local.block(1, 0, n, 1) += H * cross.transpose();
+    // d(H)/dh = 1/S times the gradient of phi, both ways.
+    local.row(0) += gamma.transpose() / S;
+    local.col(0) += gamma / S;
+    const double f = objective_factor * cp.weight;
+    for (int a = 0; a <= n; ++a)
+      for (int b = 0; b <= a; ++b) values[cp.hessian_index(a, b)] += f * local(a, b);
+  }
+}
+
+std::vector<double> FixedOrderTranscription::phase_durations(const double* x) const {
+  std::vector<double> h(num_phases_);
+  for (int p = 0; p < num_phases_; ++p) h[p] = x[duration_index(p)];
+  return h;
+}
+
+std::vector<double> FixedOrderTranscription::passage_times(const double* x) const {
+  std::vector<double> t;
+  double sum = 0.0;
+  for (int p = 0; p + 1 < num_phases_; ++p) {
+    sum += x[duration_index(p)];
+    t.push_back(sum);
+  }
+  return t;
+}
+
+SampledTrajectory FixedOrderTranscription::sample(const double* x, int samples) const {
+  SampledTrajectory tr;
+  const int S = setup_.segments;
+  const std::vector<double> h = phase_durations(x);
+  double total = 0.0;
+  for (double v : h) total += v;
+  for (int i = 0; i < samples; ++i) {
+    const double t = setup_.t_final * i / (samples - 1);
+    // The phase holding t (a boundary belongs to the later phase), on the solution's
+    // own time axis, which ends at sum h = t_final up to the constraint tolerance.
+    const double t_scaled = t * total / setup_.t_final;
+    int p = 0;
+    double begin = 0.0;
+    while (p + 1 < num_phases_ && t_scaled >= begin + h[p]) begin += h[p++];
+    const double H = h[p] / S;
+    const int s = std::min(S - 1, static_cast<int>((t_scaled - begin) / H));
+    const double tau = std::clamp(2.0 * (t_scaled - begin - s * H) / H - 1.0, -1.0, 1.0);
+    const int node0 = p * 2 * S + 2 * s;
+    Vec2 q, qd, qdd;
+    for (int j = 0; j < 2; ++j) {
+      std::array<double, 3> pos, vel, vel_slope, acc_slope;
+      for (int i = 0; i < 3; ++i) {
+        pos[i] = x[state_index(node0 + i, j)];
+        vel[i] = x[state_index(node0 + i, 2 + j)];
+        vel_slope[i] = 0.5 * H * vel[i];
+        acc_slope[i] = 0.5 * H * x[control_index(p, 4 * s + 2 * i, j)];
+      }
+      q[j] = gl5::hermite_quintic(pos, vel_slope, tau).value;
+      const auto v = gl5::hermite_quintic(vel, acc_slope, tau);
+      qd[j] = v.value;
+      qdd[j] = v.slope * 2.0 / H;
+    }
+    const Vec2 torque = robot_.inverse_dynamics(q, qd, qdd);
+    tr.t.push_back(t);
+    tr.q1.push_back(q[0]);
+    tr.q2.push_back(q[1]);
+    tr.dq1.push_back(qd[0]);
+    tr.dq2.push_back(qd[1]);
+    tr.tau1.push_back(torque[0]);
+    tr.tau2.push_back(torque[1]);
+  }
+  return tr;
+}
+
+}  // namespace multigoal
+
+namespace multigoal {
+
+namespace {
+// Minimum-jerk time scaling on [0, 1]: zero speed and acceleration at both ends.
+double min_jerk(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+}
+double inverse_min_jerk(double s) {
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (min_jerk(mid) < s ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+}  // namespace
+
+// The initial guess follows straight workspace lines through the visit order on the
+// start's elbow branch, timed by one minimum-jerk profile over the whole path length
+// (so it starts and ends at rest), with velocities and accelerations from central
+// differences of the inverse kinematics.
+void FixedOrderTranscription::build_initial_guess() {
+  const int S = setup_.segments;
+  const double T = setup_.t_final;
+  std::vector<Vec2> path = {robot_.forward_kinematics(setup_.start_q)};
+  path.insert(path.end(), setup_.visit_points.begin(), setup_.visit_points.end());
+  path.push_back(setup_.goal);
+
+  std::vector<double> length = {0.0};
+  for (std::size_t i = 1; i < path.size(); ++i)
+    length.push_back(length.back() + std::hypot(path[i][0] - path[i - 1][0], path[i][1] - path[i - 1][1]));
+  const double total_length = std::max(length.back(), 1e-12);
+
+  // Phase durations from the profile, kept above the minimum with the excess taken
+  // proportionally from the longer phases.
+  std::vector<double> h(num_phases_);
+  for (int p = 0; p < num_phases_; ++p)
+    h[p] = T * (inverse_min_jerk(length[p + 1] / total_length) - inverse_min_jerk(length[p] / total_length));
+  const double floor = std::min(1.5 * setup_.min_phase_duration, 0.5 * (setup_.min_phase_duration + T / num_phases_));
+  for (int pass = 0; pass < 50; ++pass) {
+    double deficit = 0.0, spare = 0.0;
+    for (double v : h) (v < floor ? deficit : spare) += v < floor ? floor - v : v - floor;
+    if (deficit <= 1e-15) break;
+    for (double& v : h) v = v < floor ? floor : v - deficit * (v - floor) / spare;
+  }
+  std::vector<double> phase_begin = {0.0};
+  for (double v : h) phase_begin.push_back(phase_begin.back() + v);
+
+  // Workspace position at time t: linear between visits p and p+1, with the fraction
+  // of the phase taken from the profile's progress in path length.
+  auto position = [&](double t) -> Vec2 {
+    t = std::clamp(t, 0.0, phase_begin.back());
+    int p = 0;
+    while (p + 1 < num_phases_ && t >= phase_begin[p + 1]) ++p;
+    const double s0 = min_jerk(phase_begin[p] / T), s1 = min_jerk(phase_begin[p + 1] / T);
+    const double lambda = s1 > s0 ? std::clamp((min_jerk(t / T) - s0) / (s1 - s0), 0.0, 1.0) : 0.5;
+    Vec2 x = {path[p][0] + lambda * (path[p + 1][0] - path[p][0]), path[p][1] + lambda * (path[p + 1][1] - path[p][1])};
+    // A straight line can cross the unreachable inner disc when l1 != l2: push it out.
+    const double r = std::hypot(x[0], x[1]), r_min = robot_.min_reach() * (1.0 + 1e-6) + 1e-9;
+    if (r < r_min) {
+      const double angle = r > 0.0 ? std::atan2(x[1], x[0]) : 0.0;
+      x = {r_min * std::cos(angle), r_min * std::sin(angle)};
+    }
+    return x;
+  };
+  // Joint angles at t, with q1 unwrapped to lie near `near_q1`.
+  auto joints = [&](double t, double near_q1) -> Vec2 {
+    Vec2 q = robot_.inverse_kinematics(position(t), setup_.elbow).value_or(setup_.start_q);
+    q[0] = near_q1 + std::remainder(q[0] - near_q1, 2.0 * M_PI);
+    return q;
+  };
+
+  initial_guess_.assign(num_variables_, 0.0);
+  for (int p = 0; p < num_phases_; ++p) initial_guess_[duration_index(p)] = h[p];
+  double q1_previous = setup_.start_q[0];
+  for (int p = 0; p < num_phases_; ++p) {
+    const double H = h[p] / S, delta = 0.25 * H;
+    for (int point = 0; point <= 4 * S; ++point) {
+      const int s = std::min(point / 4, S - 1);
+      const double tau = gl5::kPointTau[point - 4 * s];
+      const double t = phase_begin[p] + H * (s + 0.5 * (tau + 1.0));
+      const Vec2 q = joints(t, q1_previous);
+      const Vec2 q_before = joints(t - delta, q[0]), q_after = joints(t + delta, q[0]);
+      for (int j = 0; j < 2; ++j) {
+        initial_guess_[control_index(p, point, j)] = (q_after[j] - 2.0 * q[j] + q_before[j]) / (delta * delta);
+        if (point % 2 == 0) {  // a state node
+          const int node = p * 2 * S + point / 2;
+          initial_guess_[state_index(node, j)] = q[j];
+          initial_guess_[state_index(node, 2 + j)] = (q_after[j] - q_before[j]) / (2.0 * delta);
+        }
+      }
+      q1_previous = q[0];
+    }
+  }
+  for (int j = 0; j < 2; ++j) {
+    initial_guess_[state_index(0, j)] = setup_.start_q[j];
+    initial_guess_[state_index(0, 2 + j)] = 0.0;
+    initial_guess_[state_index(num_nodes_ - 1, 2 + j)] = 0.0;
+  }
+}
+
+}  // namespace multigoal

@@ -1,0 +1,120 @@
+#pragma once
+// Fifth-degree Gauss-Lobatto transcription of the fixed-order problem (formulation.md
+// sections 2-3) into an NlpProblem.
+//
+// Conventions (README, "Transcription"):
+// - The control is the joint acceleration qdd; torques follow from the inverse dynamics,
+//   so the dynamics qdot = qd, qddot = u are linear and the only nonlinearity in the
+//   defects is the product with the free phase duration.
+// - Phase k (k = 0..N) runs from the k-th to the (k+1)-th visit (start and goal count as
+//   visits), has a free duration h_k >= min_phase_duration and S equal segments.
+// - The state (q1, q2, qd1, qd2) lives on the nodes tau = -1, 0, 1 of every segment;
+//   neighbouring segments and phases share their end node, so position and velocity are
+//   continuous. Controls live on the five points of every segment; segments of one phase
+//   share their end control, phases do not (the torque may jump at a waypoint, as the
+//   optimality conditions of an interior point constraint allow).
+// - Variables are ordered: durations, then node states, then controls phase by phase.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "nlp_problem.hpp"
+#include "result.hpp"
+#include "robot_model.hpp"
+
+namespace multigoal {
+
+struct TranscriptionSetup {
+  RobotParams robot;
+  Vec2 start_q{};                  // joint angles at t = 0 (velocity zero)
+  Elbow elbow = Elbow::Down;       // branch used for the initial guess
+  std::vector<Vec2> visit_points;  // waypoints in visit order
+  Vec2 goal{};
+  double t_final = 0.0;
+  int segments = 4;                // S, per phase
+  double min_phase_duration = 0.02;
+};
+
+class FixedOrderTranscription : public NlpProblem {
+ public:
+  explicit FixedOrderTranscription(const TranscriptionSetup& setup);
+
+  // --- NlpProblem
+  int num_variables() const override { return num_variables_; }
+  int num_constraints() const override { return num_constraints_; }
+  void bounds(std::vector<double>& x_lower, std::vector<double>& x_upper, std::vector<double>& g_lower,
+              std::vector<double>& g_upper) const override;
+  std::vector<double> initial_point() const override { return initial_guess_; }
+  double objective(const double* x) const override;
+  void objective_gradient(const double* x, double* gradient) const override;
+  void constraints(const double* x, double* g) const override;
+  const SparsityPattern& jacobian_pattern() const override { return jacobian_pattern_; }
+  void jacobian_values(const double* x, double* values) const override;
+  const SparsityPattern& hessian_pattern() const override { return hessian_pattern_; }
+  void hessian_values(const double* x, double objective_factor, const double* multipliers,
+                      double* values) const override;
+
+  // --- layout
+  const TranscriptionSetup& setup() const { return setup_; }
+  int num_phases() const { return num_phases_; }
+  int num_nodes() const { return num_nodes_; }
+  int duration_index(int phase) const { return phase; }
+  // component 0, 1: q1, q2; 2, 3: qd1, qd2
+  int state_index(int node, int component) const { return num_phases_ + 4 * node + component; }
+  // point 0..4S of the phase; component 0, 1: qdd1, qdd2
+  int control_index(int phase, int point, int component) const {
+    return controls_begin_ + (phase * (4 * setup_.segments + 1) + point) * 2 + component;
+  }
+  // Constraint rows of the waypoint of visit k (x then y); the goal's rows follow the last visit.
+  int waypoint_row(int visit) const { return waypoint_rows_begin_ + 2 * visit; }
+
+  // --- reading a solution
+  std::vector<double> phase_durations(const double* x) const;
+  std::vector<double> passage_times(const double* x) const;  // one per visit
+  // Samples of the collocation interpolant, uniform over [0, t_final], both ends included.
+  SampledTrajectory sample(const double* x, int samples) const;
+
+ private:
+  struct DefectTerm {
+    int var;
+    double c0, c1, c2;  // coefficient c0 + c1 H + c2 H^2, H = segment length
+  };
+  struct DefectRow {
+    int phase;
+    std::vector<DefectTerm> terms;
+    std::vector<int> hessian_hz;  // per term: index of (h, var) in the Hessian, or -1
+    int hessian_hh = -1;
+  };
+  struct CostPoint {
+    int phase;
+    double weight;                          // Lobatto weight (segment of unit length)
+    std::vector<int> vars;                  // global indices of the local variables 1..n
+    Eigen::Matrix<double, 5, Eigen::Dynamic> P0, P1;  // y = (P0 + H P1) z
+    Eigen::MatrixXi hessian_index;          // (1+n) x (1+n), symmetric; local 0 is h
+  };
+  struct PointConstraint {  // FK(q(node)) = target
+    int node;
+    Vec2 target;
+    int hessian[3];  // (q1,q1), (q2,q1), (q2,q2)
+  };
+
+  void build_defects();
+  void build_cost_points();
+  void build_point_constraints();
+  void build_patterns();
+  void build_initial_guess();
+  double segment_length(const double* x, int phase) const { return x[duration_index(phase)] / setup_.segments; }
+
+  TranscriptionSetup setup_;
+  RobotModel robot_;
+  int num_phases_ = 0, num_nodes_ = 0, controls_begin_ = 0, num_variables_ = 0;
+  int num_constraints_ = 0, waypoint_rows_begin_ = 0;
+  std::vector<DefectRow> defects_;
+  std::vector<CostPoint> cost_points_;
+  std::vector<PointConstraint> point_constraints_;  // visits, then the goal
+  SparsityPattern jacobian_pattern_, hessian_pattern_;
+  std::vector<double> initial_guess_;
+};
+
+}  // namespace multigoal
