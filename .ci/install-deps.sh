@@ -1,20 +1,19 @@
 #!/usr/bin/env bash
-# Installs every Debian package multigoal builds, tests or reports with.
-# Idempotent: apt-get skips what is already there. Run as root (or through sudo).
+# Installs every Debian package multigoal builds and tests with.
+# Idempotent: apt-get runs only when something is missing. Run as root (or with sudo).
 set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config git
-  coinor-libipopt-dev        # the NLP solver (with MUMPS)
-  coinor-libbonmin-dev       # the outside MINLP reference
-  libnlopt-cxx-dev           # the energy surrogate's optimiser
-  libsuitesparse-dev         # sparse linear algebra
-  libeigen3-dev              # small dense linear algebra
-  libgtest-dev libgmock-dev  # tests
-  libbenchmark-dev           # micro-benchmarks
-  libcli11-dev nlohmann-json3-dev libsqlite3-dev
-  gnuplot-nox                # report figures
+  coinor-libipopt-dev        # the NLP solver: Ipopt 3.11 with MUMPS
+  libeigen3-dev              # small dense linear algebra in the transcription
+  nlohmann-json3-dev         # instance and result files
+  libcli11-dev               # the command line
+  libgtest-dev               # the test suite
 )
+# Planned, not installed until code uses them (README, "Dependencies"):
+# coinor-libbonmin-dev, libnlopt-cxx-dev, libsuitesparse-dev, libbenchmark-dev,
+# libsqlite3-dev, gnuplot-nox.
 
 if [ "$(id -u)" -ne 0 ]; then
   if command -v sudo >/dev/null 2>&1; then exec sudo -E bash "$0" "$@"; fi

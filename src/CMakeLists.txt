@@ -3,12 +3,14 @@ add_library(multigoal_core
   status.cpp
   instance.cpp
   result.cpp
+  clamped_spline.cpp
   gauss_lobatto.cpp
   torque_effort.cpp
   transcription.cpp
   nlp_solve.cpp
   fixed_order_solver.cpp
   verify.cpp
+  worker_pool.cpp
 )
 target_include_directories(multigoal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(multigoal_core

@@ -207,7 +207,11 @@ NlpSummary solve_nlp(const NlpProblem& problem, const NlpOptions& options, const
   o.SetNumericValue("acceptable_tol", options.acceptable_tolerance);
   o.SetIntegerValue("max_iter", options.max_iterations);
   o.SetStringValue("hessian_approximation", options.exact_hessian ? "exact" : "limited-memory");
-  o.SetStringValue("mu_strategy", "adaptive");
+  // Monotone barrier from a small mu: the initial guesses here are nearly feasible and
+  // smooth; on the paper instances and random orders this took ~15% fewer iterations
+  // than the adaptive strategy (README, "Solver settings").
+  o.SetStringValue("mu_strategy", "monotone");
+  o.SetNumericValue("mu_init", 1e-3);
   if (options.warm_start && start != nullptr) {
     o.SetStringValue("warm_start_init_point", "yes");
     o.SetNumericValue("warm_start_bound_push", 1e-9);
@@ -218,7 +222,8 @@ NlpSummary solve_nlp(const NlpProblem& problem, const NlpOptions& options, const
     o.SetNumericValue("mu_init", 1e-6);
   }
 
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+  // An ipopt.opt file in the working directory would silently change results.
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) {
     summary.status = Status::NumericalFailure;
     summary.ipopt_status = "Initialize_Failed";
     return summary;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "clamped_spline.hpp"
 #include "gauss_lobatto.hpp"
 #include "torque_effort.hpp"
 
@@ -458,10 +459,12 @@ double inverse_min_jerk(double s) {
 }
 }  // namespace
 
-// The initial guess follows straight workspace lines through the visit order on the
-// start's elbow branch, timed by one minimum-jerk profile over the whole path length
-// (so it starts and ends at rest), with velocities and accelerations from central
-// differences of the inverse kinematics.
+// The initial guess: the joint angles of every visit by inverse kinematics on the
+// start's elbow branch (q1 unwrapped along the order), passage times from one
+// minimum-jerk profile over the workspace path length, and through them the clamped
+// cubic spline in joint space, which starts and ends at rest and gives consistent
+// velocities and accelerations. A smooth guess matters: a polyline's corners cost
+// Ipopt dozens of iterations.
 void FixedOrderTranscription::build_initial_guess() {
   const int S = setup_.segments;
   const double T = setup_.t_final;
@@ -486,58 +489,39 @@ void FixedOrderTranscription::build_initial_guess() {
     if (deficit <= 1e-15) break;
     for (double& v : h) v = v < floor ? floor : v - deficit * (v - floor) / spare;
   }
-  std::vector<double> phase_begin = {0.0};
-  for (double v : h) phase_begin.push_back(phase_begin.back() + v);
+  std::vector<double> knots = {0.0};
+  for (double v : h) knots.push_back(knots.back() + v);
 
-  // Workspace position at time t: linear between visits p and p+1, with the fraction
-  // of the phase taken from the profile's progress in path length.
-  auto position = [&](double t) -> Vec2 {
-    t = std::clamp(t, 0.0, phase_begin.back());
-    int p = 0;
-    while (p + 1 < num_phases_ && t >= phase_begin[p + 1]) ++p;
-    const double s0 = min_jerk(phase_begin[p] / T), s1 = min_jerk(phase_begin[p + 1] / T);
-    const double lambda = s1 > s0 ? std::clamp((min_jerk(t / T) - s0) / (s1 - s0), 0.0, 1.0) : 0.5;
-    Vec2 x = {path[p][0] + lambda * (path[p + 1][0] - path[p][0]), path[p][1] + lambda * (path[p + 1][1] - path[p][1])};
-    // A straight line can cross the unreachable inner disc when l1 != l2: push it out.
-    const double r = std::hypot(x[0], x[1]), r_min = robot_.min_reach() * (1.0 + 1e-6) + 1e-9;
-    if (r < r_min) {
-      const double angle = r > 0.0 ? std::atan2(x[1], x[0]) : 0.0;
-      x = {r_min * std::cos(angle), r_min * std::sin(angle)};
-    }
-    return x;
-  };
-  // Joint angles at t, with q1 unwrapped to lie near `near_q1`.
-  auto joints = [&](double t, double near_q1) -> Vec2 {
-    Vec2 q = robot_.inverse_kinematics(position(t), setup_.elbow).value_or(setup_.start_q);
-    q[0] = near_q1 + std::remainder(q[0] - near_q1, 2.0 * M_PI);
-    return q;
-  };
+  std::vector<double> q1 = {setup_.start_q[0]}, q2 = {setup_.start_q[1]};
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    // Every visit and the goal are reachable (validated), so IK succeeds.
+    Vec2 q = robot_.inverse_kinematics(path[i], setup_.elbow).value_or(Vec2{q1.back(), q2.back()});
+    q1.push_back(q1.back() + std::remainder(q[0] - q1.back(), 2.0 * M_PI));
+    q2.push_back(q[1]);
+  }
+  const ClampedCubicSpline spline[2] = {ClampedCubicSpline(knots, q1), ClampedCubicSpline(knots, q2)};
 
   initial_guess_.assign(num_variables_, 0.0);
-  for (int p = 0; p < num_phases_; ++p) initial_guess_[duration_index(p)] = h[p];
-  double q1_previous = setup_.start_q[0];
   for (int p = 0; p < num_phases_; ++p) {
-    const double H = h[p] / S, delta = 0.25 * H;
+    initial_guess_[duration_index(p)] = h[p];
+    const double H = h[p] / S;
     for (int point = 0; point <= 4 * S; ++point) {
       const int s = std::min(point / 4, S - 1);
       const double tau = gl5::kPointTau[point - 4 * s];
-      const double t = phase_begin[p] + H * (s + 0.5 * (tau + 1.0));
-      const Vec2 q = joints(t, q1_previous);
-      const Vec2 q_before = joints(t - delta, q[0]), q_after = joints(t + delta, q[0]);
+      // Clamp into the phase so that a point on a knot takes this phase's side.
+      const double t = std::clamp(knots[p] + H * (s + 0.5 * (tau + 1.0)), knots[p], knots[p + 1]);
       for (int j = 0; j < 2; ++j) {
-        initial_guess_[control_index(p, point, j)] = (q_after[j] - 2.0 * q[j] + q_before[j]) / (delta * delta);
-        if (point % 2 == 0) {  // a state node
+        const auto sample = spline[j](t);
+        initial_guess_[control_index(p, point, j)] = sample.curvature;
+        if (point % 2 == 0) {
           const int node = p * 2 * S + point / 2;
-          initial_guess_[state_index(node, j)] = q[j];
-          initial_guess_[state_index(node, 2 + j)] = (q_after[j] - q_before[j]) / (2.0 * delta);
+          initial_guess_[state_index(node, j)] = sample.value;
+          initial_guess_[state_index(node, 2 + j)] = sample.slope;
         }
       }
-      q1_previous = q[0];
     }
   }
   for (int j = 0; j < 2; ++j) {
-    initial_guess_[state_index(0, j)] = setup_.start_q[j];
-    initial_guess_[state_index(0, 2 + j)] = 0.0;
     initial_guess_[state_index(num_nodes_ - 1, 2 + j)] = 0.0;
   }
 }

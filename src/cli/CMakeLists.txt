@@ -4,3 +4,5 @@ add_executable(multigoal
   cmd_verify.cpp
 )
 target_link_libraries(multigoal PRIVATE multigoal_core CLI11::CLI11)
+# The executable sits at the top of the build tree: build/multigoal.
+set_target_properties(multigoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
