@@ -21,7 +21,8 @@ get_target_property(_ipopt_inc PkgConfig::IPOPT INTERFACE_INCLUDE_DIRECTORIES)
 set_target_properties(PkgConfig::IPOPT PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_ipopt_inc}")
 
 add_subdirectory(src)
-# heuristic/, minlp/, baselines/, reports/ are added here as they land.
+add_subdirectory(heuristic)
+# minlp/, baselines/, reports/ are added here as they land.
 add_subdirectory(src/cli)
 
 if(MULTIGOAL_BUILD_TESTS)

@@ -212,6 +212,9 @@ NlpSummary solve_nlp(const NlpProblem& problem, const NlpOptions& options, const
   // than the adaptive strategy (README, "Solver settings").
   o.SetStringValue("mu_strategy", "monotone");
   o.SetNumericValue("mu_init", 1e-3);
+  // MUMPS's own row/column scaling cost 13% of the instructions of a LAT-18 solve and
+  // changed no iteration count on the paper instances and random orders.
+  o.SetIntegerValue("mumps_scaling", 0);
   if (options.warm_start && start != nullptr) {
     o.SetStringValue("warm_start_init_point", "yes");
     o.SetNumericValue("warm_start_bound_push", 1e-9);

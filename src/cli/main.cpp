@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   root.set_version_flag("--version", "multigoal 0.1");
   const Action solve = register_solve(root);
   const Action verify = register_verify(root);
+  const Action heuristic = register_heuristic(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -74,6 +75,7 @@ int main(int argc, char** argv) {
   try {
     if (root.got_subcommand("solve")) return solve();
     if (root.got_subcommand("verify")) return verify();
+    if (root.got_subcommand("heuristic")) return heuristic();
     return kExitBadInput;
   } catch (const multigoal::InputError& e) {
     std::cerr << "multigoal: " << e.what() << '\n';

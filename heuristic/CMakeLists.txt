@@ -1,0 +1,6 @@
+add_library(multigoal_heuristic
+  candidate_orders.cpp
+  multistart.cpp
+)
+target_include_directories(multigoal_heuristic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(multigoal_heuristic PUBLIC multigoal_core)

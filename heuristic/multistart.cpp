@@ -1,0 +1,185 @@
+#include "multistart.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <thread>
+
+#include "nlp_solve.hpp"
+#include "worker_pool.hpp"
+
+namespace multigoal {
+
+namespace {
+double monotonic_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+// Time a worker may overrun the run's deadline (Ipopt checks it once per iteration)
+// before it is killed.
+constexpr double kGrace_s = 2.0;
+}  // namespace
+
+int MultistartOptions::resolved_jobs() const {
+  if (jobs > 0) return jobs;
+  const unsigned cores = std::thread::hardware_concurrency();
+  return cores == 0 ? 1 : static_cast<int>(cores);
+}
+
+void MultistartOptions::validate(const Instance& instance) const {
+  candidates.validate();
+  if (nlp_top < 1 || nlp_top > 100000) throw InputError("nlp-top must be in [1, 100000], got " + std::to_string(nlp_top));
+  if (jobs < 0 || jobs > 256) throw InputError("jobs must be in [0, 256] (0 = cores), got " + std::to_string(jobs));
+  if (!std::isfinite(time_limit_s) || time_limit_s < 0)
+    throw InputError("time-limit must be >= 0 (0 = none), got " + std::to_string(time_limit_s));
+  solve.validate(instance);
+}
+
+nlohmann::json MultistartOptions::to_json() const {
+  return {{"alpha", candidates.alpha},
+          {"beta", candidates.beta},
+          {"segment_rounds", candidates.segment_rounds},
+          {"join_rounds", candidates.join_rounds},
+          {"angle_tolerance_deg", candidates.angle_tolerance_deg},
+          {"include_sub_segments", candidates.include_sub_segments},
+          {"nlp_top", nlp_top},
+          {"jobs", resolved_jobs()},
+          {"time_limit_s", time_limit_s},
+          {"solve", solve.to_json()}};
+}
+
+Result run_multistart(const Instance& instance, const MultistartOptions& options, const ProgressSink& progress) {
+  const double began = monotonic_now();
+  options.validate(instance);
+  const double deadline = options.time_limit_s > 0 ? began + options.time_limit_s : 0.0;
+  auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+
+  CandidateSummary summary;
+  const std::vector<CandidateOrder> candidates = generate_candidate_orders(instance, options.candidates, &summary);
+  const int K = std::min<int>(options.nlp_top, static_cast<int>(candidates.size()));
+  char line[512];
+  std::snprintf(line, sizeof line, "candidates: %d segments, %d orders generated, %d distinct; solving the best %d",
+                summary.segments_found, summary.orders_generated, summary.distinct_orders, K);
+  say(line);
+
+  // Each worker solves one order; the run's deadline travels with the task (the
+  // monotonic clock is shared by the processes) so a solve started late gets less time.
+  const FixedOrderOptions solve_options = options.solve;
+  auto handler = [&instance, solve_options](const nlohmann::json& task) -> nlohmann::json {
+    FixedOrderOptions o = solve_options;
+    const double task_deadline = task.value("deadline", 0.0);
+    if (task_deadline > 0) {
+      const double left = task_deadline - monotonic_now();
+      if (left <= 0) return {{"skipped", "time limit reached before this candidate started"}};
+      o.nlp.time_limit_s = o.nlp.time_limit_s > 0 ? std::min(o.nlp.time_limit_s, left) : left;
+    }
+    const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), o);
+    return result_to_json(r);
+  };
+
+  std::vector<nlohmann::json> tasks;
+  for (int i = 0; i < K; ++i) tasks.push_back({{"order", candidates[i].order}, {"deadline", deadline}});
+  double budget = 0.0;  // per task, only as a backstop against a hung solve
+  if (options.solve.nlp.time_limit_s > 0) budget = options.solve.nlp.time_limit_s + kGrace_s;
+  if (deadline > 0) budget = budget > 0 ? std::min(budget, options.time_limit_s + kGrace_s) : options.time_limit_s + kGrace_s;
+
+  std::vector<WorkerPool::Outcome> outcomes;
+  {
+    WorkerPool pool(std::min(options.resolved_jobs(), std::max(K, 1)), handler);
+    std::vector<int> tickets;
+    for (const auto& t : tasks) tickets.push_back(pool.submit(t, budget));
+    outcomes.resize(K);
+    int done = 0;
+    double best = std::numeric_limits<double>::infinity();
+    while (done < K) {
+      if (interrupt_requested().load()) pool.cancel_queued();
+      std::optional<WorkerPool::Outcome> o = pool.wait_any(0.5);
+      if (!o) {
+        if (pool.running() == 0 && pool.queued() == 0) break;
+        continue;
+      }
+      const int index = static_cast<int>(std::find(tickets.begin(), tickets.end(), o->ticket) - tickets.begin());
+      ++done;
+      std::string what;
+      if (!o->ok) {
+        what = "failed: " + o->failure;
+      } else if (o->reply.contains("skipped")) {
+        what = "skipped: time limit";
+      } else {
+        const std::string status = o->reply.value("status", "");
+        const double e = o->reply["energy"].is_number() ? o->reply["energy"].get<double>() : NAN;
+        if (has_solution(status_from_string(status)) && e < best) best = e;
+        std::snprintf(line, sizeof line, "%s %.6f", status.c_str(), e);
+        what = line;
+      }
+      std::snprintf(line, sizeof line, "NLP %d/%d done: rank %d %s (%.2f s); best so far %.6f", done, K, index + 1,
+                    what.c_str(), o->wall_time_s, best);
+      say(line);
+      outcomes[index] = std::move(*o);
+    }
+  }
+
+  // Lowest energy among the solved candidates; ties go to the better rank, so the
+  // answer does not depend on which worker finished first.
+  Result best;
+  int best_rank = -1;
+  nlohmann::json evaluated = nlohmann::json::array();
+  int solves = 0;
+  for (int i = 0; i < K; ++i) {
+    const auto& o = outcomes[i];
+    nlohmann::json c = {{"rank", i + 1}, {"order", candidates[i].order}, {"turning_angle", candidates[i].turning_angle}};
+    if (o.ticket < 0) {
+      c["status"] = to_string(interrupt_requested().load() ? Status::Interrupted : Status::NotRun);
+    } else if (!o.ok) {
+      c["status"] = to_string(Status::NumericalFailure);
+      c["failure"] = o.failure;
+    } else if (o.reply.contains("skipped")) {
+      c["status"] = to_string(Status::TimeLimit);
+      c["failure"] = o.reply["skipped"];
+    } else {
+      ++solves;
+      Result r = result_from_json(o.reply);
+      c["status"] = to_string(r.status);
+      c["energy"] = has_solution(r.status) ? nlohmann::json(r.energy) : nlohmann::json(nullptr);
+      c["iterations"] = r.solver.value("iterations", 0);
+      c["solve_time_s"] = r.wall_time_s;
+      if (has_solution(r.status) && (best_rank < 0 || r.energy < best.energy)) {
+        best = std::move(r);
+        best_rank = i + 1;
+      } else if (best_rank < 0 && i == 0) {
+        best = std::move(r);  // keeps the first-ranked failure's status if nothing solves
+      }
+    }
+    evaluated.push_back(std::move(c));
+  }
+
+  Result result = best;
+  result.instance = instance;
+  result.method = "multistart";
+  if (best_rank < 0) {
+    if (outcomes.empty() || outcomes[0].ticket < 0 || !outcomes[0].ok || outcomes[0].reply.contains("skipped"))
+      result.status = interrupt_requested().load() ? Status::Interrupted
+                      : deadline > 0 && monotonic_now() >= deadline ? Status::TimeLimit
+                                                                      : Status::NumericalFailure;
+    result.energy = std::numeric_limits<double>::quiet_NaN();
+    result.trajectory = {};
+    result.passage_times.clear();
+    if (result.order.empty() && !candidates.empty()) result.order = candidates[0].order;
+  }
+  result.nlp_solves = solves;
+  result.wall_time_s = monotonic_now() - began;
+  result.extra["params"] = options.to_json();
+  result.extra["seed"] = options.candidates.seed;
+  result.extra["best_rank"] = best_rank;
+  result.extra["candidate_summary"] = {{"segments_found", summary.segments_found},
+                                       {"orders_generated", summary.orders_generated},
+                                       {"distinct_orders", summary.distinct_orders},
+                                       {"evaluated", K}};
+  result.extra["candidates"] = std::move(evaluated);
+  if (interrupt_requested().load()) result.extra["interrupted"] = true;
+  return result;
+}
+
+}  // namespace multigoal

@@ -1,0 +1,38 @@
+#pragma once
+// The paper's biased-randomised multi-start (its section 3.1): candidate orders from
+// the geometry (candidate_orders.hpp), then the fixed-order optimiser on the best K of
+// them by turning angle, in worker processes; the lowest energy wins.
+
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "candidate_orders.hpp"
+#include "fixed_order_solver.hpp"
+#include "result.hpp"
+
+namespace multigoal {
+
+struct MultistartOptions {
+  CandidateOptions candidates;
+  int nlp_top = 30;          // K: candidates solved, best turning angle first
+  int jobs = 0;              // worker processes; 0 = number of cores
+  double time_limit_s = 0.0; // whole run, wall clock; 0 = none
+  FixedOrderOptions solve;   // per candidate (its own nlp.time_limit_s is a cap per solve)
+
+  void validate(const Instance& instance) const;  // throws InputError naming the option
+  nlohmann::json to_json() const;
+  int resolved_jobs() const;
+};
+
+// Progress lines for a person watching (stderr in the command line).
+using ProgressSink = std::function<void(const std::string&)>;
+
+// Result with method "multistart"; its extra fields hold "params", "seed",
+// "candidate_summary" and "candidates" (every evaluated order: rank, turning angle,
+// status, energy, solve time). Status: the best candidate's, or when none solved, the
+// first-ranked candidate's failure.
+Result run_multistart(const Instance& instance, const MultistartOptions& options, const ProgressSink& progress = {});
+
+}  // namespace multigoal
