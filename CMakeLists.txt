@@ -22,7 +22,8 @@ set_target_properties(PkgConfig::IPOPT PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIREC
 
 add_subdirectory(src)
 add_subdirectory(heuristic)
-# minlp/, baselines/, reports/ are added here as they land.
+add_subdirectory(reports)
+# minlp/ and baselines/ are added here as they land.
 add_subdirectory(src/cli)
 
 if(MULTIGOAL_BUILD_TESTS)

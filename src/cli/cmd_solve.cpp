@@ -50,7 +50,8 @@ Action register_solve(CLI::App& root) {
     const std::vector<int> order = parse_order(instance, args->order);
     args->options.validate(instance);
     if (!args->out.empty()) check_writable(args->out);
-    const Result r = solve_fixed_order(instance, order, args->options);
+    Result r = solve_fixed_order(instance, order, args->options);
+    if (args->order.rfind("reference:", 0) == 0) r.extra["order_source"] = args->order;
     if (!args->out.empty()) write_json_file(args->out, result_to_json(r));
     if (!args->quiet) print_summary(r);
     if (!has_solution(r.status))

@@ -23,6 +23,7 @@ using Action = std::function<int()>;
 Action register_solve(CLI::App& root);
 Action register_verify(CLI::App& root);
 Action register_heuristic(CLI::App& root);
+Action register_summary(CLI::App& root);
 
 // "12,11,10" or "reference:NAME" (an order stored in the instance). Throws InputError.
 std::vector<int> parse_order(const Instance& instance, const std::string& text);

@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   const Action solve = register_solve(root);
   const Action verify = register_verify(root);
   const Action heuristic = register_heuristic(root);
+  const Action summary = register_summary(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -76,6 +77,7 @@ int main(int argc, char** argv) {
     if (root.got_subcommand("solve")) return solve();
     if (root.got_subcommand("verify")) return verify();
     if (root.got_subcommand("heuristic")) return heuristic();
+    if (root.got_subcommand("summary")) return summary();
     return kExitBadInput;
   } catch (const multigoal::InputError& e) {
     std::cerr << "multigoal: " << e.what() << '\n';

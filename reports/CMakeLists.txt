@@ -1,0 +1,5 @@
+add_library(multigoal_reports
+  summary_table.cpp
+)
+target_include_directories(multigoal_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(multigoal_reports PUBLIC multigoal_core)

@@ -1,0 +1,39 @@
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "summary_table.hpp"
+
+namespace multigoal::cli {
+
+namespace {
+struct SummaryArgs {
+  std::vector<std::string> files;
+  std::string csv;
+};
+}  // namespace
+
+Action register_summary(CLI::App& root) {
+  auto args = std::make_shared<SummaryArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "summary", "Verify result files and tabulate them (Markdown on stdout): energy, gap to the best, time");
+  cmd->add_option("results", args->files, "Result JSON files")->required();
+  cmd->add_option("--csv", args->csv, "Also write the table as CSV here");
+
+  return [args]() {
+    if (!args->csv.empty()) check_writable(args->csv);
+    const auto rows = summarize_results(args->files, VerifyOptions{});
+    std::cout << summary_markdown(rows);
+    if (!args->csv.empty()) {
+      std::ofstream out(args->csv);
+      out << summary_csv(rows);
+      if (!out) throw InputError("cannot write '" + args->csv + "'");
+    }
+    for (const auto& row : rows)
+      if (!row.verified) std::cerr << "multigoal summary: " << row.file << ": " << row.verify_note << '\n';
+    return kExitSolved;
+  };
+}
+
+}  // namespace multigoal::cli
