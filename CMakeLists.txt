@@ -23,7 +23,8 @@ set_target_properties(PkgConfig::IPOPT PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIREC
 add_subdirectory(src)
 add_subdirectory(heuristic)
 add_subdirectory(reports)
-# minlp/ and baselines/ are added here as they land.
+add_subdirectory(baselines)
+# minlp/ is added here when it lands.
 add_subdirectory(src/cli)
 
 if(MULTIGOAL_BUILD_TESTS)

@@ -129,7 +129,9 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   int solves = 0;
   for (int i = 0; i < K; ++i) {
     const auto& o = outcomes[i];
-    nlohmann::json c = {{"rank", i + 1}, {"order", candidates[i].order}, {"turning_angle", candidates[i].turning_angle}};
+    nlohmann::json c = {{"rank", i + 1},         {"order", candidates[i].order},
+                        {"turning_angle", candidates[i].turning_angle},
+                        {"energy", nullptr},     {"solve_time_s", nullptr}};
     if (o.ticket < 0) {
       c["status"] = to_string(interrupt_requested().load() ? Status::Interrupted : Status::NotRun);
     } else if (!o.ok) {

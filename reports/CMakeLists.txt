@@ -1,5 +1,8 @@
 add_library(multigoal_reports
   summary_table.cpp
+  report_data.cpp
+  report_figures.cpp
+  report_write.cpp
 )
 target_include_directories(multigoal_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(multigoal_reports PUBLIC multigoal_core)

@@ -1,26 +1,14 @@
 #include "summary_table.hpp"
 
+#include "report_common.hpp"
+
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <sstream>
 
 namespace multigoal {
 
 namespace {
-
-std::string order_text(const std::vector<int>& order) {
-  std::string s;
-  for (int id : order) s += (s.empty() ? "" : " ") + std::to_string(id);
-  return s;
-}
-
-// A result's label: its method, plus where a fixed order came from ("order_source",
-// e.g. reference:paper-bonmin), so that rows of one instance stay distinguishable.
-std::string label_of(const Result& r) {
-  const auto it = r.extra.find("order_source");
-  return it != r.extra.end() && it->is_string() ? r.method + " " + it->get<std::string>() : r.method;
-}
 
 std::map<std::string, double> best_energy_by_instance(const std::vector<SummaryRow>& rows) {
   std::map<std::string, double> best;
@@ -30,12 +18,6 @@ std::map<std::string, double> best_energy_by_instance(const std::vector<SummaryR
     if (!fresh) it->second = std::min(it->second, row.result.energy);
   }
   return best;
-}
-
-std::string format(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
 }
 
 }  // namespace
@@ -79,9 +61,9 @@ std::string summary_markdown(const std::vector<SummaryRow>& rows) {
     const Result& r = row.result;
     const bool solved = has_solution(r.status);
     const auto b = best.find(r.instance.name);
-    const std::string gap = solved && b != best.end() ? format("%.2f%%", 100.0 * (r.energy - b->second) / b->second) : "";
+    const std::string gap = solved && b != best.end() ? format_number("%.2f%%", 100.0 * (r.energy - b->second) / b->second) : "";
     out << "| " << r.instance.name << " | " << label_of(r) << " | " << to_string(r.status) << " | "
-        << (solved ? format("%.6f", r.energy) : "") << " | " << gap << " | " << format("%.2f", r.wall_time_s) << " | "
+        << (solved ? format_number("%.6f", r.energy) : "") << " | " << gap << " | " << format_number("%.2f", r.wall_time_s) << " | "
         << r.nlp_solves << " | " << (row.verified ? "pass" : "FAIL: " + row.verify_note) << " | "
         << order_text(r.order) << " |\n";
   }
@@ -97,9 +79,9 @@ std::string summary_csv(const std::vector<SummaryRow>& rows) {
     const bool solved = has_solution(r.status);
     const auto b = best.find(r.instance.name);
     out << r.instance.name << ',' << label_of(r) << ',' << to_string(r.status) << ','
-        << (solved ? format("%.9g", r.energy) : "") << ','
-        << (solved && b != best.end() ? format("%.6f", 100.0 * (r.energy - b->second) / b->second) : "") << ','
-        << format("%.4f", r.wall_time_s) << ',' << r.nlp_solves << ',' << (row.verified ? "true" : "false") << ','
+        << (solved ? format_number("%.9g", r.energy) : "") << ','
+        << (solved && b != best.end() ? format_number("%.6f", 100.0 * (r.energy - b->second) / b->second) : "") << ','
+        << format_number("%.4f", r.wall_time_s) << ',' << r.nlp_solves << ',' << (row.verified ? "true" : "false") << ','
         << order_text(r.order) << ',' << row.file << '\n';
   }
   return out.str();

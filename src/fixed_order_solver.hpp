@@ -15,7 +15,10 @@ namespace multigoal {
 struct FixedOrderOptions {
   int segments = 4;                 // S, collocation segments per phase (README: convergence study)
   double min_phase_duration = 0.02; // [s], lower bound on the time between two visits
-  int samples = 2001;               // trajectory samples written to the result
+  // 4001 rather than the contract's minimum of 2001: verify replays torques linearly
+  // interpolated between samples, and on fast motions (random orders on LAT-18) 2001
+  // samples alone made the replay miss by 1.3 mm.
+  int samples = 4001;               // trajectory samples written to the result
   NlpOptions nlp;                   // tolerance, iteration and wall-clock limits
 
   // Throws InputError naming the option when a value is out of range for `instance`.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -79,11 +80,13 @@ WorkerPool::WorkerPool(int workers, Handler handler) : handler_(std::move(handle
 }
 
 WorkerPool::~WorkerPool() {
+  // Killed rather than sent EOF: children forked by a later pool hold copies of this
+  // pool's pipe ends, so an idle child here might never see EOF.
   for (auto& w : workers_) {
     if (w.pid <= 0) continue;
-    ::close(w.to_child);  // EOF: an idle child leaves its loop
+    ::close(w.to_child);
     ::close(w.from_child);
-    if (w.ticket >= 0) ::kill(w.pid, SIGKILL);
+    ::kill(w.pid, SIGKILL);
     int status = 0;
     ::waitpid(w.pid, &status, 0);
   }
@@ -92,6 +95,8 @@ WorkerPool::~WorkerPool() {
 void WorkerPool::spawn(Worker& w) {
   int down[2], up[2];
   if (::pipe(down) != 0 || ::pipe(up) != 0) throw std::runtime_error("WorkerPool: pipe failed");
+  // Output still buffered in the parent would otherwise be written again by a child.
+  std::fflush(nullptr);
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("WorkerPool: fork failed");
   if (pid == 0) {

@@ -4,7 +4,10 @@ add_executable(multigoal
   cmd_verify.cpp
   cmd_heuristic.cpp
   cmd_summary.cpp
+  cmd_baseline.cpp
+  cmd_report.cpp
+  cmd_paper.cpp
 )
-target_link_libraries(multigoal PRIVATE multigoal_heuristic multigoal_reports multigoal_core CLI11::CLI11)
+target_link_libraries(multigoal PRIVATE multigoal_baselines multigoal_heuristic multigoal_reports multigoal_core CLI11::CLI11)
 # The executable sits at the top of the build tree: build/multigoal.
 set_target_properties(multigoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -4,6 +4,7 @@
 // 0 solved, 1 internal error, 2 bad input, 3 no feasible point / check failed.
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ Action register_solve(CLI::App& root);
 Action register_verify(CLI::App& root);
 Action register_heuristic(CLI::App& root);
 Action register_summary(CLI::App& root);
+Action register_baseline(CLI::App& root);
+Action register_report(CLI::App& root);
+Action register_paper(CLI::App& root);
 
 // "12,11,10" or "reference:NAME" (an order stored in the instance). Throws InputError.
 std::vector<int> parse_order(const Instance& instance, const std::string& text);

@@ -65,6 +65,9 @@ int main(int argc, char** argv) {
   const Action verify = register_verify(root);
   const Action heuristic = register_heuristic(root);
   const Action summary = register_summary(root);
+  const Action baseline = register_baseline(root);
+  const Action report = register_report(root);
+  const Action paper = register_paper(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -78,6 +81,9 @@ int main(int argc, char** argv) {
     if (root.got_subcommand("verify")) return verify();
     if (root.got_subcommand("heuristic")) return heuristic();
     if (root.got_subcommand("summary")) return summary();
+    if (root.got_subcommand("baseline")) return baseline();
+    if (root.got_subcommand("report")) return report();
+    if (root.got_subcommand("paper")) return paper();
     return kExitBadInput;
   } catch (const multigoal::InputError& e) {
     std::cerr << "multigoal: " << e.what() << '\n';

@@ -1,0 +1,438 @@
+// Running a baseline: the ordering step, then the fixed-order optimiser on its order (in
+// this process), or on many orders (random, exhaustive) in worker processes.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <thread>
+
+#include "candidate_orders.hpp"
+#include "nlp_solve.hpp"
+#include "order_baselines.hpp"
+#include "worker_pool.hpp"
+
+namespace multigoal {
+
+using nlohmann::json;
+
+namespace {
+
+double monotonic_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Time a worker may overrun the run's deadline (Ipopt checks it once per iteration)
+// before it is killed.
+constexpr double kGrace_s = 2.0;
+constexpr int kMaxCount = 10000;
+constexpr int kBestOrdersKept = 10;
+
+bool is_reference(const std::string& method) { return method.rfind("reference:", 0) == 0; }
+
+std::string format_order(const std::vector<int>& order) {
+  std::string s;
+  for (int id : order) s += (s.empty() ? "" : " ") + std::to_string(id);
+  return s;
+}
+
+std::string format_number(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
+json energy_json(double e) { return std::isfinite(e) ? json(e) : json(nullptr); }
+
+// ---------------------------------------------------------------------------------------
+// Many orders, each solved by solve_fixed_order in a worker process.
+//
+// Replies are small (status, energy, iterations, solve time). A worker also sends the
+// full result when its energy is at most the best energy the parent knew when it
+// submitted the order: the final best (lowest energy, ties to the earlier order) is at
+// most every energy known at any time, so its full result always arrives, while only
+// the few orders that improved on the best so far ship a trajectory. Orders are
+// submitted a few at a time so that this threshold stays current and the time limit
+// stops submissions promptly.
+
+struct Record {
+  Status status = Status::NotRun;
+  double energy = std::numeric_limits<double>::quiet_NaN();
+  int iterations = 0;
+  double solve_time_s = 0.0;
+  std::string failure;
+  bool evaluated = false;  // a definite outcome: solved, or failed for a reason of its own
+};
+
+struct Batch {
+  std::vector<Record> records;
+  int best = -1;
+  std::optional<json> best_result;
+  int evaluated = 0, solved = 0, failed = 0, solves_run = 0;
+  bool interrupted = false;
+};
+
+Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>& orders,
+                  const BaselineOptions& options, double deadline, const BaselineProgress& progress,
+                  const std::string& label) {
+  const double began = monotonic_now();
+  const int total = static_cast<int>(orders.size());
+  const int workers = std::max(1, std::min(options.resolved_jobs(), total));
+  auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+
+  const FixedOrderOptions solve_options = options.solve;
+  auto handler = [&instance, solve_options](const json& task) -> json {
+    FixedOrderOptions o = solve_options;
+    const double task_deadline = task.value("deadline", 0.0);
+    if (task_deadline > 0) {
+      const double left = task_deadline - monotonic_now();
+      if (left <= 0) return {{"skipped", "time limit reached before this order started"}};
+      o.nlp.time_limit_s = o.nlp.time_limit_s > 0 ? std::min(o.nlp.time_limit_s, left) : left;
+    }
+    const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), o);
+    json reply = {{"status", to_string(r.status)},
+                  {"energy", has_solution(r.status) ? json(r.energy) : json(nullptr)},
+                  {"iterations", r.solver.value("iterations", 0)},
+                  {"solve_time_s", r.wall_time_s}};
+    const json& threshold = task["ship_if_at_most"];
+    if (has_solution(r.status) && (threshold.is_null() || r.energy <= threshold.get<double>()))
+      reply["result"] = result_to_json(r);
+    return reply;
+  };
+  double budget = 0.0;  // per task, only as a backstop against a hung solve
+  if (options.solve.nlp.time_limit_s > 0) budget = options.solve.nlp.time_limit_s + kGrace_s;
+  if (deadline > 0) budget = budget > 0 ? std::min(budget, options.time_limit_s + kGrace_s) : options.time_limit_s + kGrace_s;
+
+  Batch b;
+  b.records.resize(total);
+  std::vector<int> index_of_ticket;
+  int submitted = 0;
+  const bool line_per_solve = total <= 100;
+  bool final_line = false;
+  double last_line = began;
+  char line[1024];
+  // "<label>: 12/40320 solved or failed (0 failed)[, <last>], best so far E (order ...),
+  // 3.1 s elapsed, about 9000 s left"; `prefix` says why the run stopped, `last` what
+  // the order just finished gave.
+  auto report = [&](const std::string& prefix, const std::string& last) {
+    const double elapsed = monotonic_now() - began;
+    std::string best = "none yet";
+    if (b.best >= 0) {
+      best = format_number(b.records[b.best].energy);
+      if (!line_per_solve) best += " (order " + format_order(orders[b.best]) + ")";
+      else best += " (" + std::string(label == "random" ? "draw " : "order ") + std::to_string(b.best + 1) + ")";
+    }
+    std::string left;
+    if (b.evaluated > 0 && b.evaluated < total && !final_line) {
+      std::snprintf(line, sizeof line, ", about %.0f s left", elapsed / b.evaluated * (total - b.evaluated));
+      left = line;
+    }
+    std::snprintf(line, sizeof line, "%s%s: %d/%d solved or failed (%d failed)%s, best so far %s, %.1f s elapsed%s",
+                  prefix.c_str(), label.c_str(), b.evaluated, total, b.failed, last.c_str(), best.c_str(), elapsed,
+                  left.c_str());
+    say(line);
+    last_line = monotonic_now();
+  };
+
+  {
+    WorkerPool pool(workers, handler);
+    while (true) {
+      if (interrupt_requested().load()) {
+        b.interrupted = true;
+        break;  // the pool's destructor kills the solves still running
+      }
+      const bool past_deadline = deadline > 0 && monotonic_now() >= deadline;
+      if (past_deadline) pool.cancel_queued();
+      while (!past_deadline && submitted < total && pool.running() + pool.queued() < 2 * workers) {
+        json task = {{"order", orders[submitted]},
+                     {"deadline", deadline},
+                     {"ship_if_at_most", b.best >= 0 ? json(b.records[b.best].energy) : json(nullptr)}};
+        const int ticket = pool.submit(std::move(task), budget);
+        if (ticket >= static_cast<int>(index_of_ticket.size())) index_of_ticket.resize(ticket + 1, -1);
+        index_of_ticket[ticket] = submitted++;
+      }
+      // Finished outcomes come out of wait_any before it looks at running work, so the
+      // run ends only when it has nothing more to give.
+      std::optional<WorkerPool::Outcome> o = pool.wait_any(0.25);
+      if (!o && pool.running() == 0 && pool.queued() == 0 && (submitted == total || past_deadline)) break;
+      if (o) {
+        const int index = index_of_ticket.at(o->ticket);
+        Record& r = b.records[index];
+        const bool cut_by_deadline = deadline > 0 && monotonic_now() >= deadline;
+        if (!o->ok) {
+          ++b.solves_run;
+          r.failure = o->failure;
+          if (cut_by_deadline) {
+            r.status = Status::TimeLimit;
+          } else {
+            r.status = Status::NumericalFailure;
+            r.evaluated = true;
+          }
+        } else if (o->reply.contains("skipped")) {
+          r.status = Status::TimeLimit;
+          r.failure = o->reply["skipped"].get<std::string>();
+        } else {
+          ++b.solves_run;
+          r.status = status_from_string(o->reply.value("status", "not_run"));
+          r.iterations = o->reply.value("iterations", 0);
+          r.solve_time_s = o->reply.value("solve_time_s", 0.0);
+          if (has_solution(r.status)) {
+            r.energy = o->reply["energy"].get<double>();
+            r.evaluated = true;
+            const bool better = b.best < 0 || r.energy < b.records[b.best].energy ||
+                                (r.energy == b.records[b.best].energy && index < b.best);
+            if (better) {
+              b.best = index;
+              b.best_result.reset();
+              if (o->reply.contains("result")) b.best_result = std::move(o->reply["result"]);
+            }
+          } else if (r.status == Status::Interrupted || (r.status == Status::TimeLimit && cut_by_deadline)) {
+            // stopped from outside: not this order's own outcome
+          } else {
+            r.evaluated = true;
+          }
+        }
+        if (r.evaluated) {
+          ++b.evaluated;
+          if (has_solution(r.status)) ++b.solved;
+          else ++b.failed;
+        }
+        if (line_per_solve) {
+          const std::string what = has_solution(r.status) ? " " + format_number(r.energy)
+                                   : r.failure.empty()       ? std::string()
+                                                             : ": " + r.failure;
+          std::snprintf(line, sizeof line, ", %s %d %s%s (%.2f s)", label == "random" ? "draw" : "order", index + 1,
+                        to_string(r.status), what.c_str(), o->wall_time_s);
+          report("", line);
+        }
+      }
+      if (!line_per_solve && monotonic_now() - last_line >= options.progress_interval_s) report("", "");
+    }
+  }
+  if (!line_per_solve || b.evaluated < total) {
+    final_line = true;
+    report(b.interrupted                 ? "stopped by an interrupt: "
+           : b.evaluated < total         ? "stopped by the time limit: "
+                                         : "finished: ",
+           "");
+  }
+  return b;
+}
+
+Result unsolved_result(const Instance& instance, const std::vector<int>& order, Status status) {
+  Result r;
+  r.instance = instance;
+  r.status = status;
+  r.order = order;
+  r.energy = std::numeric_limits<double>::quiet_NaN();
+  return r;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The batch as a Result: the best order's solve when every order has its outcome;
+// otherwise (time limit, interrupt) status time_limit or interrupted with the best order
+// found so far, and its energy under "best_found".
+Result batch_result(const Instance& instance, const std::vector<std::vector<int>>& orders, Batch& b,
+                    const BaselineOptions& options, const BaselineProgress& progress) {
+  const int total = static_cast<int>(orders.size());
+  const bool complete = b.evaluated == total;
+  Result r;
+  if (b.best >= 0 && !b.best_result && complete) {
+    // Not expected (see solve_batch); re-solving in this process is safe now that the
+    // pool is gone.
+    if (progress) progress("re-solving the best order to obtain its trajectory");
+    const Result again = solve_fixed_order(instance, orders[b.best], options.solve);
+    ++b.solves_run;
+    if (has_solution(again.status)) b.best_result = result_to_json(again);
+  }
+  if (complete && b.best >= 0 && b.best_result) {
+    r = result_from_json(*b.best_result);
+  } else if (complete) {
+    const int shown = b.best >= 0 ? b.best : 0;
+    r = unsolved_result(instance, orders[shown], b.best >= 0 ? Status::NumericalFailure : b.records[0].status);
+  } else {
+    r = unsolved_result(instance, b.best >= 0 ? orders[b.best] : orders[0],
+                        b.interrupted || interrupt_requested().load() ? Status::Interrupted : Status::TimeLimit);
+    r.extra["best_found"] = b.best >= 0 ? json{{"order", orders[b.best]},
+                                               {"energy", b.records[b.best].energy},
+                                               {"status", to_string(b.records[b.best].status)}}
+                                        : json(nullptr);
+  }
+  r.instance = instance;
+  r.nlp_solves = b.solves_run;
+
+  std::vector<int> solved;
+  for (int i = 0; i < total; ++i)
+    if (has_solution(b.records[i].status)) solved.push_back(i);
+  std::sort(solved.begin(), solved.end(), [&](int x, int y) {
+    if (b.records[x].energy != b.records[y].energy) return b.records[x].energy < b.records[y].energy;
+    return x < y;
+  });
+  json best_orders = json::array();
+  for (int k = 0; k < std::min<int>(kBestOrdersKept, static_cast<int>(solved.size())); ++k)
+    best_orders.push_back({{"order", orders[solved[k]]}, {"energy", b.records[solved[k]].energy}});
+  r.extra["total"] = total;
+  r.extra["evaluated"] = b.evaluated;
+  r.extra["solved"] = b.solved;
+  r.extra["failed"] = b.failed;
+  r.extra["not_evaluated"] = total - b.evaluated;
+  r.extra["best_orders"] = std::move(best_orders);
+  if (b.interrupted || interrupt_requested().load()) r.extra["interrupted"] = true;
+
+  if (options.method == "random") {
+    // The floor: what the fixed-order optimiser gives on orders chosen with no regard to
+    // the geometry. An ordering method should beat the median comfortably and the best
+    // of the draws at least; failed draws count as worse than the worst.
+    json draws = json::array();
+    std::vector<double> energies;
+    for (int i = 0; i < total; ++i) {
+      const Record& rec = b.records[i];
+      json d = {{"draw", i + 1}, {"order", orders[i]}, {"status", to_string(rec.status)},
+                {"energy", energy_json(rec.energy)}, {"iterations", rec.iterations}, {"solve_time_s", rec.solve_time_s}};
+      if (!rec.failure.empty()) d["failure"] = rec.failure;
+      draws.push_back(std::move(d));
+      if (has_solution(rec.status)) energies.push_back(rec.energy);
+    }
+    json floor = {{"seed", options.seed}, {"count", total}, {"solved", b.solved}, {"failed", b.failed}};
+    floor["best"] = energies.empty() ? json(nullptr) : json(*std::min_element(energies.begin(), energies.end()));
+    floor["median"] = energies.empty() ? json(nullptr) : json(median(energies));
+    floor["worst"] = energies.empty() ? json(nullptr) : json(*std::max_element(energies.begin(), energies.end()));
+    floor["draws"] = std::move(draws);
+    r.extra["random"] = std::move(floor);
+  }
+  return r;
+}
+
+}  // namespace
+
+const std::vector<std::string>& baseline_method_names() {
+  static const std::vector<std::string> names = {"shortest-path", "min-turn", "nearest",
+                                                 "reference:NAME", "random", "exhaustive"};
+  return names;
+}
+
+int BaselineOptions::resolved_jobs() const {
+  if (jobs > 0) return jobs;
+  const unsigned cores = std::thread::hardware_concurrency();
+  return cores == 0 ? 1 : static_cast<int>(cores);
+}
+
+void BaselineOptions::validate(const Instance& instance) const {
+  const bool known = method == "shortest-path" || method == "min-turn" || method == "nearest" ||
+                     method == "random" || method == "exhaustive" || is_reference(method);
+  if (!known) {
+    std::string valid;
+    for (const auto& m : baseline_method_names()) valid += (valid.empty() ? "" : ", ") + m;
+    throw InputError("method: unknown method '" + method + "' (valid: " + valid + ")");
+  }
+  if (is_reference(method)) {
+    const std::string name = method.substr(std::string("reference:").size());
+    if (!instance.reference_orders.count(name)) {
+      std::string known_names;
+      for (const auto& [k, v] : instance.reference_orders) known_names += (known_names.empty() ? "" : ", ") + k;
+      throw InputError("method: instance '" + instance.name + "' has no reference order '" + name +
+                       "' (it has: " + (known_names.empty() ? "none" : known_names) + ")");
+    }
+  }
+  if (count < 1 || count > kMaxCount)
+    throw InputError("count must be in [1, " + std::to_string(kMaxCount) + "], got " + std::to_string(count));
+  if (jobs < 0 || jobs > 256) throw InputError("jobs must be in [0, 256] (0 = cores), got " + std::to_string(jobs));
+  if (!std::isfinite(time_limit_s) || time_limit_s < 0)
+    throw InputError("time-limit must be >= 0 (0 = none), got " + format_number(time_limit_s));
+  if (!(progress_interval_s > 0) || !std::isfinite(progress_interval_s))
+    throw InputError("progress interval must be > 0 s, got " + format_number(progress_interval_s));
+  if (memory_limit_bytes == 0) throw InputError("memory-limit must be > 0");
+  solve.validate(instance);
+  if (method == "shortest-path") check_shortest_path_fits(instance);
+  if (method == "min-turn") check_min_turn_fits(instance, memory_limit_bytes);
+  if (method == "exhaustive") check_exhaustive_fits(instance);
+}
+
+json BaselineOptions::to_json() const {
+  json j = {{"method", method}, {"jobs", resolved_jobs()}, {"time_limit_s", time_limit_s}, {"solve", solve.to_json()}};
+  if (method == "random") {
+    j["seed"] = seed;
+    j["count"] = count;
+  }
+  if (method == "min-turn") j["memory_limit_bytes"] = memory_limit_bytes;
+  return j;
+}
+
+Result run_baseline(const Instance& instance, const BaselineOptions& options, const BaselineProgress& progress) {
+  const double began = monotonic_now();
+  options.validate(instance);
+  const double deadline = options.time_limit_s > 0 ? began + options.time_limit_s : 0.0;
+  auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  const std::string& method = options.method;
+  json info = {{"method", method}};
+  Result r;
+
+  if (method == "random" || method == "exhaustive") {
+    const std::vector<std::vector<int>> orders =
+        method == "random" ? random_orders(instance, options.seed, options.count) : all_orders(instance);
+    const double ordering = monotonic_now() - began;
+    info["ordering_time_s"] = ordering;
+    if (method == "random") {
+      info["seed"] = options.seed;
+      info["count"] = options.count;
+    }
+    say(method + ": " + std::to_string(orders.size()) + " orders to solve on " +
+        std::to_string(std::min<int>(options.resolved_jobs(), static_cast<int>(orders.size()))) + " worker processes");
+    Batch batch = solve_batch(instance, orders, options, deadline, progress, method);
+    r = batch_result(instance, orders, batch, options, progress);
+  } else {
+    std::vector<int> order;
+    if (method == "shortest-path") {
+      order = shortest_path_order(instance);
+      info["objective"] = "path_length";
+      info["objective_value"] = path_length(instance, order);
+    } else if (method == "min-turn") {
+      info["table_bytes"] = min_turn_memory_estimate(static_cast<int>(instance.waypoints.size()));
+      order = min_turn_order(instance, options.memory_limit_bytes);
+      info["objective"] = "turning_angle";
+      info["objective_value"] = total_turning_angle(instance, order);
+    } else if (method == "nearest") {
+      order = nearest_neighbour_order(instance);
+    } else {
+      order = instance.reference_orders.at(method.substr(std::string("reference:").size()));
+    }
+    const double ordering = monotonic_now() - began;
+    info["ordering_time_s"] = ordering;
+    char line[256];
+    std::snprintf(line, sizeof line, "%s: order found in %.3f s; solving it", method.c_str(), ordering);
+    say(std::string(line) + ": " + format_order(order));
+
+    FixedOrderOptions o = options.solve;
+    bool out_of_time = false;
+    if (deadline > 0) {
+      const double left = deadline - monotonic_now();
+      if (left <= 0) out_of_time = true;
+      else o.nlp.time_limit_s = o.nlp.time_limit_s > 0 ? std::min(o.nlp.time_limit_s, left) : left;
+    }
+    if (interrupt_requested().load()) r = unsolved_result(instance, order, Status::Interrupted);
+    else if (out_of_time) r = unsolved_result(instance, order, Status::TimeLimit);
+    else r = solve_fixed_order(instance, order, o);
+  }
+
+  info["path_length"] = path_length(instance, r.order);
+  info["turning_angle"] = total_turning_angle(instance, r.order);
+  r.instance = instance;
+  r.method = "baseline:" + method;
+  r.wall_time_s = monotonic_now() - began;
+  r.extra["baseline"] = std::move(info);
+  r.extra["params"] = options.to_json();
+  return r;
+}
+
+}  // namespace multigoal

@@ -1,0 +1,35 @@
+#pragma once
+// Small pieces shared by the summary table and the report: a result's method label, an
+// order as text, printf-style number formatting.
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "result.hpp"
+
+namespace multigoal {
+
+// "12 11 10 ..."
+inline std::string order_text(const std::vector<int>& order) {
+  std::string s;
+  for (int id : order) s += (s.empty() ? "" : " ") + std::to_string(id);
+  return s;
+}
+
+// A result's label: its method, plus where a fixed order came from ("order_source",
+// e.g. reference:paper-bonmin), so that rows of one instance stay distinguishable:
+// "fixed-order reference:paper-bonmin".
+inline std::string label_of(const Result& r) {
+  const auto it = r.extra.find("order_source");
+  return it != r.extra.end() && it->is_string() ? r.method + " " + it->get<std::string>() : r.method;
+}
+
+// One number through printf, e.g. format_number("%.6f", e).
+inline std::string format_number(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+}  // namespace multigoal

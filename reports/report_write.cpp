@@ -1,0 +1,518 @@
+// The report's files: index.html (self-contained), index.md and results.csv, from one
+// set of tables so that the HTML and the Markdown say the same.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <system_error>
+
+#include <unistd.h>
+
+#include "report.hpp"
+#include "report_common.hpp"
+#include "report_figures.hpp"
+
+namespace multigoal {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// ---- one table, two renderings ----
+
+struct Cell {
+  Cell(std::string t, bool n = false, std::string c = {}) : text(std::move(t)), num(n), cls(std::move(c)) {}
+  std::string text;
+  bool num = false;       // right-aligned
+  std::string cls;        // extra CSS class: "bad", "good", "order", "dim", "strong"
+};
+
+struct Table {
+  std::vector<std::string> head;
+  std::vector<std::vector<Cell>> rows;
+  std::vector<bool> group_start;  // per row: first row of a group (a rule above it)
+  std::string cls;
+
+  void add(std::vector<Cell> row, bool starts_group = false) {
+    rows.push_back(std::move(row));
+    group_start.push_back(starts_group);
+  }
+};
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string md_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|') out += "\\|";
+    else if (c == '\n') out += ' ';
+    else out += c;
+  }
+  return out;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string html_table(const Table& t) {
+  std::ostringstream o;
+  o << "<table" << (t.cls.empty() ? "" : " class=\"" + t.cls + "\"") << ">\n<thead><tr>";
+  for (std::size_t c = 0; c < t.head.size(); ++c) {
+    const bool num = !t.rows.empty() && c < t.rows.front().size() && t.rows.front()[c].num;
+    o << (num ? "<th class=\"num\">" : "<th>") << html_escape(t.head[c]) << "</th>";
+  }
+  o << "</tr></thead>\n<tbody>\n";
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    o << (t.group_start[r] ? "<tr class=\"group\">" : "<tr>");
+    for (const auto& c : t.rows[r]) {
+      std::string cls = c.num ? "num" : "";
+      if (!c.cls.empty()) cls += (cls.empty() ? "" : " ") + c.cls;
+      o << "<td" << (cls.empty() ? "" : " class=\"" + cls + "\"") << ">" << html_escape(c.text) << "</td>";
+    }
+    o << "</tr>\n";
+  }
+  o << "</tbody>\n</table>\n";
+  return o.str();
+}
+
+std::string md_table(const Table& t) {
+  std::ostringstream o;
+  o << "|";
+  for (const auto& h : t.head) o << ' ' << md_escape(h) << " |";
+  o << "\n|";
+  for (std::size_t c = 0; c < t.head.size(); ++c) {
+    const bool num = !t.rows.empty() && c < t.rows.front().size() && t.rows.front()[c].num;
+    o << (num ? "---:|" : "---|");
+  }
+  o << '\n';
+  for (const auto& row : t.rows) {
+    o << "|";
+    for (const auto& c : row) o << ' ' << md_escape(c.text) << " |";
+    o << '\n';
+  }
+  return o.str();
+}
+
+// ---- numbers as text ----
+
+std::string energy_text(double e) { return format_number("%.6f", e); }
+std::string time_text(double t) { return format_number("%.3f", t); }
+std::string gap_text(double g) { return format_number("%.2f%%", g); }
+std::string opt_time(const std::optional<double>& t) { return t ? time_text(*t) : ""; }
+
+std::string status_text(const ReportEntry& e) {
+  return e.present ? to_string(e.result.status) : "missing";
+}
+
+std::string verify_text(const ReportEntry& e) {
+  if (!e.present) return "no result";
+  if (e.verified) return "pass";
+  if (!e.solved) return "no solution";
+  return "FAIL: " + e.verify_note;
+}
+
+std::string nodes_text(const std::optional<double>& n) { return n ? format_number("%.0f", *n) : ""; }
+
+// ---- the tables ----
+
+Table methods_table(const ReportData& d) {
+  Table t;
+  t.head = {"method", "instances with a result", "solved", "verified", "wins",
+            "shifted geometric mean of wall time [s] (shift 1 s)"};
+  auto row = [](const MethodSummary& m, const std::string& cls) {
+    return std::vector<Cell>{{m.label, false, cls},
+                             {std::to_string(m.results), true, cls},
+                             {std::to_string(m.solved), true, cls},
+                             {std::to_string(m.verified), true, cls},
+                             {std::to_string(m.wins), true, cls},
+                             {opt_time(m.sgm_time_s), true, cls}};
+  };
+  for (const auto& m : d.methods) t.add(row(m, ""));
+  t.add(row(d.virtual_best, "strong"), true);
+  return t;
+}
+
+Table virtual_best_table(const ReportData& d) {
+  Table t;
+  t.head = {"instance", "best known energy", "method", "wall time [s]", "order"};
+  for (const auto& inst : d.instances) {
+    if (inst.best_entry < 0) {
+      t.add({{inst.name}, {"none verified", true, "bad"}, {""}, {"", true}, {""}});
+      continue;
+    }
+    const ReportEntry& b = inst.entries[inst.best_entry];
+    std::string who;
+    for (const auto& w : inst.winners) who += (who.empty() ? "" : ", ") + w;
+    t.add({{inst.name}, {energy_text(b.result.energy), true}, {who},
+           {time_text(b.result.wall_time_s), true}, {order_text(b.result.order), false, "order"}});
+  }
+  return t;
+}
+
+Table results_table(const ReportData& d) {
+  Table t;
+  t.cls = "results";
+  t.head = {"instance", "method", "status", "energy", "gap to best", "wall time [s]", "NLP solves", "nodes",
+            "verify", "order"};
+  for (const auto& inst : d.instances) {
+    bool first = true;
+    for (const auto& e : inst.entries) {
+      const bool bad_status = !e.solved;
+      const std::string dup = e.files > 1 ? " (best of " + std::to_string(e.files) + " files)" : "";
+      std::vector<Cell> row{
+          {first ? inst.name : "", false, first ? "" : "dim"},
+          {e.label + dup},
+          {status_text(e), false, bad_status ? "bad" : ""},
+          {e.solved ? energy_text(e.result.energy) : "", true},
+          {e.gap_percent ? gap_text(*e.gap_percent) : "", true,
+           e.gap_percent && *e.gap_percent <= 1e-4 ? "good" : ""},
+          {e.present ? time_text(e.result.wall_time_s) : "", true},
+          {e.present ? std::to_string(e.result.nlp_solves) : "", true},
+          {nodes_text(e.nodes), true},
+          {verify_text(e), false, e.verified ? "" : "bad"},
+          {order_text(e.result.order), false, "order"}};
+      t.add(std::move(row), first);
+      first = false;
+    }
+  }
+  return t;
+}
+
+std::string paper_energy_text(const PaperEnergy& p) {
+  if (!p.run) return "not run";
+  if (!p.solved) return "no solution (" + p.status + ")";
+  return energy_text(p.energy) + (p.verified ? "" : " (not verified)");
+}
+
+Table paper_table(const ReportData& d) {
+  Table t;
+  t.cls = "paper";
+  t.head = {"instance", "order", "visit order", "energy under our model", "gap to our best",
+            "same as our best order"};
+  for (const auto& row : d.paper) {
+    const std::string best_name = row.best_label.empty() ? "our best" : "our best (" + row.best_label + ")";
+    t.add({{row.instance}, {best_name}, {row.best_order.empty() ? "none verified" : order_text(row.best_order), false, "order"},
+           {row.best_energy ? energy_text(*row.best_energy) : "", true}, {"", true}, {""}},
+          true);
+    auto paper_row = [&](const char* name, const std::vector<int>& order, const PaperEnergy& pe, bool matches) {
+      std::string gap;
+      if (pe.solved && row.best_energy) gap = gap_text(100.0 * (pe.energy - *row.best_energy) / *row.best_energy);
+      const std::string same = order.empty() || row.best_order.empty() ? "" : matches ? "yes" : "no";
+      t.add({{"", false, "dim"}, {name}, {order.empty() ? "not given" : order_text(order), false, "order"},
+             {paper_energy_text(pe), true, pe.solved ? "" : "bad"}, {gap, true}, {same, false, matches ? "good" : ""}});
+    };
+    paper_row("paper multi-start", row.paper_multistart, row.multistart, row.matches_multistart);
+    paper_row("paper Bonmin", row.paper_bonmin, row.bonmin, row.matches_bonmin);
+  }
+  return t;
+}
+
+Table claims_table(const ReportData& d) {
+  Table t;
+  t.head = {"instance", "the paper states", "quotient (denominator)", "paper", "measured (our model)", "verdict"};
+  for (const auto& c : d.claims)
+    t.add({{c.instance}, {c.paper_statement}, {c.formula}, {c.paper_value, true},
+           {c.measured_percent ? gap_text(*c.measured_percent) : "", true}, {c.verdict}});
+  return t;
+}
+
+Table profile_table(const ReportData& d) {
+  Table t;
+  t.head = {"method", "energy: ρ(1)", "ρ(1.01)", "ρ(1.05)", "ρ(∞)", "time: ρ(1)", "ρ(2)", "ρ(10)", "ρ(∞)"};
+  auto f = [](double v) { return format_number("%.2f", v); };
+  for (std::size_t k = 0; k < d.labels.size(); ++k) {
+    const ProfileCurve& e = d.energy_profile[k];
+    const ProfileCurve& tm = d.time_profile[k];
+    t.add({{d.labels[k]}, {f(profile_fraction(e, 1.0)), true}, {f(profile_fraction(e, 1.01)), true},
+           {f(profile_fraction(e, 1.05)), true}, {f(profile_fraction(e, INFINITY)), true},
+           {f(profile_fraction(tm, 1.0)), true}, {f(profile_fraction(tm, 2.0)), true},
+           {f(profile_fraction(tm, 10.0)), true}, {f(profile_fraction(tm, INFINITY)), true}});
+  }
+  return t;
+}
+
+// ---- figures ----
+
+struct InstanceFigures {
+  Figure workspace, motion;
+  std::string caption;  // which result is drawn
+};
+
+struct AllFigures {
+  std::vector<InstanceFigures> per_instance;  // parallel to ReportData::instances
+  Figure energy_profile, time_profile;
+  std::string note;   // the program is not there / disabled; empty otherwise
+  bool all_drawn = true;
+  std::string first_failure;
+};
+
+AllFigures draw_figures(const ReportData& d, const std::string& out_dir, const ReportOptions& options) {
+  const std::string fig_dir = out_dir + "/figures";
+  if (!options.gnuplot.empty()) {
+    std::error_code ec;
+    fs::create_directories(fig_dir, ec);
+  }
+  GnuplotRunner gp(options.gnuplot, fig_dir, options.gnuplot_timeout_s);
+  AllFigures all;
+  std::set<std::string> stems;
+  auto unique_stem = [&stems](const std::string& base) {
+    std::string s = base;
+    for (int i = 2; !stems.insert(s).second; ++i) s = base + "-" + std::to_string(i);
+    return s;
+  };
+  auto track = [&all](const Figure& f) {
+    if (f.drawn()) return;
+    all.all_drawn = false;
+    if (all.first_failure.empty()) all.first_failure = f.note;
+  };
+  for (const auto& inst : d.instances) {
+    InstanceFigures f;
+    const std::string stem = unique_stem(figure_stem(inst.name));
+    f.workspace.name = "workspace-" + stem;
+    f.motion.name = "motion-" + stem;
+    if (inst.figure_entry < 0) {
+      f.workspace.note = f.motion.note = "no figure: no result with a solution for " + inst.name;
+    } else {
+      const ReportEntry& e = inst.entries[inst.figure_entry];
+      f.caption = e.label + ", energy " + energy_text(e.result.energy) + (e.verified ? "" : " (not verified)") +
+                  ", order " + order_text(e.result.order);
+      f.workspace = gp.draw(f.workspace.name, workspace_script(inst, e, f.workspace.name + ".svg"));
+      f.motion = gp.draw(f.motion.name, motion_script(inst, e, f.motion.name + ".svg"));
+      track(f.workspace);
+      track(f.motion);
+    }
+    all.per_instance.push_back(std::move(f));
+  }
+  if (!d.instances.empty() && !d.labels.empty()) {
+    // energy ratios are usually within a few % of 1: a linear axis, unless they spread wider
+    double largest = 1.0;
+    for (const auto& c : d.energy_profile)
+      for (double r : c.ratios) largest = std::max(largest, r);
+    const bool log_energy = largest > 2.0;
+    all.energy_profile = gp.draw(
+        "profile-energy",
+        profile_script(d.energy_profile, "Performance profile: energy",
+                       std::string("τ  (energy / best known energy") + (log_energy ? ", log scale)" : ")"),
+                       log_energy, "profile-energy.svg"));
+    all.time_profile = gp.draw("profile-time", profile_script(d.time_profile,
+                               "Performance profile: wall time", "τ  (wall time / fastest verified solution, log scale)", true,
+                               "profile-time.svg"));
+    track(all.energy_profile);
+    track(all.time_profile);
+  } else {
+    all.energy_profile.note = all.time_profile.note = "no profile: no results";
+  }
+  if (!gp.available()) all.note = gp.unavailable_note();
+  return all;
+}
+
+std::string html_figure(const Figure& f, const std::string& cls, const std::string& caption) {
+  if (!f.drawn()) return "<p class=\"nofig\">" + html_escape(f.note) + "</p>\n";
+  return "<figure class=\"" + cls + "\" id=\"" + f.name + "\">\n" + inline_svg(f.svg, f.name + "-", caption) +
+         "\n<figcaption>" + html_escape(caption) + "</figcaption>\n</figure>\n";
+}
+
+std::string md_figure(const Figure& f, const std::string& caption) {
+  if (!f.drawn()) return "*" + md_escape(f.note) + "*\n\n";
+  return "![" + md_escape(caption) + "](" + f.file + ")\n\n";
+}
+
+// ---- the words around the tables ----
+
+std::string definitions(const ReportOptions& o) {
+  const VerifyOptions& v = o.verify;
+  return "Every result is replayed by verify (RK4 from the start at rest, tolerances: waypoint " +
+         format_number("%g", v.waypoint_tolerance) + " m, goal " + format_number("%g", v.goal_tolerance) +
+         " m, final speed " + format_number("%g", v.final_speed_tolerance) + " rad/s, energy " +
+         format_number("%g", v.energy_relative_tolerance) +
+         " relative). The best known energy of an instance is the lowest energy among its results that have a "
+         "solution (optimal/acceptable) and pass verify; gap = (E - E_best) / E_best. A failed or unverified "
+         "result has no gap. A method wins an instance when its verified energy is within 1e-6 (relative) of "
+         "the best. The virtual best takes, per instance, the best verified result of any method. Wall times "
+         "are summarised by the shifted geometric mean exp(mean(ln(t + 1 s))) - 1 s over the instances where "
+         "the method has a result (any status).";
+}
+
+const char* kProfileText =
+    "Dolan-Moré performance profiles over all instances of the report: rho_s(tau) is the fraction of "
+    "instances on which method s has a ratio <= tau. Energy: ratio E / E_best (best known energy). Time: "
+    "ratio t / t_min, t_min the least wall time among the verified solutions of the instance (times below 1 ms "
+    "count as 1 ms); logarithmic tau axis. A missing, failed or unverified result never reaches any tau.";
+
+const char* kCss = R"(body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;margin:1.5em auto;max-width:1200px;padding:0 1em;color:#222;line-height:1.4}
+h1{font-size:1.6em;margin-bottom:.2em}h2{margin-top:1.8em;border-bottom:1px solid #ccc;padding-bottom:.2em}h3{margin-top:1.4em}
+nav a{margin-right:1em}
+table{border-collapse:collapse;margin:.6em 0 1.2em;font-size:.9em}
+th,td{padding:.25em .6em;border-bottom:1px solid #e4e4e4;vertical-align:top}
+th{background:#f3f4f6;text-align:left;border-bottom:2px solid #bbb}th.num{text-align:right}
+td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
+td.order{font-family:ui-monospace,Menlo,Consolas,monospace;font-size:.85em}
+td.bad{color:#b00020}td.good{color:#1b7a1b}td.dim{color:#999}td.strong{font-weight:bold}
+tr.group td{border-top:2px solid #bbb}
+figure{display:inline-block;margin:.5em 1em .5em 0;vertical-align:top}
+figure svg{max-width:100%;height:auto;border:1px solid #ddd}
+figcaption{font-size:.85em;color:#444;max-width:640px}
+.note,.nofig{background:#fff6e0;border-left:4px solid #e0a000;padding:.4em .8em}
+ul.notes li{margin:.2em 0}
+p.small{font-size:.9em;color:#444}
+)";
+
+void write_text_file(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw InputError("cannot write to '" + path + "'");
+    out << text;
+    if (!out.flush()) throw InputError("writing '" + path + "' failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError("cannot write to '" + path + "'");
+  }
+}
+
+}  // namespace
+
+std::string report_csv(const ReportData& d) {
+  std::ostringstream o;
+  o << "instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,nodes,verified,order,file\n";
+  for (const auto& inst : d.instances)
+    for (const auto& e : inst.entries) {
+      o << csv_field(inst.name) << ',' << csv_field(e.label) << ',' << status_text(e) << ','
+        << (e.solved ? format_number("%.9g", e.result.energy) : "") << ','
+        << (e.gap_percent ? format_number("%.6f", *e.gap_percent) : "") << ','
+        << (e.present ? format_number("%.4f", e.result.wall_time_s) : "") << ','
+        << (e.present ? std::to_string(e.result.nlp_solves) : "") << ',' << nodes_text(e.nodes) << ','
+        << (e.verified ? "true" : "false") << ',' << csv_field(order_text(e.result.order)) << ','
+        << csv_field(e.file) << '\n';
+    }
+  return o.str();
+}
+
+ReportSummary write_report(const std::vector<std::string>& inputs, const std::string& out_dir,
+                           const ReportOptions& options) {
+  if (out_dir.empty()) throw InputError("report: --out: no output folder given");
+  const std::vector<std::string> files = expand_report_inputs(inputs);
+  {
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (ec || !fs::is_directory(out_dir))
+      throw InputError("report: --out: cannot create folder '" + out_dir + "'" + (ec ? ": " + ec.message() : ""));
+    check_writable(out_dir + "/index.html");
+  }
+  const ReportData d = build_report_data(files, options.verify);
+  const AllFigures figs = draw_figures(d, out_dir, options);
+
+  ReportSummary summary;
+  summary.files = d.files;
+  summary.results = d.results;
+  summary.instances = static_cast<int>(d.instances.size());
+  summary.methods = static_cast<int>(d.labels.size());
+  summary.skipped = d.skipped;
+  summary.notes = d.notes;
+  summary.figures_drawn = figs.all_drawn;
+  summary.figures_note = figs.note.empty() ? figs.first_failure : figs.note;
+  if (!summary.figures_note.empty()) summary.notes.push_back(summary.figures_note);
+
+  const std::string overview = std::to_string(d.files) + " input files, " + std::to_string(d.results) +
+                               " results read" +
+                               (d.skipped.empty() ? "" : ", " + std::to_string(d.skipped.size()) + " skipped") +
+                               "; " + std::to_string(d.instances.size()) + " instances, " +
+                               std::to_string(d.labels.size()) + " methods.";
+  const Table t_methods = methods_table(d), t_best = virtual_best_table(d), t_results = results_table(d),
+              t_paper = paper_table(d), t_claims = claims_table(d), t_profile = profile_table(d);
+
+  // ---- HTML ----
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>"
+    << html_escape(options.title) << "</title>\n<style>\n" << kCss << "</style>\n</head>\n<body>\n"
+    << "<h1>" << html_escape(options.title) << "</h1>\n<p>" << html_escape(overview) << "</p>\n"
+    << "<nav><a href=\"#summary\">Summary</a><a href=\"#instances\">Per instance</a>"
+       "<a href=\"#paper\">Paper reproduction</a><a href=\"#profiles\">Profiles</a>"
+       "<a href=\"#figures\">Figures</a><a href=\"#notes\">Notes</a></nav>\n";
+  if (!figs.note.empty()) h << "<p class=\"note\">" << html_escape(figs.note) << "</p>\n";
+  h << "<h2 id=\"summary\">Summary</h2>\n<p class=\"small\">" << html_escape(definitions(options)) << "</p>\n"
+    << html_table(t_methods) << "<h3>Virtual best per instance</h3>\n" << html_table(t_best);
+  h << "<h2 id=\"instances\">Results per instance</h2>\n" << html_table(t_results);
+  h << "<h2 id=\"paper\">Paper reproduction</h2>\n"
+    << "<p class=\"small\">Our best order (the virtual best) next to the paper's two orders, each solved by our "
+       "fixed-order optimiser (results labelled fixed-order reference:paper-multistart / "
+       "reference:paper-bonmin; \"not run\" when there is none).</p>\n"
+    << html_table(t_paper) << "<h3>The paper's stated comparisons</h3>\n" << html_table(t_claims);
+  h << "<h2 id=\"profiles\">Performance profiles</h2>\n<p class=\"small\">" << html_escape(kProfileText) << "</p>\n"
+    << html_table(t_profile) << html_figure(figs.energy_profile, "profile", "Performance profile of energy")
+    << html_figure(figs.time_profile, "profile", "Performance profile of wall time");
+  h << "<h2 id=\"figures\">Figures per instance</h2>\n"
+    << "<p class=\"small\">For each instance its best result: the workspace (waypoints numbered by id, start "
+       "and goal, the end-effector path, the arm drawn at each passage time; equal axis scales), and the joint "
+       "velocities and torques against time with the passage times dashed.</p>\n";
+  for (std::size_t i = 0; i < d.instances.size(); ++i) {
+    const auto& f = figs.per_instance[i];
+    h << "<h3 id=\"fig-" << html_escape(f.workspace.name.substr(10)) << "\">" << html_escape(d.instances[i].name)
+      << "</h3>\n";
+    if (!f.caption.empty()) h << "<p class=\"small\">" << html_escape(f.caption) << "</p>\n";
+    h << html_figure(f.workspace, "workspace", d.instances[i].name + ": workspace")
+      << html_figure(f.motion, "motion", d.instances[i].name + ": joint velocities and torques");
+  }
+  h << "<h2 id=\"notes\">Notes</h2>\n";
+  if (summary.notes.empty()) {
+    h << "<p>None: every result was read and passed verify, and no method is missing.</p>\n";
+  } else {
+    h << "<ul class=\"notes\">\n";
+    for (const auto& n : summary.notes) h << "<li>" << html_escape(n) << "</li>\n";
+    h << "</ul>\n";
+  }
+  h << "</body>\n</html>\n";
+
+  // ---- Markdown ----
+  std::ostringstream m;
+  m << "# " << options.title << "\n\n" << overview << "\n\n";
+  if (!figs.note.empty()) m << "> " << figs.note << "\n\n";
+  m << "## Summary\n\n" << definitions(options) << "\n\n" << md_table(t_methods) << "\n### Virtual best per instance\n\n"
+    << md_table(t_best) << "\n## Results per instance\n\n" << md_table(t_results)
+    << "\n## Paper reproduction\n\n" << md_table(t_paper) << "\n### The paper's stated comparisons\n\n"
+    << md_table(t_claims) << "\n## Performance profiles\n\n" << kProfileText << "\n\n" << md_table(t_profile) << '\n'
+    << md_figure(figs.energy_profile, "performance profile of energy")
+    << md_figure(figs.time_profile, "performance profile of wall time") << "## Figures per instance\n\n";
+  for (std::size_t i = 0; i < d.instances.size(); ++i) {
+    const auto& f = figs.per_instance[i];
+    m << "### " << d.instances[i].name << "\n\n";
+    if (!f.caption.empty()) m << f.caption << "\n\n";
+    m << md_figure(f.workspace, d.instances[i].name + " workspace")
+      << md_figure(f.motion, d.instances[i].name + " joint velocities and torques");
+  }
+  m << "## Notes\n\n";
+  if (summary.notes.empty()) m << "None.\n";
+  for (const auto& n : summary.notes) m << "- " << md_escape(n) << '\n';
+
+  summary.html_path = out_dir + "/index.html";
+  summary.markdown_path = out_dir + "/index.md";
+  summary.csv_path = out_dir + "/results.csv";
+  write_text_file(summary.html_path, h.str());
+  write_text_file(summary.markdown_path, m.str());
+  write_text_file(summary.csv_path, report_csv(d));
+  return summary;
+}
+
+}  // namespace multigoal

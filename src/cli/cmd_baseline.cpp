@@ -1,0 +1,89 @@
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "order_baselines.hpp"
+
+namespace multigoal::cli {
+
+namespace {
+struct BaselineArgs {
+  std::string instance_path, out;
+  BaselineOptions options;
+  double memory_limit_mib = static_cast<double>(kDefaultMinTurnMemoryLimit >> 20);
+  bool quiet = false;
+};
+
+void print_summary(const Result& r) {
+  const auto& b = r.extra["baseline"];
+  std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
+  std::printf("method:        %s (ordering step %.3f s)\n", r.method.c_str(), b.value("ordering_time_s", 0.0));
+  std::printf("order:         %s\n", format_order(r.order).c_str());
+  std::printf("geometry:      path length %.6f m, turning angle %.6f rad\n", b.value("path_length", 0.0),
+              b.value("turning_angle", 0.0));
+  std::printf("status:        %s\n", to_string(r.status));
+  if (has_solution(r.status)) std::printf("energy:        %.6f N^2 m^2 s\n", r.energy);
+  else std::printf("energy:        none (no solution)\n");
+  if (r.extra.contains("best_found") && r.extra["best_found"].is_object())
+    std::printf("best found:    %.6f N^2 m^2 s (not every order was solved)\n",
+                r.extra["best_found"].value("energy", 0.0));
+  if (r.extra.contains("total"))
+    std::printf("orders:        %d evaluated of %d (%d solved, %d failed)\n", r.extra.value("evaluated", 0),
+                r.extra.value("total", 0), r.extra.value("solved", 0), r.extra.value("failed", 0));
+  if (r.extra.contains("random")) {
+    const auto& f = r.extra["random"];
+    auto num = [&](const char* key) { return f[key].is_number() ? f[key].get<double>() : NAN; };
+    std::printf("random floor:  best %.6f, median %.6f, worst %.6f over %d solved draws (seed %llu)\n", num("best"),
+                num("median"), num("worst"), f.value("solved", 0),
+                static_cast<unsigned long long>(f.value("seed", std::uint64_t{0})));
+  }
+  std::printf("NLP solves:    %d\n", r.nlp_solves);
+  std::printf("wall time:     %.3f s\n", r.wall_time_s);
+}
+}  // namespace
+
+Action register_baseline(CLI::App& root) {
+  auto args = std::make_shared<BaselineArgs>();
+  auto& o = args->options;
+  CLI::App* cmd = root.add_subcommand("baseline", "Ordering baselines, each order solved by the fixed-order optimiser");
+  cmd->add_option("instance", args->instance_path, "Instance JSON file")->required();
+  cmd->add_option("--method", o.method,
+                  "shortest-path (Held-Karp, <= 20 waypoints), min-turn (least total turning angle), nearest, "
+                  "reference:NAME (an order stored in the instance), random (--count seeded orders: a floor), "
+                  "exhaustive (every order, <= 8 waypoints)")
+      ->required();
+  cmd->add_option("--seed", o.seed, "Random seed (random)")->capture_default_str();
+  cmd->add_option("--count", o.count, "Random orders drawn and solved (random)")->capture_default_str();
+  cmd->add_option("--jobs", o.jobs, "Worker processes for random and exhaustive (0: number of cores)")
+      ->capture_default_str();
+  cmd->add_option("--time-limit", o.time_limit_s, "Wall-clock limit for the whole run [s] (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--segments", o.solve.segments, "Collocation segments per phase")->capture_default_str();
+  cmd->add_option("--memory-limit", args->memory_limit_mib, "Memory for the min-turn table [MiB]")
+      ->capture_default_str();
+  cmd->add_option("--progress-interval", o.progress_interval_s, "Seconds between progress lines (exhaustive)")
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "Write the result JSON here");
+  cmd->add_flag("--quiet", args->quiet, "No progress on stderr and no summary on stdout");
+
+  return [args]() {
+    const Instance instance = load_instance(args->instance_path);
+    const double mib = args->memory_limit_mib;
+    if (!(mib >= 1.0 && mib <= 1048576.0))
+      throw InputError("memory-limit must be in [1, 1048576] MiB, got " + std::to_string(mib));
+    args->options.memory_limit_bytes = static_cast<std::size_t>(mib * 1048576.0);
+    args->options.validate(instance);
+    if (!args->out.empty()) check_writable(args->out);
+    BaselineProgress progress;
+    if (!args->quiet) progress = [](const std::string& line) { std::cerr << "[baseline] " << line << std::endl; };
+    const Result r = run_baseline(instance, args->options, progress);
+    if (!args->out.empty()) write_json_file(args->out, result_to_json(r));
+    if (!args->quiet) print_summary(r);
+    if (!has_solution(r.status))
+      std::cerr << "multigoal baseline: no solution: " << to_string(r.status) << '\n';
+    return exit_code(r.status);
+  };
+}
+
+}  // namespace multigoal::cli

@@ -1,0 +1,399 @@
+// The report generator on result files made here by solving two tiny instances
+// (tests/fixtures/report/tiny-*.json, 2 and 3 waypoints, a fraction of a second each),
+// plus committed fixtures: a failed result (status iteration_limit, energy null), a file
+// that is not a result and a truncated one.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "fixed_order_solver.hpp"
+#include "report.hpp"
+#include "report_figures.hpp"
+#include "result.hpp"
+
+namespace multigoal {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kFixtures = fs::path(MULTIGOAL_INSTANCES_DIR).parent_path() / "tests" / "fixtures" / "report";
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int count_of(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + what.size())) ++n;
+  return n;
+}
+
+bool gnuplot_available() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
+
+// A CSV line split on commas, with "quoted, fields" as the writer makes them.
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') out.back() += '"', ++i;
+      else if (c == '"') quoted = false;
+      else out.back() += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
+struct Solved {
+  std::string file;
+  double energy;
+};
+
+class Report : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string pattern = (fs::temp_directory_path() / "multigoal-report-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+    fs::create_directories(dir_ / "results");
+    const Instance lin = load_instance((kFixtures / "tiny-lin18b.json").string());
+    const Instance tiny = load_instance((kFixtures / "tiny-2.json").string());
+    // LIN-18B (tiny): the paper's two orders by reference, and a "multistart" result
+    lin_ms_ = solve(lin, {3, 1, 2}, "fixed-order", "reference:paper-multistart", "lin-ms.json");
+    lin_bon_ = solve(lin, {1, 3, 2}, "fixed-order", "reference:paper-bonmin", "lin-bon.json");
+    lin_heur_ = solve(lin, {2, 1, 3}, "multistart", "", "lin-heur.json");
+    // TINY-2: a fixed order, and two files for the multistart label (the better is kept)
+    tiny_fixed_ = solve(tiny, {1, 2}, "fixed-order", "", "tiny-fixed.json");
+    tiny_heur_a_ = solve(tiny, {1, 2}, "multistart", "", "tiny-heur-a.json");
+    tiny_heur_b_ = solve(tiny, {2, 1}, "multistart", "", "tiny-heur-b.json");
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  static Solved solve(const Instance& inst, const std::vector<int>& order, const std::string& method,
+                      const std::string& source, const std::string& name) {
+    Result r = solve_fixed_order(inst, order, FixedOrderOptions{});
+    EXPECT_TRUE(has_solution(r.status)) << name;
+    r.method = method;
+    if (!source.empty()) r.extra["order_source"] = source;
+    const std::string file = (dir_ / "results" / name).string();
+    write_json_file(file, result_to_json(r));
+    return {file, r.energy};
+  }
+
+  // Every solved file, the failed one, and the two bad files.
+  static std::vector<std::string> all_inputs() {
+    return {lin_ms_.file,      lin_bon_.file,       lin_heur_.file,
+            tiny_fixed_.file,  tiny_heur_a_.file,   tiny_heur_b_.file,
+            (kFixtures / "failed-bnb.json").string(), (kFixtures / "not-a-result.json").string(),
+            (kFixtures / "broken.json").string()};
+  }
+
+  static const ReportEntry& entry(const ReportData& d, const std::string& instance, const std::string& label) {
+    for (const auto& inst : d.instances)
+      for (const auto& e : inst.entries)
+        if (inst.name == instance && e.label == label) return e;
+    throw std::runtime_error("no entry " + instance + " / " + label);
+  }
+
+  static inline fs::path dir_;
+  static inline Solved lin_ms_, lin_bon_, lin_heur_, tiny_fixed_, tiny_heur_a_, tiny_heur_b_;
+};
+
+TEST_F(Report, GapsAgainstTheBestVerifiedEnergy) {
+  const ReportData d = build_report_data(all_inputs(), VerifyOptions{});
+  EXPECT_EQ(d.files, 9);
+  EXPECT_EQ(d.results, 7);
+  ASSERT_EQ(d.skipped.size(), 2u);
+  ASSERT_EQ(d.instances.size(), 2u);
+  EXPECT_EQ(d.labels, (std::vector<std::string>{"bnb", "fixed-order", "fixed-order reference:paper-bonmin",
+                                                "fixed-order reference:paper-multistart", "multistart"}));
+
+  // LIN-18B: best of the three solved results, by hand
+  const double best_lin = std::min({lin_ms_.energy, lin_bon_.energy, lin_heur_.energy});
+  ASSERT_TRUE(d.instances[0].best_energy.has_value());
+  EXPECT_EQ(d.instances[0].name, "LIN-18B");
+  EXPECT_DOUBLE_EQ(*d.instances[0].best_energy, best_lin);
+  const std::pair<std::string, double> lin[] = {{"fixed-order reference:paper-multistart", lin_ms_.energy},
+                                                {"fixed-order reference:paper-bonmin", lin_bon_.energy},
+                                                {"multistart", lin_heur_.energy}};
+  for (const auto& [label, energy] : lin) {
+    const ReportEntry& e = entry(d, "LIN-18B", label);
+    EXPECT_TRUE(e.verified) << label << ": " << e.verify_note;
+    ASSERT_TRUE(e.gap_percent.has_value()) << label;
+    EXPECT_NEAR(*e.gap_percent, 100.0 * (energy - best_lin) / best_lin, 1e-9) << label;
+  }
+  // the failed result: shown, no gap, not verified, its nodes read
+  const ReportEntry& bnb = entry(d, "LIN-18B", "bnb");
+  EXPECT_TRUE(bnb.present);
+  EXPECT_EQ(bnb.result.status, Status::IterationLimit);
+  EXPECT_FALSE(bnb.solved);
+  EXPECT_FALSE(bnb.verified);
+  EXPECT_FALSE(bnb.gap_percent.has_value());
+  ASSERT_TRUE(bnb.nodes.has_value());
+  EXPECT_EQ(*bnb.nodes, 40.0);
+
+  // TINY-2: two multistart files, the lower energy kept; a fixed order; bnb missing
+  const double tiny_heur = std::min(tiny_heur_a_.energy, tiny_heur_b_.energy);
+  const double best_tiny = std::min(tiny_heur, tiny_fixed_.energy);
+  const ReportEntry& ms = entry(d, "TINY-2", "multistart");
+  EXPECT_EQ(ms.files, 2);
+  EXPECT_DOUBLE_EQ(ms.result.energy, tiny_heur);
+  EXPECT_NEAR(*entry(d, "TINY-2", "fixed-order").gap_percent, 100.0 * (tiny_fixed_.energy - best_tiny) / best_tiny,
+              1e-9);
+  EXPECT_NEAR(*ms.gap_percent, 100.0 * (tiny_heur - best_tiny) / best_tiny, 1e-9);
+  EXPECT_FALSE(entry(d, "TINY-2", "bnb").present);
+
+  // wins and the virtual best
+  for (const auto& m : d.methods)
+    if (m.label == "multistart") {
+      EXPECT_EQ(m.results, 2);
+      EXPECT_EQ(m.wins, (tiny_heur <= best_tiny * (1 + 1e-6) ? 1 : 0) + (lin_heur_.energy <= best_lin ? 1 : 0));
+    } else if (m.label == "bnb") {
+      EXPECT_EQ(m.results, 1);
+      EXPECT_EQ(m.solved, 0);
+      EXPECT_EQ(m.wins, 0);
+    }
+  EXPECT_EQ(d.virtual_best.wins, 2);
+  ASSERT_TRUE(d.virtual_best.sgm_time_s.has_value());
+
+  // notes: the duplicate, the missing methods, the failure and the skipped files
+  std::string notes;
+  for (const auto& n : d.notes) notes += n + "\n";
+  EXPECT_NE(notes.find("TINY-2 / multistart: 2 result files"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("TINY-2: no result for method 'bnb' (missing)"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("LIN-18B / bnb: no solution (status iteration_limit)"), std::string::npos) << notes;
+  EXPECT_EQ(count_of(notes, "skipped: "), 2) << notes;
+
+  // the energy profile: ratio E / E_best per verified result, failures never reach
+  const auto& prof = d.energy_profile[4];  // multistart
+  ASSERT_EQ(prof.label, "multistart");
+  ASSERT_EQ(prof.ratios.size(), 2u);
+  EXPECT_EQ(prof.instances, 2);
+  EXPECT_DOUBLE_EQ(profile_fraction(d.energy_profile[0], INFINITY), 0.0);  // bnb never solves
+  EXPECT_DOUBLE_EQ(profile_fraction(prof, 1e9), 1.0);
+}
+
+TEST_F(Report, PaperTableAndStatedComparisons) {
+  const ReportData d = build_report_data(all_inputs(), VerifyOptions{});
+  ASSERT_EQ(d.paper.size(), 1u);  // only LIN-18B carries reference orders
+  const PaperRow& row = d.paper[0];
+  EXPECT_EQ(row.paper_multistart, (std::vector<int>{3, 1, 2}));
+  EXPECT_EQ(row.paper_bonmin, (std::vector<int>{1, 3, 2}));
+  EXPECT_DOUBLE_EQ(row.multistart.energy, lin_ms_.energy);
+  EXPECT_DOUBLE_EQ(row.bonmin.energy, lin_bon_.energy);
+  // the best order is the virtual best's
+  const double best = std::min({lin_ms_.energy, lin_bon_.energy, lin_heur_.energy});
+  ASSERT_TRUE(row.best_energy.has_value());
+  EXPECT_DOUBLE_EQ(*row.best_energy, best);
+  EXPECT_EQ(row.matches_multistart, best == lin_ms_.energy);
+  EXPECT_EQ(row.matches_bonmin, best == lin_bon_.energy);
+
+  ASSERT_EQ(d.claims.size(), 2u);
+  EXPECT_EQ(d.claims[0].instance, "LIN-18B");
+  ASSERT_TRUE(d.claims[0].measured_percent.has_value());
+  EXPECT_NEAR(*d.claims[0].measured_percent, 100.0 * (lin_ms_.energy - lin_bon_.energy) / lin_ms_.energy, 1e-9);
+  EXPECT_EQ(d.claims[0].formula, "(E_multistart - E_bonmin) / E_multistart");
+  EXPECT_EQ(d.claims[1].instance, "LAT-12");
+  EXPECT_FALSE(d.claims[1].measured_percent.has_value());
+  EXPECT_EQ(d.claims[1].verdict, "instance not in these results");
+}
+
+TEST_F(Report, CsvHasOneRowPerInstanceAndMethod) {
+  ReportOptions options;
+  options.gnuplot.clear();
+  const fs::path out = dir_ / "csv";
+  const ReportSummary s = write_report(all_inputs(), out.string(), options);
+  EXPECT_EQ(s.results, 7);
+  EXPECT_EQ(s.skipped.size(), 2u);
+
+  std::ifstream in(out / "results.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,nodes,verified,order,file");
+  std::set<std::pair<std::string, std::string>> pairs;
+  std::map<std::pair<std::string, std::string>, std::vector<std::string>> rows;
+  while (std::getline(in, line)) {
+    const auto f = split_csv(line);
+    ASSERT_EQ(f.size(), 11u) << line;
+    EXPECT_TRUE(pairs.insert({f[0], f[1]}).second) << "duplicate row: " << line;
+    rows[{f[0], f[1]}] = f;
+  }
+  EXPECT_EQ(pairs.size(), 2u * 5u);  // 2 instances x 5 method labels, missing ones included
+  const auto& ms = rows[{"LIN-18B", "fixed-order reference:paper-multistart"}];
+  const auto& bon = rows[{"LIN-18B", "fixed-order reference:paper-bonmin"}];
+  const double best = std::min({lin_ms_.energy, lin_bon_.energy, lin_heur_.energy});
+  EXPECT_NEAR(std::stod(bon[4]), 100.0 * (lin_bon_.energy - best) / best, 1e-5);
+  EXPECT_NEAR(std::stod(ms[3]), lin_ms_.energy, 1e-6 * lin_ms_.energy);
+  EXPECT_EQ(ms[8], "true");
+  EXPECT_EQ(ms[9], "3 1 2");
+  const auto& bnb = rows[{"LIN-18B", "bnb"}];
+  EXPECT_EQ(bnb[2], "iteration_limit");
+  EXPECT_EQ(bnb[3], "");
+  EXPECT_EQ(bnb[4], "");
+  EXPECT_EQ(bnb[7], "40");
+  EXPECT_EQ(bnb[8], "false");
+  EXPECT_EQ((rows[{"TINY-2", "bnb"}][2]), "missing");
+}
+
+TEST_F(Report, HtmlHasOneWorkspaceFigurePerInstance) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot is not installed";
+  const fs::path out = dir_ / "figures";
+  const ReportSummary s = write_report(all_inputs(), out.string(), ReportOptions{});
+  EXPECT_TRUE(s.figures_drawn) << s.figures_note;
+  EXPECT_TRUE(s.figures_note.empty()) << s.figures_note;
+  const std::string html = read_text(out / "index.html");
+  EXPECT_EQ(count_of(html, "<figure class=\"workspace\""), 2);
+  EXPECT_EQ(count_of(html, "<figure class=\"motion\""), 2);
+  EXPECT_EQ(count_of(html, "<figure class=\"profile\""), 2);
+  EXPECT_EQ(count_of(html, "<svg"), 6);  // inline: self-contained
+  EXPECT_EQ(html.find("<?xml"), std::string::npos);
+  EXPECT_EQ(html.find("figures not drawn"), std::string::npos);
+  for (const char* name : {"workspace-LIN-18B", "workspace-TINY-2", "motion-LIN-18B", "profile-energy", "profile-time"})
+    EXPECT_TRUE(fs::is_regular_file(out / "figures" / (std::string(name) + ".svg"))) << name;
+  const std::string md = read_text(out / "index.md");
+  EXPECT_NE(md.find("](figures/workspace-LIN-18B.svg)"), std::string::npos);
+  EXPECT_NE(md.find("](figures/workspace-TINY-2.svg)"), std::string::npos);
+}
+
+TEST_F(Report, WithoutGnuplotTheReportSaysWhereFiguresWouldBe) {
+  ReportOptions options;
+  options.gnuplot = (dir_ / "no-such-gnuplot").string();
+  const fs::path out = dir_ / "nognuplot";
+  const ReportSummary s = write_report(all_inputs(), out.string(), options);
+  EXPECT_FALSE(s.figures_drawn);
+  const std::string note = "figures not drawn: gnuplot not available (apt-get install gnuplot-nox)";
+  EXPECT_EQ(s.figures_note, note);
+  const std::string html = read_text(out / "index.html");
+  const std::string md = read_text(out / "index.md");
+  EXPECT_NE(html.find(note), std::string::npos);
+  EXPECT_NE(md.find(note), std::string::npos);
+  EXPECT_EQ(count_of(html, "<figure"), 0);
+  EXPECT_EQ(md.find("](figures/"), std::string::npos);
+  EXPECT_TRUE(fs::is_regular_file(out / "results.csv"));
+
+  options.gnuplot = "false";  // runs, and fails: every figure says so, the report comes out
+  const ReportSummary failing = write_report(all_inputs(), (dir_ / "gnuplot-fails").string(), options);
+  EXPECT_FALSE(failing.figures_drawn);
+  EXPECT_EQ(failing.figures_note.rfind("figure not drawn: gnuplot failed (exit 1)", 0), 0u) << failing.figures_note;
+  EXPECT_NE(read_text(dir_ / "gnuplot-fails" / "index.html").find("gnuplot failed"), std::string::npos);
+
+  options.gnuplot.clear();  // disabled
+  const ReportSummary off = write_report(all_inputs(), (dir_ / "noplots").string(), options);
+  EXPECT_EQ(off.figures_note, "figures not drawn: plotting disabled (--no-plots)");
+  EXPECT_NE(read_text(dir_ / "noplots" / "index.html").find("figures not drawn"), std::string::npos);
+}
+
+TEST_F(Report, MissingMethodAndFailedResultAreShown) {
+  ReportOptions options;
+  options.gnuplot.clear();
+  const fs::path out = dir_ / "missing";
+  write_report(all_inputs(), out.string(), options);
+  for (const char* file : {"index.html", "index.md"}) {
+    const std::string text = read_text(out / file);
+    EXPECT_NE(text.find("TINY-2: no result for method"), std::string::npos) << file;
+    EXPECT_NE(text.find("missing"), std::string::npos) << file;
+    EXPECT_NE(text.find("iteration_limit"), std::string::npos) << file;
+    EXPECT_NE(text.find("skipped: "), std::string::npos) << file;
+    EXPECT_NE(text.find("broken.json"), std::string::npos) << file;
+  }
+  // a report of the failed result alone still comes out
+  const ReportSummary s = write_report({(kFixtures / "failed-bnb.json").string()}, (dir_ / "failed-only").string(),
+                                       options);
+  EXPECT_EQ(s.results, 1);
+  const std::string html = read_text(dir_ / "failed-only" / "index.html");
+  EXPECT_NE(html.find("no result with a verified solution"), std::string::npos);
+  EXPECT_NE(html.find("no figure: no result with a solution"), std::string::npos);
+}
+
+TEST_F(Report, FoldersAreReadAndBadInputRefused) {
+  // a folder: every *.json directly inside (the fixtures: one result, four others)
+  ReportOptions options;
+  options.gnuplot.clear();
+  const ReportSummary s = write_report({kFixtures.string()}, (dir_ / "folder").string(), options);
+  EXPECT_EQ(s.files, 5);
+  EXPECT_EQ(s.results, 1);
+  EXPECT_EQ(s.skipped.size(), 4u);
+  EXPECT_EQ(expand_report_inputs({(dir_ / "results").string()}).size(), 6u);
+
+  EXPECT_THROW(write_report({}, (dir_ / "none").string(), options), InputError);
+  fs::create_directories(dir_ / "empty");
+  EXPECT_THROW(write_report({(dir_ / "empty").string()}, (dir_ / "none").string(), options), InputError);
+  // under a regular file: cannot be created
+  EXPECT_THROW(write_report({lin_ms_.file}, lin_ms_.file + "/report", options), InputError);
+}
+
+TEST_F(Report, CommandLine) {
+  const fs::path out = dir_ / "cli";
+  const std::string bin = MULTIGOAL_BINARY;
+  auto run = [&](const std::string& args) {
+    const int status = std::system((bin + " report " + args + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  EXPECT_EQ(run((dir_ / "results").string() + " " + (kFixtures / "broken.json").string() + " --out " + out.string() +
+                " --no-plots"),
+            0);
+  EXPECT_TRUE(fs::is_regular_file(out / "index.html"));
+  EXPECT_TRUE(fs::is_regular_file(out / "index.md"));
+  EXPECT_TRUE(fs::is_regular_file(out / "results.csv"));
+  EXPECT_EQ(run((dir_ / "results").string() + " --out " + lin_ms_.file + "/x --no-plots"), 2);
+  fs::create_directories(dir_ / "empty-cli");
+  EXPECT_EQ(run((dir_ / "empty-cli").string() + " --out " + (dir_ / "cli2").string()), 2);
+  // a path that is not there is skipped with a note, like any file that is not a result
+  EXPECT_EQ(run((dir_ / "no-such.json").string() + " --out " + (dir_ / "cli4").string() + " --no-plots"), 0);
+  EXPECT_EQ(run("--out " + (dir_ / "cli3").string()), 2);
+}
+
+TEST(ReportFigures, JointAnglesInterpolateBetweenSamples) {
+  // q = t^3 on samples t = 0, 1, 2 with exact velocities: cubic Hermite reproduces it
+  SampledTrajectory tr;
+  tr.t = {0.0, 1.0, 2.0};
+  tr.q1 = {0.0, 1.0, 8.0};
+  tr.dq1 = {0.0, 3.0, 12.0};
+  tr.q2 = {1.0, 1.0, 1.0};
+  tr.dq2 = {0.0, 0.0, 0.0};
+  EXPECT_NEAR(joint_angles_at(tr, 1.5)[0], 3.375, 1e-12);
+  EXPECT_NEAR(joint_angles_at(tr, 0.25)[0], 0.015625, 1e-12);
+  EXPECT_NEAR(joint_angles_at(tr, 1.5)[1], 1.0, 1e-12);
+  EXPECT_EQ(joint_angles_at(tr, 5.0)[0], 8.0);
+  EXPECT_EQ(joint_angles_at(tr, -1.0)[0], 0.0);
+}
+
+TEST(ReportFigures, InlineSvgPrefixesIds) {
+  const std::string svg =
+      "<?xml version=\"1.0\"?>\n<svg width=\"1\"><title>Gnuplot</title><defs><path id='gpPt1'/></defs>"
+      "<use xlink:href='#gpPt1'/><g clip-path=\"url(#c1)\"/></svg>";
+  const std::string s = inline_svg(svg, "f1-", "a <b>");
+  EXPECT_EQ(s.rfind("<svg", 0), 0u);
+  EXPECT_NE(s.find("id='f1-gpPt1'"), std::string::npos);
+  EXPECT_NE(s.find("href='#f1-gpPt1'"), std::string::npos);
+  EXPECT_NE(s.find("url(#f1-c1)"), std::string::npos);
+  EXPECT_NE(s.find("<title>a &lt;b&gt;</title>"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace multigoal
