@@ -10,10 +10,12 @@ packages=(
   nlohmann-json3-dev         # instance and result files
   libcli11-dev               # the command line
   libgtest-dev               # the test suite
+  gnuplot-nox                # report figures
+  libopenblas0-serial        # BLAS under MUMPS: faster than the reference BLAS, one thread
 )
 # Planned, not installed until code uses them (README, "Dependencies"):
 # coinor-libbonmin-dev, libnlopt-cxx-dev, libsuitesparse-dev, libbenchmark-dev,
-# libsqlite3-dev, gnuplot-nox.
+# libsqlite3-dev.
 
 if [ "$(id -u)" -ne 0 ]; then
   if command -v sudo >/dev/null 2>&1; then exec sudo -E bash "$0" "$@"; fi

@@ -139,7 +139,9 @@ std::vector<std::string> expand_report_inputs(const std::vector<std::string>& in
 
 ReportData build_report_data(const std::vector<std::string>& files, const VerifyOptions& verify);
 
-// The report's text forms (figures: the file names of drawn SVGs, or notes).
+// results.csv: one row per (instance, label), missing methods included (status
+// "missing"): instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,nodes,
+// verified,order,file.
 std::string report_csv(const ReportData& data);
 
 // rho(tau) of a profile curve: fraction of instances whose ratio is <= tau.

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -44,12 +45,14 @@ std::string gp_quote(const std::string& s) {
 
 std::string num(double v) { return format_number("%.7g", v); }
 
+constexpr double kPi = 3.14159265358979323846;
+
 const char* kColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                          "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"};
 
 std::string terminal(int width, int height, const std::string& svg_file) {
   return "set terminal svg size " + std::to_string(width) + "," + std::to_string(height) +
-         " noenhanced font \"sans,12\" background \"#ffffff\"\n"
+         " noenhanced font \"sans-serif,12\" background \"#ffffff\"\n"
          "set encoding utf8\n"
          "set output " + gp_quote(svg_file) + "\n";
 }
@@ -57,6 +60,16 @@ std::string terminal(int width, int height, const std::string& svg_file) {
 std::string entry_caption(const InstanceReport& inst, const ReportEntry& e) {
   return inst.name + ": " + e.label + ", J = " + format_number("%.6f", e.result.energy) +
          (e.verified ? "" : " (not verified)");
+}
+
+// Sample indices to plot: every sample up to about 1200, else evenly thinned (the last kept);
+// invisible at figure resolution and it keeps the inline SVGs small.
+std::vector<std::size_t> plot_indices(std::size_t n) {
+  std::vector<std::size_t> idx;
+  const std::size_t stride = std::max<std::size_t>(1, (n + 1199) / 1200);
+  for (std::size_t i = 0; i < n; i += stride) idx.push_back(i);
+  if (n > 0 && idx.back() != n - 1) idx.push_back(n - 1);
+  return idx;
 }
 
 struct Bounds {
@@ -241,7 +254,7 @@ std::string workspace_script(const InstanceReport& inst, const ReportEntry& entr
     s << "0 0\n" << num(elbow[0]) << ' ' << num(elbow[1]) << '\n' << num(tip[0]) << ' ' << num(tip[1]) << "\n\n";
   }
   s << "EOD\n$path << EOD\n";
-  for (std::size_t i = 0; i < tr.size(); ++i) {
+  for (std::size_t i : plot_indices(tr.size())) {
     const Vec2 p = model.forward_kinematics({tr.q1[i], tr.q2[i]});
     whole.add(p);
     zoom.add(p);
@@ -296,7 +309,7 @@ std::string workspace_script(const InstanceReport& inst, const ReportEntry& entr
       Vec2 best_at = {w.p[0] + r, w.p[1] + r};
       double best_clearance = -1.0;
       for (int k = 0; k < 8; ++k) {
-        const double a = M_PI / 4.0 * k + M_PI / 8.0;
+        const double a = kPi / 4.0 * k + kPi / 8.0;
         const Vec2 at{w.p[0] + r * std::cos(a), w.p[1] + 0.8 * r * std::sin(a)};
         double clearance = INFINITY;
         for (std::size_t i = 0; i < obstacles.size(); ++i) {
@@ -311,12 +324,12 @@ std::string workspace_script(const InstanceReport& inst, const ReportEntry& entr
       }
       obstacles.push_back(best_at);
       s << "set label " << gp_quote(std::to_string(w.id)) << " at " << num(best_at[0]) << "," << num(best_at[1])
-        << " center font \"sans,10\" tc rgb \"#7a1010\" front\n";
+        << " center font \",10\" tc rgb \"#7a1010\" front\n";
     }
   }
   s << "plot " << arms << ", \\\n     " << path << ", \\\n     " << wp << ", \\\n     "
     << start << ", \\\n     " << goal << ", \\\n"
-    << "     $ends using 1:2:3 with labels offset char 0,-1.1 font \"sans,10\"\n"
+    << "     $ends using 1:2:3 with labels offset char 0,-1.1 font \",10\"\n"
     << "unset label\nunset multiplot\n";
   return s.str();
 }
@@ -326,7 +339,7 @@ std::string motion_script(const InstanceReport& inst, const ReportEntry& entry, 
   std::ostringstream s;
   s << terminal(760, 640, svg_file);
   s << "$m << EOD\n";
-  for (std::size_t i = 0; i < tr.size(); ++i)
+  for (std::size_t i : plot_indices(tr.size()))
     s << num(tr.t[i]) << ' ' << num(tr.dq1[i]) << ' ' << num(tr.dq2[i]) << ' ' << num(tr.tau1[i]) << ' '
       << num(tr.tau2[i]) << '\n';
   s << "EOD\n";
@@ -344,7 +357,7 @@ std::string motion_script(const InstanceReport& inst, const ReportEntry& entry, 
   for (std::size_t k = 0; k < visits; ++k)
     s << "set label " << gp_quote(std::to_string(entry.result.order[k])) << " at first "
       << num(entry.result.passage_times[k]) << ", graph " << (k % 2 ? "1.09" : "1.03")
-      << " center font \"sans,9\" tc rgb \"#555555\"\n";
+      << " center font \",9\" tc rgb \"#555555\"\n";
   s << "set ylabel \"joint velocity [rad/s]\"\nset format x \"\"\nset tmargin 3\nset bmargin 1\n"
     << "plot $m using 1:2 with lines lw 1.6 lc rgb \"#1f77b4\" title \"dq1\", \\\n"
        "     $m using 1:3 with lines lw 1.6 lc rgb \"#d62728\" title \"dq2\"\n"

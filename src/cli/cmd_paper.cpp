@@ -69,7 +69,7 @@ Action register_paper(CLI::App& root) {
     auto record = [&](const Result& r, const std::string& label) {
       write_json_file((results_dir / file_name(r.instance.name, label)).string(), result_to_json(r));
       ++done;
-      std::fprintf(stderr, "[paper] %3d/%d %-8s %-32s %-17s %12s  %6.1f s  (elapsed %.0f s)\n", done, total,
+      std::fprintf(stderr, "[paper] %3d/%d %-8s %-40s %-17s %12s  %6.1f s  (elapsed %.0f s)\n", done, total,
                    r.instance.name.c_str(), label.c_str(), to_string(r.status),
                    has_solution(r.status) ? std::to_string(r.energy).c_str() : "-", r.wall_time_s, elapsed());
     };
