@@ -13,7 +13,7 @@
 namespace multigoal {
 
 struct FixedOrderOptions {
-  int segments = 4;                 // S, collocation segments per phase (README: convergence study)
+  int segments = 3;                 // S, collocation segments per phase (README: convergence study)
   double min_phase_duration = 0.02; // [s], lower bound on the time between two visits
   // 4001 rather than the contract's minimum of 2001: verify replays torques linearly
   // interpolated between samples, and on fast motions (random orders on LAT-18) 2001

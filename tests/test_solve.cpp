@@ -46,8 +46,9 @@ TEST_P(PaperInstance, SolvesVerifiesAndMatchesTheReferenceEnergy) {
   ASSERT_TRUE(instance.reference_orders.count(c.order)) << c.instance << " has no order " << c.order;
   const std::vector<int>& order = instance.reference_orders.at(c.order);
 
-  FixedOrderOptions options;  // S = 4, as in the reference
-  ASSERT_EQ(options.segments, 4);
+  // The default S (3). The reference used S = 4; on these orders S = 3 and S = 4 agree
+  // to better than 1e-5 relative (README, "Choice of S"), far inside the 1e-3 below.
+  FixedOrderOptions options;
   const Result r = solve_fixed_order(instance, order, options);
   ASSERT_TRUE(has_solution(r.status)) << to_string(r.status) << " (" << r.solver.dump() << ")";
   EXPECT_EQ(r.order, order);
