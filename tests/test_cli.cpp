@@ -19,7 +19,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "test_support.hpp"
+
 namespace {
+
+using multigoal::test_support::quote;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -42,11 +46,6 @@ void write_text(const fs::path& p, const std::string& text) {
   out << text;
 }
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 class Cli : public ::testing::Test {
  protected:

@@ -28,6 +28,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "test_support.hpp"
 #include "candidate_orders.hpp"
 #include "fixed_order_solver.hpp"
 #include "instance.hpp"
@@ -38,6 +39,10 @@
 namespace multigoal {
 namespace {
 
+using test_support::quote;
+using test_support::make_instance;
+using test_support::random_instance;
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -45,36 +50,7 @@ double seconds_since(std::chrono::steady_clock::time_point began) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
 }
 
-// The paper's start and goal, default robot (l1 = l2 = 1: reachable for 0 < |p| <= 2).
-Instance make_instance(const std::string& name, const std::vector<Vec2>& points, double t_final = 2.0) {
-  Instance in;
-  in.name = name;
-  in.start = {1.0843, 0.459365};
-  in.goal = {0.637747, 0.174476};
-  in.elbow = Elbow::Down;
-  in.t_final = t_final;
-  int id = 1;
-  for (const Vec2& p : points) in.waypoints.push_back({id++, p});
-  return in;
-}
 
-// n points drawn uniformly from the box [-0.3, 1.2] x [0.1, 0.8] (the paper's workspace
-// region) and kept when 0.4 <= |p| <= 1.8 (well inside the reachable annulus, away from
-// the singular rim) and at least 0.1 m from each other and from start and goal.
-Instance random_instance(std::uint64_t seed, int n, double t_final = 2.0) {
-  SplitMix64 rng(seed);
-  const Vec2 start{1.0843, 0.459365}, goal{0.637747, 0.174476};
-  auto far = [](const Vec2& a, double x, double y) { return std::hypot(a[0] - x, a[1] - y) >= 0.1; };
-  std::vector<Vec2> points;
-  while (static_cast<int>(points.size()) < n) {
-    const double x = -0.3 + 1.5 * rng.uniform(), y = 0.1 + 0.7 * rng.uniform();
-    const double r = std::hypot(x, y);
-    if (r < 0.4 || r > 1.8 || !far(start, x, y) || !far(goal, x, y)) continue;
-    if (std::all_of(points.begin(), points.end(), [&](const Vec2& p) { return far(p, x, y); }))
-      points.push_back({x, y});
-  }
-  return make_instance("random-" + std::to_string(n) + "-seed" + std::to_string(seed), points, t_final);
-}
 
 // The five faces of a die: four corners and the centre, so the two diagonals are
 // 3-point segments through the centre.
@@ -486,11 +462,6 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 class MultistartCli : public ::testing::Test {
  protected:

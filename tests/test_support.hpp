@@ -1,0 +1,54 @@
+#pragma once
+// Helpers shared by several test files: small instances built in code, and shell
+// quoting for tests that run the `multigoal` binary.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "candidate_orders.hpp"  // SplitMix64
+#include "instance.hpp"
+
+namespace multigoal::test_support {
+
+// The paper's start and goal, default robot (l1 = l2 = 1: reachable for 0 < |p| <= 2).
+inline Instance make_instance(const std::string& name, const std::vector<Vec2>& points, double t_final = 2.0) {
+  Instance in;
+  in.name = name;
+  in.start = {1.0843, 0.459365};
+  in.goal = {0.637747, 0.174476};
+  in.elbow = Elbow::Down;
+  in.t_final = t_final;
+  int id = 1;
+  for (const Vec2& p : points) in.waypoints.push_back({id++, p});
+  return in;
+}
+
+// n points drawn uniformly from the box [-0.3, 1.2] x [0.1, 0.8] (the paper's workspace
+// region) and kept when 0.4 <= |p| <= 1.8 (well inside the reachable annulus, away from
+// the singular rim) and at least 0.1 m from each other and from start and goal.
+inline Instance random_instance(std::uint64_t seed, int n, double t_final = 2.0) {
+  SplitMix64 rng(seed);
+  const Vec2 start{1.0843, 0.459365}, goal{0.637747, 0.174476};
+  auto far = [](const Vec2& a, double x, double y) { return std::hypot(a[0] - x, a[1] - y) >= 0.1; };
+  std::vector<Vec2> points;
+  while (static_cast<int>(points.size()) < n) {
+    const double x = -0.3 + 1.5 * rng.uniform(), y = 0.1 + 0.7 * rng.uniform();
+    const double r = std::hypot(x, y);
+    if (r < 0.4 || r > 1.8 || !far(start, x, y) || !far(goal, x, y)) continue;
+    if (std::all_of(points.begin(), points.end(), [&](const Vec2& p) { return far(p, x, y); }))
+      points.push_back({x, y});
+  }
+  return make_instance("random-" + std::to_string(n) + "-seed" + std::to_string(seed), points, t_final);
+}
+
+// s in single quotes for /bin/sh.
+inline std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace multigoal::test_support
