@@ -20,10 +20,6 @@ using nlohmann::json;
 
 namespace {
 
-double monotonic_now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 // Time a worker may overrun the run's deadline (Ipopt checks it once per iteration)
 // before it is killed.
 constexpr double kGrace_s = 2.0;
@@ -77,7 +73,7 @@ struct Batch {
 Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>& orders,
                   const BaselineOptions& options, double deadline, const BaselineProgress& progress,
                   const std::string& label) {
-  const double began = monotonic_now();
+  const double began = monotonic_seconds();
   const int total = static_cast<int>(orders.size());
   const int workers = std::max(1, std::min(options.resolved_jobs(), total));
   auto say = [&](const std::string& line) {
@@ -87,12 +83,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
   const FixedOrderOptions solve_options = options.solve;
   auto handler = [&instance, solve_options](const json& task) -> json {
     FixedOrderOptions o = solve_options;
-    const double task_deadline = task.value("deadline", 0.0);
-    if (task_deadline > 0) {
-      const double left = task_deadline - monotonic_now();
-      if (left <= 0) return {{"skipped", "time limit reached before this order started"}};
-      o.nlp.time_limit_s = o.nlp.time_limit_s > 0 ? std::min(o.nlp.time_limit_s, left) : left;
-    }
+    if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit reached before this order started"}};
     const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), o);
     json reply = {{"status", to_string(r.status)},
                   {"energy", has_solution(r.status) ? json(r.energy) : json(nullptr)},
@@ -119,7 +110,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
   // 3.1 s elapsed, about 9000 s left"; `prefix` says why the run stopped, `last` what
   // the order just finished gave.
   auto report = [&](const std::string& prefix, const std::string& last) {
-    const double elapsed = monotonic_now() - began;
+    const double elapsed = monotonic_seconds() - began;
     std::string best = "none yet";
     if (b.best >= 0) {
       best = format_number(b.records[b.best].energy);
@@ -135,7 +126,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
                   prefix.c_str(), label.c_str(), b.evaluated, total, b.failed, last.c_str(), best.c_str(), elapsed,
                   left.c_str());
     say(line);
-    last_line = monotonic_now();
+    last_line = monotonic_seconds();
   };
 
   {
@@ -145,7 +136,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
         b.interrupted = true;
         break;  // the pool's destructor kills the solves still running
       }
-      const bool past_deadline = deadline > 0 && monotonic_now() >= deadline;
+      const bool past_deadline = deadline > 0 && monotonic_seconds() >= deadline;
       if (past_deadline) pool.cancel_queued();
       while (!past_deadline && submitted < total && pool.running() + pool.queued() < 2 * workers) {
         json task = {{"order", orders[submitted]},
@@ -162,7 +153,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
       if (o) {
         const int index = index_of_ticket.at(o->ticket);
         Record& r = b.records[index];
-        const bool cut_by_deadline = deadline > 0 && monotonic_now() >= deadline;
+        const bool cut_by_deadline = deadline > 0 && monotonic_seconds() >= deadline;
         if (!o->ok) {
           ++b.solves_run;
           r.failure = o->failure;
@@ -210,7 +201,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
           report("", line);
         }
       }
-      if (!line_per_solve && monotonic_now() - last_line >= options.progress_interval_s) report("", "");
+      if (!line_per_solve && monotonic_seconds() - last_line >= options.progress_interval_s) report("", "");
     }
   }
   if (!line_per_solve || b.evaluated < total) {
@@ -368,7 +359,7 @@ json BaselineOptions::to_json() const {
 }
 
 Result run_baseline(const Instance& instance, const BaselineOptions& options, const BaselineProgress& progress) {
-  const double began = monotonic_now();
+  const double began = monotonic_seconds();
   options.validate(instance);
   const double deadline = options.time_limit_s > 0 ? began + options.time_limit_s : 0.0;
   auto say = [&](const std::string& line) {
@@ -381,7 +372,7 @@ Result run_baseline(const Instance& instance, const BaselineOptions& options, co
   if (method == "random" || method == "exhaustive") {
     const std::vector<std::vector<int>> orders =
         method == "random" ? random_orders(instance, options.seed, options.count) : all_orders(instance);
-    const double ordering = monotonic_now() - began;
+    const double ordering = monotonic_seconds() - began;
     info["ordering_time_s"] = ordering;
     if (method == "random") {
       info["seed"] = options.seed;
@@ -407,7 +398,7 @@ Result run_baseline(const Instance& instance, const BaselineOptions& options, co
     } else {
       order = instance.reference_orders.at(method.substr(std::string("reference:").size()));
     }
-    const double ordering = monotonic_now() - began;
+    const double ordering = monotonic_seconds() - began;
     info["ordering_time_s"] = ordering;
     char line[256];
     std::snprintf(line, sizeof line, "%s: order found in %.3f s; solving it", method.c_str(), ordering);
@@ -416,7 +407,7 @@ Result run_baseline(const Instance& instance, const BaselineOptions& options, co
     FixedOrderOptions o = options.solve;
     bool out_of_time = false;
     if (deadline > 0) {
-      const double left = deadline - monotonic_now();
+      const double left = deadline - monotonic_seconds();
       if (left <= 0) out_of_time = true;
       else o.nlp.time_limit_s = o.nlp.time_limit_s > 0 ? std::min(o.nlp.time_limit_s, left) : left;
     }
@@ -429,7 +420,7 @@ Result run_baseline(const Instance& instance, const BaselineOptions& options, co
   info["turning_angle"] = total_turning_angle(instance, r.order);
   r.instance = instance;
   r.method = "baseline:" + method;
-  r.wall_time_s = monotonic_now() - began;
+  r.wall_time_s = monotonic_seconds() - began;
   r.extra["baseline"] = std::move(info);
   r.extra["params"] = options.to_json();
   return r;

@@ -12,9 +12,6 @@
 namespace multigoal {
 
 namespace {
-double monotonic_now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 // Time a worker may overrun the run's deadline (Ipopt checks it once per iteration)
 // before it is killed.
 constexpr double kGrace_s = 2.0;
@@ -49,7 +46,7 @@ nlohmann::json MultistartOptions::to_json() const {
 }
 
 Result run_multistart(const Instance& instance, const MultistartOptions& options, const ProgressSink& progress) {
-  const double began = monotonic_now();
+  const double began = monotonic_seconds();
   options.validate(instance);
   const double deadline = options.time_limit_s > 0 ? began + options.time_limit_s : 0.0;
   auto say = [&](const std::string& line) {
@@ -69,12 +66,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   const FixedOrderOptions solve_options = options.solve;
   auto handler = [&instance, solve_options](const nlohmann::json& task) -> nlohmann::json {
     FixedOrderOptions o = solve_options;
-    const double task_deadline = task.value("deadline", 0.0);
-    if (task_deadline > 0) {
-      const double left = task_deadline - monotonic_now();
-      if (left <= 0) return {{"skipped", "time limit reached before this candidate started"}};
-      o.nlp.time_limit_s = o.nlp.time_limit_s > 0 ? std::min(o.nlp.time_limit_s, left) : left;
-    }
+    if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit reached before this candidate started"}};
     const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), o);
     return result_to_json(r);
   };
@@ -163,7 +155,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   if (best_rank < 0) {
     if (outcomes.empty() || outcomes[0].ticket < 0 || !outcomes[0].ok || outcomes[0].reply.contains("skipped"))
       result.status = interrupt_requested().load() ? Status::Interrupted
-                      : deadline > 0 && monotonic_now() >= deadline ? Status::TimeLimit
+                      : deadline > 0 && monotonic_seconds() >= deadline ? Status::TimeLimit
                                                                       : Status::NumericalFailure;
     result.energy = std::numeric_limits<double>::quiet_NaN();
     result.trajectory = {};
@@ -171,7 +163,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
     if (result.order.empty() && !candidates.empty()) result.order = candidates[0].order;
   }
   result.nlp_solves = solves;
-  result.wall_time_s = monotonic_now() - began;
+  result.wall_time_s = monotonic_seconds() - began;
   result.extra["params"] = options.to_json();
   result.extra["seed"] = options.candidates.seed;
   result.extra["best_rank"] = best_rank;

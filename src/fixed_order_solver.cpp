@@ -1,5 +1,6 @@
 #include "fixed_order_solver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -29,6 +30,18 @@ nlohmann::json FixedOrderOptions::to_json() const {
           {"max_iterations", nlp.max_iterations},
           {"time_limit_s", nlp.time_limit_s},
           {"exact_hessian", nlp.exact_hessian}};
+}
+
+double monotonic_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+bool limit_to_deadline(FixedOrderOptions& options, double deadline) {
+  if (deadline <= 0) return true;
+  const double left = deadline - monotonic_seconds();
+  if (left <= 0) return false;
+  options.nlp.time_limit_s = options.nlp.time_limit_s > 0 ? std::min(options.nlp.time_limit_s, left) : left;
+  return true;
 }
 
 Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options) {

@@ -26,6 +26,13 @@ struct FixedOrderOptions {
   nlohmann::json to_json() const;
 };
 
+// Seconds on the monotonic clock, which every process of the machine shares: a deadline
+// computed in a parent means the same instant in its worker processes.
+double monotonic_seconds();
+// Shortens options.nlp.time_limit_s to what is left until `deadline` (monotonic_seconds;
+// 0 = none). Returns false, leaving the options alone, when the deadline has passed.
+bool limit_to_deadline(FixedOrderOptions& options, double deadline);
+
 // Solves the order (waypoint ids) and fills a Result with method "fixed-order". Throws
 // InputError on a bad order or options; a solver failure is a status, not an exception.
 Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options);
