@@ -24,7 +24,7 @@ add_subdirectory(src)
 add_subdirectory(heuristic)
 add_subdirectory(reports)
 add_subdirectory(baselines)
-# minlp/ is added here when it lands.
+add_subdirectory(minlp)
 add_subdirectory(src/cli)
 
 if(MULTIGOAL_BUILD_TESTS)
