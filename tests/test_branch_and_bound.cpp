@@ -1,0 +1,158 @@
+// The serial branch-and-bound over the visit order (minlp/branch_and_bound): with the
+// tree exhausted it finds the best of all orders solved one by one; limits end it with a
+// valid result and say so.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "branch_and_bound.hpp"
+#include "fixed_order_solver.hpp"
+#include "instance.hpp"
+#include "nlp_solve.hpp"
+#include "test_support.hpp"
+
+namespace multigoal {
+namespace {
+
+// Every order's energy (inf when the solve fails), by solve_fixed_order one by one.
+std::map<std::vector<int>, double> all_orders(const Instance& in) {
+  std::vector<int> ids;
+  for (const auto& w : in.waypoints) ids.push_back(w.id);
+  std::sort(ids.begin(), ids.end());
+  FixedOrderOptions o;
+  o.samples = 2;
+  std::map<std::vector<int>, double> energies;
+  do {
+    const Result r = solve_fixed_order(in, ids, o);
+    energies[ids] = has_solution(r.status) ? r.energy : std::numeric_limits<double>::infinity();
+  } while (std::next_permutation(ids.begin(), ids.end()));
+  return energies;
+}
+
+void expect_valid(const Instance& in, const Result& r) {
+  EXPECT_EQ(r.method, "bnb");
+  ASSERT_TRUE(has_solution(r.status)) << to_string(r.status);
+  EXPECT_NO_THROW(check_visit_order(in, r.order));
+  EXPECT_TRUE(std::isfinite(r.energy));
+  EXPECT_GT(r.energy, 0.0);
+  EXPECT_EQ(r.passage_times.size(), in.waypoints.size());
+  EXPECT_FALSE(r.trajectory.t.empty());
+  ASSERT_TRUE(r.extra.contains("incumbent_history"));
+  ASSERT_FALSE(r.extra["incumbent_history"].empty());
+  EXPECT_NEAR(r.extra["incumbent_history"].back()["energy"].get<double>(), r.energy, 1e-12);
+  EXPECT_EQ(r.extra["incumbent_history"].back()["order"].get<std::vector<int>>(), r.order);
+  // History strictly improving.
+  double last = std::numeric_limits<double>::infinity();
+  for (const auto& h : r.extra["incumbent_history"]) {
+    EXPECT_LT(h["energy"].get<double>(), last);
+    last = h["energy"].get<double>();
+  }
+}
+
+void expect_best_of_all(const Instance& in, BranchAndBoundOptions::NodeSelection selection) {
+  const auto energies = all_orders(in);
+  auto best = std::min_element(energies.begin(), energies.end(),
+                               [](const auto& a, const auto& b) { return a.second < b.second; });
+  ASSERT_TRUE(std::isfinite(best->second));
+
+  BranchAndBoundOptions options;
+  options.node_selection = selection;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Result r = run_branch_and_bound(in, options, [](const std::string& line) { std::cout << line << "\n"; });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << in.name << ": " << energies.size() << " orders, best " << best->second << "; bnb " << r.energy
+            << ", nodes " << r.extra["nodes"] << ", orders solved " << r.extra["orders_solved"] << ", " << seconds
+            << " s\n";
+  expect_valid(in, r);
+  EXPECT_EQ(r.extra["termination"], "tree exhausted");
+  EXPECT_NEAR(r.energy, best->second, 1e-3 * best->second);
+  // The order is the best one, or one within 0.1% of it (a near tie).
+  EXPECT_LE(energies.at(r.order), best->second * (1 + 1e-3));
+  EXPECT_NEAR(r.extra["best_bound"].get<double>(), r.energy, 1e-12);
+  EXPECT_NEAR(r.extra["gap"].get<double>(), 0.0, 1e-12);
+}
+
+TEST(BranchAndBound, FourWaypointsExhaustedDepthFirst) {
+  expect_best_of_all(test_support::random_instance(7, 4), BranchAndBoundOptions::NodeSelection::DepthFirst);
+}
+
+TEST(BranchAndBound, FourWaypointsExhaustedBestBound) {
+  expect_best_of_all(test_support::random_instance(11, 4), BranchAndBoundOptions::NodeSelection::BestBound);
+}
+
+// About 12 s of B&B plus 120 fixed-order solves (~20 s in all): disabled to keep the suite
+// short; run with --gtest_also_run_disabled_tests.
+TEST(BranchAndBound, DISABLED_FiveWaypointsExhaustedDepthFirst) {
+  expect_best_of_all(test_support::random_instance(3, 5), BranchAndBoundOptions::NodeSelection::DepthFirst);
+}
+
+TEST(BranchAndBound, NodeLimit) {
+  const Instance in = test_support::random_instance(7, 4);
+  BranchAndBoundOptions options;
+  options.node_limit = 3;
+  const Result r = run_branch_and_bound(in, options);
+  expect_valid(in, r);
+  EXPECT_EQ(r.extra["termination"], "node limit");
+  EXPECT_EQ(r.extra["nodes"].get<long>(), 3);
+  EXPECT_GT(r.extra["open_nodes"].get<long>(), 0);
+  ASSERT_TRUE(r.extra["best_bound"].is_number());
+  EXPECT_LE(r.extra["best_bound"].get<double>(), r.energy);
+  EXPECT_GE(r.extra["gap"].get<double>(), 0.0);
+}
+
+TEST(BranchAndBound, TimeLimitHoldsInsideTheSearch) {
+  const Instance in = test_support::random_instance(3, 5);
+  BranchAndBoundOptions options;
+  options.time_limit_s = 0.3;
+  const Result r = run_branch_and_bound(in, options);
+  EXPECT_EQ(r.extra["termination"], "time limit");
+  EXPECT_LT(r.wall_time_s, 0.3 + 0.5);
+  EXPECT_GT(r.extra["open_nodes"].get<long>(), 0);
+}
+
+TEST(BranchAndBound, InterruptStopsCleanly) {
+  const Instance in = test_support::random_instance(7, 4);
+  interrupt_requested() = true;
+  const Result r = run_branch_and_bound(in, {});
+  interrupt_requested() = false;
+  EXPECT_EQ(r.extra["termination"], "interrupted");
+  EXPECT_EQ(r.status, Status::Interrupted);
+  EXPECT_TRUE(r.order.empty());
+  EXPECT_EQ(r.extra["nodes"].get<long>(), 0);
+  EXPECT_TRUE(r.extra["best_bound"].is_null());
+}
+
+TEST(BranchAndBound, OptionsValidated) {
+  const Instance in = test_support::random_instance(7, 4);
+  auto message = [&](BranchAndBoundOptions o) {
+    try {
+      run_branch_and_bound(in, o);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  BranchAndBoundOptions o;
+  o.time_limit_s = -1;
+  EXPECT_NE(message(o).find("time_limit_s"), std::string::npos);
+  o = {};
+  o.node_limit = -2;
+  EXPECT_NE(message(o).find("node_limit"), std::string::npos);
+  o = {};
+  o.setup.segments = 0;
+  EXPECT_NE(message(o).find("segments"), std::string::npos);
+  o = {};
+  o.setup.min_phase_duration = 0;
+  EXPECT_NE(message(o).find("min_phase_duration"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace multigoal
