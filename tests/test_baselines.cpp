@@ -446,19 +446,8 @@ TEST(Baselines, InterruptStopsExhaustive) {
 // ---------------------------------------------------------------------------------------
 // The command line.
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-  double seconds = 0.0;
-};
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
+using CliRun = test_support::CommandRun;
+using test_support::read_text;
 
 class BaselineCli : public ::testing::Test {
  protected:
@@ -471,21 +460,7 @@ class BaselineCli : public ::testing::Test {
     std::error_code ec;
     fs::remove_all(dir_, ec);
   }
-  static CliRun run(const std::string& args) {
-    static int counter = 0;
-    const fs::path out = dir_ / ("stdout" + std::to_string(counter)), err = dir_ / ("stderr" + std::to_string(counter));
-    ++counter;
-    const std::string command =
-        quote(MULTIGOAL_BINARY) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
-    const auto began = std::chrono::steady_clock::now();
-    const int status = std::system(command.c_str());
-    CliRun r;
-    r.seconds = seconds_since(began);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_text(out);
-    r.err = read_text(err);
-    return r;
-  }
+  static CliRun run(const std::string& args) { return test_support::run_multigoal(dir_, args); }
   static std::string paper(const std::string& name) { return std::string(MULTIGOAL_INSTANCES_DIR) + "/" + name + ".json"; }
   static fs::path dir_;
 };

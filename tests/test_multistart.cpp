@@ -455,13 +455,7 @@ TEST(Multistart, BadOptionsAreRejectedNamingTheOption) {
 // ---------------------------------------------------------------------------------------
 // The command line.
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
+using test_support::read_text;
 
 class MultistartCli : public ::testing::Test {
  protected:
@@ -475,26 +469,8 @@ class MultistartCli : public ::testing::Test {
     fs::remove_all(dir_, ec);
   }
 
-  struct Run {
-    int code = -1;
-    std::string out, err;
-    double seconds = 0;
-  };
-  static Run run(const std::string& args) {
-    static int counter = 0;
-    const fs::path out = dir_ / ("stdout" + std::to_string(counter)), err = dir_ / ("stderr" + std::to_string(counter));
-    ++counter;
-    const std::string command =
-        quote(MULTIGOAL_BINARY) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
-    const auto began = std::chrono::steady_clock::now();
-    const int status = std::system(command.c_str());
-    Run r;
-    r.seconds = seconds_since(began);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_text(out);
-    r.err = read_text(err);
-    return r;
-  }
+  using Run = test_support::CommandRun;
+  static Run run(const std::string& args) { return test_support::run_multigoal(dir_, args); }
   static std::string write_instance(const Instance& in) {
     const fs::path p = dir_ / (in.name + ".json");
     std::ofstream(p) << instance_to_json(in).dump(2);

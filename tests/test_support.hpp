@@ -2,9 +2,16 @@
 // Helpers shared by several test files: small instances built in code, and shell
 // quoting for tests that run the `multigoal` binary.
 
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -49,6 +56,38 @@ inline std::string quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
+}
+
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// One run of a command line through /bin/sh: exit code, captured output, duration.
+struct CommandRun {
+  int code = -1;
+  std::string out, err;
+  double seconds = 0.0;
+};
+
+// Runs `MULTIGOAL_BINARY args`, capturing stdout and stderr through files in `scratch`.
+inline CommandRun run_multigoal(const std::filesystem::path& scratch, const std::string& args) {
+  static int counter = 0;
+  const std::filesystem::path out = scratch / ("stdout" + std::to_string(counter)),
+                              err = scratch / ("stderr" + std::to_string(counter));
+  ++counter;
+  const std::string command =
+      quote(MULTIGOAL_BINARY) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
+  const auto began = std::chrono::steady_clock::now();
+  const int status = std::system(command.c_str());
+  CommandRun r;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(out);
+  r.err = read_text(err);
+  return r;
 }
 
 }  // namespace multigoal::test_support
