@@ -28,18 +28,8 @@ using multigoal::test_support::quote;
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-  double seconds = 0.0;
-};
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using Outcome = multigoal::test_support::CommandRun;
+using multigoal::test_support::read_text;
 
 void write_text(const fs::path& p, const std::string& text) {
   std::ofstream out(p);
@@ -62,21 +52,7 @@ class Cli : public ::testing::Test {
   static fs::path path(const std::string& name) { return dir_ / name; }
 
   // Runs `multigoal ARGS` (ARGS already quoted where needed), capturing both streams.
-  static Outcome run(const std::string& args) {
-    static int counter = 0;
-    const fs::path out = path("stdout" + std::to_string(counter)), err = path("stderr" + std::to_string(counter));
-    ++counter;
-    const std::string command =
-        quote(MULTIGOAL_BINARY) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
-    const auto began = std::chrono::steady_clock::now();
-    const int status = std::system(command.c_str());
-    Outcome r;
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_text(out);
-    r.err = read_text(err);
-    return r;
-  }
+  static Outcome run(const std::string& args) { return multigoal::test_support::run_multigoal(dir_, args); }
 
   // A small valid instance: three waypoints, default robot.
   static json good_instance() {

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
 #include "fixed_order_solver.hpp"
 #include "instance.hpp"
 #include "nlp_solve.hpp"
@@ -80,16 +81,8 @@ INSTANTIATE_TEST_SUITE_P(Paper, PaperInstance, ::testing::ValuesIn(kPaperCases),
 // ---------------------------------------------------------------------------------------
 // Small instances built in code.
 
-Instance small_instance(std::vector<Vec2> waypoints, double t_final = 2.0) {
-  Instance in;
-  in.name = "small";
-  in.start = {1.0843, 0.459365};
-  in.goal = {0.637747, 0.174476};
-  in.elbow = Elbow::Down;
-  in.t_final = t_final;
-  int id = 1;
-  for (const Vec2& p : waypoints) in.waypoints.push_back({id++, p});
-  return in;
+Instance small_instance(const std::vector<Vec2>& waypoints, double t_final = 2.0) {
+  return test_support::make_instance("small", waypoints, t_final);
 }
 
 std::vector<int> identity_order(const Instance& in) {
