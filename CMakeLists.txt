@@ -15,10 +15,15 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+pkg_check_modules(BONMIN REQUIRED IMPORTED_TARGET bonmin)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 
 # Ipopt's headers warn under -Wall; treat them as system headers.
 get_target_property(_ipopt_inc PkgConfig::IPOPT INTERFACE_INCLUDE_DIRECTORIES)
 set_target_properties(PkgConfig::IPOPT PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_ipopt_inc}")
+get_target_property(_bonmin_inc PkgConfig::BONMIN INTERFACE_INCLUDE_DIRECTORIES)
+set_target_properties(PkgConfig::BONMIN PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_bonmin_inc}")
 
 add_subdirectory(src)
 add_subdirectory(heuristic)
@@ -26,6 +31,12 @@ add_subdirectory(reports)
 add_subdirectory(baselines)
 add_subdirectory(minlp)
 add_subdirectory(src/cli)
+
+option(MULTIGOAL_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks (target multigoal_benchmarks)" ON)
+if(MULTIGOAL_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests/benchmarks)
+endif()
 
 if(MULTIGOAL_BUILD_TESTS)
   enable_testing()

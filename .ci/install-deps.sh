@@ -12,10 +12,11 @@ packages=(
   libgtest-dev               # the test suite
   gnuplot-nox                # report figures
   libopenblas0-serial        # BLAS under MUMPS: faster than the reference BLAS, one thread
+  coinor-libbonmin-dev       # the outside reference: Bonmin's MINLP branch-and-bound
+  libnlopt-cxx-dev           # the energy surrogate's passage-time optimisation
+  libsqlite3-dev             # the benchmark history
+  libbenchmark-dev           # micro-benchmarks of the hot paths
 )
-# Planned, not installed until code uses them (README, "Dependencies"):
-# coinor-libbonmin-dev, libnlopt-cxx-dev, libsuitesparse-dev, libbenchmark-dev,
-# libsqlite3-dev.
 
 if [ "$(id -u)" -ne 0 ]; then
   if command -v sudo >/dev/null 2>&1; then exec sudo -E bash "$0" "$@"; fi

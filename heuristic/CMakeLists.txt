@@ -1,6 +1,9 @@
 add_library(multigoal_heuristic
   candidate_orders.cpp
   multistart.cpp
+  energy_surrogate.cpp
+  order_moves.cpp
+  local_search.cpp
 )
 target_include_directories(multigoal_heuristic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(multigoal_heuristic PUBLIC multigoal_core)
+target_link_libraries(multigoal_heuristic PUBLIC multigoal_core PRIVATE PkgConfig::NLOPT)

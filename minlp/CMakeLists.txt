@@ -3,4 +3,13 @@ add_library(multigoal_minlp
   branch_and_bound.cpp
 )
 target_include_directories(multigoal_minlp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(multigoal_minlp PUBLIC multigoal_core)
+target_link_libraries(multigoal_minlp PUBLIC multigoal_core multigoal_heuristic)
+
+# The real Bonmin on the same MINLP, kept in its own library so that only the parts that
+# need it link CoinOR's branch-and-bound stack.
+add_library(multigoal_bonmin
+  bonmin_minlp.cpp
+  run_bonmin.cpp
+)
+target_include_directories(multigoal_bonmin PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(multigoal_bonmin PUBLIC multigoal_minlp PRIVATE PkgConfig::BONMIN PkgConfig::IPOPT)

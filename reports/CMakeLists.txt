@@ -3,6 +3,10 @@ add_library(multigoal_reports
   report_data.cpp
   report_figures.cpp
   report_write.cpp
+  bench_suite.cpp
+  bench_history.cpp
+  bench_runner.cpp
+  history_report.cpp
 )
 target_include_directories(multigoal_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(multigoal_reports PUBLIC multigoal_core)
+target_link_libraries(multigoal_reports PUBLIC multigoal_core PRIVATE PkgConfig::SQLITE3)

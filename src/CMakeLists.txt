@@ -11,6 +11,8 @@ add_library(multigoal_core
   fixed_order_solver.cpp
   verify.cpp
   worker_pool.cpp
+  warm_start.cpp
+  instance_families.cpp
 )
 target_include_directories(multigoal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(multigoal_core

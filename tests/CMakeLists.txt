@@ -4,7 +4,7 @@ include(GoogleTest)
 foreach(source ${test_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE multigoal_minlp multigoal_baselines multigoal_heuristic multigoal_reports multigoal_core GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE multigoal_bonmin multigoal_minlp multigoal_baselines multigoal_heuristic multigoal_reports multigoal_core GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     MULTIGOAL_INSTANCES_DIR="${PROJECT_SOURCE_DIR}/instances"
     MULTIGOAL_BINARY="$<TARGET_FILE:multigoal>")

@@ -7,7 +7,13 @@ add_executable(multigoal
   cmd_baseline.cpp
   cmd_report.cpp
   cmd_paper.cpp
+  cmd_bnb.cpp
+  cmd_bonmin.cpp
+  cmd_surrogate.cpp
+  cmd_generate.cpp
+  cmd_bench.cpp
 )
-target_link_libraries(multigoal PRIVATE multigoal_baselines multigoal_heuristic multigoal_reports multigoal_core CLI11::CLI11)
+target_link_libraries(multigoal PRIVATE multigoal_bonmin multigoal_minlp multigoal_baselines multigoal_heuristic
+  multigoal_reports multigoal_core CLI11::CLI11)
 # The executable sits at the top of the build tree: build/multigoal.
 set_target_properties(multigoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -28,6 +28,11 @@ Action register_summary(CLI::App& root);
 Action register_baseline(CLI::App& root);
 Action register_report(CLI::App& root);
 Action register_paper(CLI::App& root);
+Action register_bnb(CLI::App& root);
+Action register_bonmin(CLI::App& root);
+Action register_surrogate(CLI::App& root);
+Action register_generate(CLI::App& root);
+Action register_bench(CLI::App& root);
 
 // "12,11,10" or "reference:NAME" (an order stored in the instance). Throws InputError.
 std::vector<int> parse_order(const Instance& instance, const std::string& text);

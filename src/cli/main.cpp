@@ -68,6 +68,11 @@ int main(int argc, char** argv) {
   const Action baseline = register_baseline(root);
   const Action report = register_report(root);
   const Action paper = register_paper(root);
+  const Action bnb = register_bnb(root);
+  const Action bonmin = register_bonmin(root);
+  const Action surrogate = register_surrogate(root);
+  const Action generate = register_generate(root);
+  const Action bench = register_bench(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -84,6 +89,11 @@ int main(int argc, char** argv) {
     if (root.got_subcommand("baseline")) return baseline();
     if (root.got_subcommand("report")) return report();
     if (root.got_subcommand("paper")) return paper();
+    if (root.got_subcommand("bnb")) return bnb();
+    if (root.got_subcommand("bonmin")) return bonmin();
+    if (root.got_subcommand("surrogate")) return surrogate();
+    if (root.got_subcommand("generate")) return generate();
+    if (root.got_subcommand("bench")) return bench();
     return kExitBadInput;
   } catch (const multigoal::InputError& e) {
     std::cerr << "multigoal: " << e.what() << '\n';
