@@ -1,5 +1,6 @@
 add_library(multigoal_minlp
   assignment_relaxation.cpp
+  assignment_state.cpp
   branch_and_bound.cpp
 )
 target_include_directories(multigoal_minlp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -6,38 +6,97 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <numeric>
+#include <set>
 #include <utility>
 #include <vector>
 
+#include "assignment_state.hpp"
 #include "fixed_order_solver.hpp"
 #include "nlp_solve.hpp"
+#include "robot_model.hpp"
+#include "transcription.hpp"
+#include "worker_pool.hpp"
 
 namespace multigoal {
 
-void BranchAndBoundOptions::validate() const {
+using Options = BranchAndBoundOptions;
+
+const char* to_string(Options::Branching b) {
+  return b == Options::Branching::NextVisit ? "next-visit" : "most-fractional";
+}
+const char* to_string(Options::NodeSelection s) {
+  switch (s) {
+    case Options::NodeSelection::DepthFirst: return "depth-first";
+    case Options::NodeSelection::BestBound: return "best-bound";
+    case Options::NodeSelection::Dive: return "dive";
+  }
+  return "?";
+}
+const char* to_string(Options::IncumbentSource s) { return s == Options::IncumbentSource::None ? "none" : "multistart"; }
+
+Options::Branching branching_from_string(const std::string& name) {
+  for (auto b : {Options::Branching::NextVisit, Options::Branching::MostFractional})
+    if (name == to_string(b)) return b;
+  throw InputError("branching must be next-visit or most-fractional, got '" + name + "'");
+}
+Options::NodeSelection node_selection_from_string(const std::string& name) {
+  for (auto s : {Options::NodeSelection::DepthFirst, Options::NodeSelection::BestBound, Options::NodeSelection::Dive})
+    if (name == to_string(s)) return s;
+  throw InputError("node-selection must be depth-first, best-bound or dive, got '" + name + "'");
+}
+Options::IncumbentSource incumbent_source_from_string(const std::string& name) {
+  for (auto s : {Options::IncumbentSource::None, Options::IncumbentSource::Multistart})
+    if (name == to_string(s)) return s;
+  throw InputError("incumbent must be none or multistart, got '" + name + "'");
+}
+
+void BranchAndBoundOptions::validate(const Instance& instance) const {
   if (!(std::isfinite(time_limit_s) && time_limit_s >= 0.0))
-    throw InputError("branch-and-bound: time_limit_s must be finite and >= 0, got " + std::to_string(time_limit_s));
-  if (node_limit < 0)
-    throw InputError("branch-and-bound: node_limit must be >= 0, got " + std::to_string(node_limit));
-  if (setup.segments < 1)
-    throw InputError("branch-and-bound: setup.segments must be >= 1, got " + std::to_string(setup.segments));
-  if (!(std::isfinite(setup.min_phase_duration) && setup.min_phase_duration > 0.0))
-    throw InputError("branch-and-bound: setup.min_phase_duration must be finite and > 0, got " +
-                     std::to_string(setup.min_phase_duration));
-  if (node_selection != NodeSelection::DepthFirst && node_selection != NodeSelection::BestBound)
-    throw InputError("branch-and-bound: node_selection is not a known value");
+    throw InputError("time-limit must be finite and >= 0 (0 = none), got " + std::to_string(time_limit_s));
+  if (node_limit < 0) throw InputError("node-limit must be >= 0 (0 = none), got " + std::to_string(node_limit));
+  if (jobs < 1 || jobs > 256) throw InputError("jobs must be in [1, 256], got " + std::to_string(jobs));
+  if (!(std::isfinite(log_interval_s) && log_interval_s > 0.0))
+    throw InputError("log-interval must be finite and > 0, got " + std::to_string(log_interval_s));
+  FixedOrderOptions fixed;
+  fixed.segments = setup.segments;
+  fixed.min_phase_duration = setup.min_phase_duration;
+  fixed.validate(instance);
+  if (incumbent == IncumbentSource::Multistart) multistart.validate(instance);
+}
+
+nlohmann::json BranchAndBoundOptions::to_json() const {
+  nlohmann::json j = {{"segments", setup.segments},
+                      {"min_phase_duration", setup.min_phase_duration},
+                      {"branching", to_string(branching)},
+                      {"node_selection", to_string(node_selection)},
+                      {"incumbent", to_string(incumbent)},
+                      {"time_limit_s", time_limit_s},
+                      {"node_limit", node_limit},
+                      {"jobs", jobs}};
+  if (incumbent == IncumbentSource::Multistart) j["multistart"] = multistart.to_json();
+  return j;
 }
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// How long in-flight solves may finish after the search stopped: on a time limit every
+// NLP has the deadline itself, so this is only the last iteration's overrun.
+constexpr double kDrainAfterTimeLimit_s = 2.0;
+constexpr double kDrainAfterInterrupt_s = 0.3;
 
 struct Node {
-  std::vector<int> prefix;  // waypoint indices j of the fixed visits 0..d-1
-  double bound = -kInf;     // the parent's relaxation value (a relaxation value, not a proof)
+  AssignmentState state;
+  double bound = -kInf;  // the parent's relaxation value (a relaxation value, not a proof)
   std::shared_ptr<const std::vector<double>> start;  // the parent's relaxation solution
-  long seq = 0;             // creation order, for tie-breaking
+  long seq = 0;          // creation order, for tie-breaking
+};
+
+struct InFlight {
+  bool is_relaxation = false;
+  std::optional<Node> node;  // the node of a relaxation or a leaf; none for a rounding
+  std::vector<int> ids;      // the order of an order task
+  std::string source;        // "leaf", "rounding", "integral relaxation"
 };
 
 enum class Stop { None, TimeLimit, NodeLimit, Interrupted };
@@ -47,240 +106,430 @@ nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 std::string format_value(double v) {
   if (!std::isfinite(v)) return v > 0 ? "inf" : "-inf";
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
+  std::snprintf(buf, sizeof buf, "%.6f", v);
   return buf;
+}
+
+std::string format_percent(double fraction) {
+  if (!std::isfinite(fraction)) return "inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f%%", 100 * fraction);
+  return buf;
+}
+
+std::string format_ids(const std::vector<int>& ids) {
+  std::string s;
+  for (int id : ids) s += (s.empty() ? "" : " ") + std::to_string(id);
+  return s;
+}
+
+// The waypoint indices of a state's visits: assigned ones as fixed, the others filled
+// with the unused waypoints in ascending order (the relaxation's trajectory guess).
+std::vector<int> completed_order(const AssignmentState& state) {
+  const int n = state.size();
+  std::vector<int> order(n, -1);
+  std::vector<bool> used(n, false);
+  for (int k = 0; k < n; ++k)
+    if ((order[k] = state.assigned(k)) >= 0) used[order[k]] = true;
+  int next = 0;
+  for (int k = 0; k < n; ++k) {
+    if (order[k] >= 0) continue;
+    while (used[next]) ++next;
+    order[k] = next;
+    used[next] = true;
+  }
+  return order;
+}
+
+// Roundings of a relaxation solution into an order (waypoint indices) that keeps the
+// node's fixed visits. Greedy: each open visit takes the free waypoint with the largest
+// b. Proximity: the free waypoints in the order in which the relaxation's motion passes
+// closest to them; the relaxation's b may be spread thin while its motion already sweeps
+// past the waypoints in a sensible order.
+std::vector<int> greedy_rounding(const AssignmentRelaxation& relax, const AssignmentState& state,
+                                 const std::vector<double>& x) {
+  const int n = relax.num_waypoints();
+  const Eigen::MatrixXd b = relax.assignment(x.data());
+  std::vector<int> order(n, -1);
+  std::vector<bool> used(n, false);
+  for (int k = 0; k < n; ++k)
+    if ((order[k] = state.assigned(k)) >= 0) used[order[k]] = true;
+  for (int k = 0; k < n; ++k) {
+    if (order[k] >= 0) continue;
+    int best = -1;
+    for (int j = 0; j < n; ++j)
+      if (!used[j] && (best < 0 || b(k, j) > b(k, best))) best = j;
+    order[k] = best;
+    used[best] = true;
+  }
+  return order;
+}
+
+std::vector<int> proximity_rounding(const AssignmentRelaxation& relax, const AssignmentState& state,
+                                    const std::vector<double>& x) {
+  constexpr int kSamples = 400;
+  const int n = relax.num_waypoints();
+  const FixedOrderTranscription& transcription = relax.transcription();
+  const SampledTrajectory motion = transcription.sample(x.data(), kSamples);
+  const RobotModel robot(transcription.setup().robot);
+  std::vector<Vec2> tip(motion.size());
+  for (std::size_t i = 0; i < motion.size(); ++i) tip[i] = robot.forward_kinematics({motion.q1[i], motion.q2[i]});
+  const std::vector<Vec2>& points = transcription.setup().visit_points;  // placeholder order: point j is waypoint j
+  std::vector<std::pair<double, int>> free_by_time;
+  std::vector<bool> used(n, false);
+  for (int k = 0; k < n; ++k)
+    if (state.assigned(k) >= 0) used[state.assigned(k)] = true;
+  for (int j = 0; j < n; ++j) {
+    if (used[j]) continue;
+    std::size_t nearest = 0;
+    double best = kInf;
+    for (std::size_t i = 0; i < tip.size(); ++i) {
+      const double d = std::hypot(tip[i][0] - points[j][0], tip[i][1] - points[j][1]);
+      if (d < best) best = d, nearest = i;
+    }
+    free_by_time.push_back({motion.t[nearest], j});
+  }
+  std::stable_sort(free_by_time.begin(), free_by_time.end());
+  std::vector<int> order(n, -1);
+  std::size_t next = 0;
+  for (int k = 0; k < n; ++k) order[k] = state.assigned(k) >= 0 ? state.assigned(k) : free_by_time[next++].second;
+  return order;
+}
+
+// What a worker process does with one task: a node relaxation or an order.
+nlohmann::json run_task(const Instance& instance, AssignmentRelaxation& relax, const FixedOrderOptions& fixed,
+                        const nlohmann::json& task) {
+  const double deadline = task.value("deadline", 0.0);
+  if (task.at("kind") == "order") {
+    FixedOrderOptions o = fixed;
+    if (deadline > 0 && !limit_to_deadline(o, deadline)) return {{"skipped", true}};
+    return {{"result", result_to_json(solve_fixed_order(instance, task.at("ids").get<std::vector<int>>(), o))}};
+  }
+  const int n = relax.num_waypoints();
+  const AssignmentState state = AssignmentState::from_cells(n, task.at("cells").get<std::vector<signed char>>());
+  relax.set_fixings(state.fixings());
+  NlpPoint start;
+  if (task.contains("start") && task["start"].is_array()) {
+    start.x = task["start"].get<std::vector<double>>();
+    for (const AssignmentFixing& f : relax.fixings()) start.x[relax.b_index(f.visit, f.waypoint)] = f.value;
+  } else {
+    std::vector<int> ids;
+    for (int j : completed_order(state)) ids.push_back(relax.waypoint_id(j));
+    start.x = relax.initial_point_for_order(ids, AssignmentStart::Uniform);
+  }
+  NlpOptions nlp;
+  if (deadline > 0) {
+    nlp.time_limit_s = deadline - monotonic_seconds();
+    if (nlp.time_limit_s <= 0) return {{"skipped", true}};
+  }
+  const NlpSummary s = solve_nlp(relax, nlp, &start);
+  nlohmann::json reply = {{"status", to_string(s.status)}, {"objective", s.objective}, {"iterations", s.iterations}};
+  if (has_solution(s.status)) reply["x"] = s.solution.x;
+  return reply;
 }
 
 }  // namespace
 
 Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOptions& options,
                             const std::function<void(const std::string&)>& log) {
-  options.validate();
+  options.validate(instance);
   FixedOrderOptions fixed_options;
   fixed_options.segments = options.setup.segments;
   fixed_options.min_phase_duration = options.setup.min_phase_duration;
-  fixed_options.validate(instance);
 
   const double t0 = monotonic_seconds();
   const double deadline = options.time_limit_s > 0 ? t0 + options.time_limit_s : 0.0;
   auto elapsed = [&] { return monotonic_seconds() - t0; };
   auto out_of_time = [&] { return deadline > 0 && monotonic_seconds() >= deadline; };
+  auto say = [&](const std::string& line) {
+    if (log) log(line);
+  };
 
   AssignmentRelaxation relax(instance, options.setup);
   const int n = relax.num_waypoints();
-
-  // --- incumbent and the cache of solved orders (waypoint ids -> energy, inf on failure)
-  std::map<std::vector<int>, double> solved;
-  Result incumbent;
-  bool have_incumbent = false;
-  double incumbent_energy = kInf;
-  nlohmann::json history = nlohmann::json::array();
-  long nlp_solves = 0;
-  Stop stop = Stop::None;
-
   auto ids_of = [&](const std::vector<int>& indices) {
     std::vector<int> ids;
     for (int j : indices) ids.push_back(relax.waypoint_id(j));
     return ids;
   };
 
-  // Solves the complete order (waypoint ids) unless it is cached; updates the incumbent.
-  // Leaves the order uncached when the solve was cut short by the deadline or a signal.
-  auto try_order = [&](const std::vector<int>& ids) {
-    if (solved.count(ids)) return;
-    FixedOrderOptions o = fixed_options;
-    if (deadline > 0 && !limit_to_deadline(o, deadline)) {
-      stop = Stop::TimeLimit;
-      return;
-    }
-    Result r = solve_fixed_order(instance, ids, o);
-    nlp_solves += std::max(1, r.nlp_solves);
-    if (r.status == Status::Interrupted) {
-      stop = Stop::Interrupted;
-      return;
-    }
-    if (r.status == Status::TimeLimit && out_of_time()) {
-      stop = Stop::TimeLimit;
-      return;
-    }
-    const bool ok = has_solution(r.status);
-    solved[ids] = ok ? r.energy : kInf;
-    if (ok && r.energy < incumbent_energy) {
-      incumbent_energy = r.energy;
-      incumbent = std::move(r);
-      have_incumbent = true;
-      history.push_back({{"time_s", elapsed()}, {"energy", incumbent_energy}, {"order", ids}});
-    }
+  // --- incumbent, and every order solved so far (waypoint ids -> energy, inf on failure)
+  std::map<std::vector<int>, double> solved;
+  Result incumbent;
+  bool have_incumbent = false;
+  double incumbent_energy = kInf;
+  nlohmann::json history = nlohmann::json::array();
+  long nlp_solves = 0, nodes = 0, pruned = 0, infeasible = 0, relaxation_failures = 0;
+  Stop stop = Stop::None;
+
+  auto offer = [&](Result&& r, const std::vector<int>& ids, const std::string& source) {
+    if (!has_solution(r.status) || r.energy >= incumbent_energy) return;
+    incumbent_energy = r.energy;
+    incumbent = std::move(r);
+    have_incumbent = true;
+    history.push_back({{"time_s", elapsed()}, {"energy", incumbent_energy}, {"order", ids}, {"source", source},
+                       {"nodes", nodes}});
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "new incumbent %s (%s) after %ld nodes, %.1f s: ", format_value(incumbent_energy).c_str(),
+                  source.c_str(), nodes, elapsed());
+    say(buf + format_ids(ids));
   };
 
-  // Greedy completion of a partial order by the largest b of the relaxation (a rounding).
-  auto round_order = [&](const std::vector<int>& prefix, const std::vector<double>& x) {
-    const Eigen::MatrixXd b = relax.assignment(x.data());
-    std::vector<int> order = prefix;
-    std::vector<bool> used(n, false);
-    for (int j : prefix) used[j] = true;
-    for (int k = static_cast<int>(prefix.size()); k < n; ++k) {
-      int best = -1;
-      for (int j = 0; j < n; ++j)
-        if (!used[j] && (best < 0 || b(k, j) > b(k, best))) best = j;
-      used[best] = true;
-      order.push_back(best);
-    }
-    return order;
-  };
+  if (options.incumbent == Options::IncumbentSource::Multistart) {
+    MultistartOptions mo = options.multistart;
+    mo.solve.segments = options.setup.segments;
+    mo.solve.min_phase_duration = options.setup.min_phase_duration;
+    if (deadline > 0) mo.time_limit_s = mo.time_limit_s > 0 ? std::min(mo.time_limit_s, options.time_limit_s) : options.time_limit_s;
+    say("running the multi-start heuristic for a first incumbent");
+    Result h = run_multistart(instance, mo, [&](const std::string& line) { say("multistart: " + line); });
+    nlp_solves += h.nlp_solves;
+    for (const auto& c : h.extra.value("candidates", nlohmann::json::array()))
+      if (c["energy"].is_number()) solved[c["order"].get<std::vector<int>>()] = c["energy"].get<double>();
+    const std::vector<int> ids = h.order;
+    offer(std::move(h), ids, "multistart");
+    if (interrupt_requested()) stop = Stop::Interrupted;
+  }
 
-  auto fixings_of = [&](const std::vector<int>& prefix) {
-    std::vector<AssignmentFixing> f;
-    for (int k = 0; k < static_cast<int>(prefix.size()); ++k) {
-      const int jk = prefix[k];
-      for (int j = 0; j < n; ++j) f.push_back({k, j, j == jk ? 1.0 : 0.0});
-      for (int kk = 0; kk < n; ++kk)
-        if (kk != k) f.push_back({kk, jk, 0.0});
-    }
-    return f;
-  };
-
+  // --- the search
   std::vector<Node> open;
   long seq = 0;
-  open.push_back(Node{{}, -kInf, nullptr, seq++});
-  long nodes = 0, pruned = 0, relaxation_failures = 0;
+  open.push_back(Node{AssignmentState(n), -kInf, nullptr, seq++});
+  long prefer_seq = -1;  // dive: the favourite child of the node expanded last
 
-  auto pop_node = [&]() {
-    std::size_t pick = open.size() - 1;  // depth first: the last pushed
-    if (options.node_selection == BranchAndBoundOptions::NodeSelection::BestBound) {
-      for (std::size_t i = 0; i < open.size(); ++i) {
-        const Node &a = open[i], &p = open[pick];
-        if (a.bound < p.bound || (a.bound == p.bound && a.seq > p.seq)) pick = i;
-      }
+  auto pick = [&]() -> Node {
+    std::size_t at = open.size() - 1;  // depth first: the last pushed
+    if (options.node_selection != Options::NodeSelection::DepthFirst) {
+      bool found = false;
+      if (options.node_selection == Options::NodeSelection::Dive && prefer_seq >= 0)
+        for (std::size_t i = open.size(); i-- > 0;)
+          if (open[i].seq == prefer_seq) {
+            at = i;
+            found = true;
+            break;
+          }
+      prefer_seq = -1;
+      if (!found)
+        for (std::size_t i = 0; i < open.size(); ++i) {
+          const Node &a = open[i], &p = open[at];
+          if (a.bound < p.bound || (a.bound == p.bound && a.seq > p.seq)) at = i;
+        }
     }
-    Node node = std::move(open[pick]);
-    open.erase(open.begin() + static_cast<std::ptrdiff_t>(pick));
+    Node node = std::move(open[at]);
+    open.erase(open.begin() + static_cast<std::ptrdiff_t>(at));
     return node;
   };
-  auto open_bound = [&] {
+
+  std::map<int, InFlight> flight;
+  std::set<std::vector<int>> pending_orders;
+  auto lowest_open_bound = [&] {
     double b = kInf;
     for (const Node& node : open) b = std::min(b, node.bound);
+    for (const auto& [ticket, f] : flight)
+      if (f.node) b = std::min(b, f.node->bound);
     return b;
   };
-  auto progress = [&](const char* what) {
-    if (!log) return;
-    const double bound = open.empty() ? incumbent_energy : std::min(open_bound(), incumbent_energy);
+  auto progress_line = [&](const char* what) {
+    const double bound = std::min(lowest_open_bound(), incumbent_energy);
     const double gap = (std::isfinite(incumbent_energy) && std::isfinite(bound) && incumbent_energy != 0)
                            ? (incumbent_energy - bound) / std::abs(incumbent_energy) : kInf;
     char buf[256];
-    std::snprintf(buf, sizeof buf, "bnb%s: nodes %ld, open %zu, incumbent %s, bound %s, gap %s, %.1f s", what, nodes,
-                  open.size(), format_value(incumbent_energy).c_str(), format_value(bound).c_str(),
-                  std::isfinite(gap) ? (format_value(100 * gap) + "%").c_str() : "inf", elapsed());
-    log(buf);
+    std::snprintf(buf, sizeof buf, "%snodes %ld, open %zu, incumbent %s, best bound %s, gap %s, %.1f s", what, nodes,
+                  open.size() + flight.size(), format_value(incumbent_energy).c_str(), format_value(bound).c_str(),
+                  format_percent(gap).c_str(), elapsed());
+    say(buf);
   };
-  double next_log = 5.0;
 
-  while (!open.empty()) {
-    if (stop != Stop::None) break;
-    if (interrupt_requested()) { stop = Stop::Interrupted; break; }
-    if (out_of_time()) { stop = Stop::TimeLimit; break; }
-    if (options.node_limit > 0 && nodes >= options.node_limit) { stop = Stop::NodeLimit; break; }
-    if (elapsed() >= next_log) {
-      progress("");
-      next_log = elapsed() + 5.0;
-    }
+  WorkerPool pool(options.jobs, [&](const nlohmann::json& task) { return run_task(instance, relax, fixed_options, task); });
+  // A worker overrunning the deadline by this much is killed (Ipopt checks its limit
+  // once per iteration; a hung solve must not hold the run).
+  const double budget = deadline > 0 ? options.time_limit_s + kDrainAfterTimeLimit_s + 1.0 : 0.0;
 
-    Node node = pop_node();
-    if (node.bound >= incumbent_energy) {  // pruned on the parent's relaxation value
-      ++pruned;
-      continue;
-    }
-    const int d = static_cast<int>(node.prefix.size());
+  auto submit_order = [&](const std::vector<int>& ids, const std::string& source, std::optional<Node> leaf) {
+    const int ticket = pool.submit({{"kind", "order"}, {"ids", ids}, {"deadline", deadline}}, budget);
+    pending_orders.insert(ids);
+    flight[ticket] = InFlight{false, std::move(leaf), ids, source};
+  };
 
-    if (d >= n - 1) {  // leaf: the completion is unique
-      std::vector<int> order = node.prefix;
-      for (int j = 0; j < n; ++j)
-        if (std::find(order.begin(), order.end(), j) == order.end()) order.push_back(j);
-      const std::vector<int> ids = ids_of(order);
-      try_order(ids);
-      if (!solved.count(ids)) {  // cut short: the leaf stays open
-        open.push_back(std::move(node));
-        break;
+  auto dispatch = [&]() {
+    while (static_cast<int>(flight.size()) < options.jobs && !open.empty()) {
+      long relaxations_in_flight = 0;
+      for (const auto& [ticket, f] : flight) relaxations_in_flight += f.node.has_value();
+      if (options.node_limit > 0 && nodes + relaxations_in_flight >= options.node_limit) return;
+      Node node = pick();
+      if (node.bound >= incumbent_energy) {  // pruned on the parent's relaxation value
+        ++pruned;
+        continue;
       }
-      ++nodes;
-      continue;
-    }
-
-    // --- the node's relaxation
-    relax.set_fixings(fixings_of(node.prefix));
-    NlpPoint start;
-    if (node.start) {
-      start.x = *node.start;
-      for (const AssignmentFixing& f : relax.fixings()) start.x[relax.b_index(f.visit, f.waypoint)] = f.value;
-    } else {
-      std::vector<int> order = node.prefix;
-      for (int j = 0; j < n; ++j)
-        if (std::find(order.begin(), order.end(), j) == order.end()) order.push_back(j);
-      start.x = relax.initial_point_for_order(ids_of(order), AssignmentStart::Uniform);
-    }
-    NlpOptions nlp;
-    if (deadline > 0) nlp.time_limit_s = std::max(1e-3, deadline - monotonic_seconds());
-    const NlpSummary s = solve_nlp(relax, nlp, &start);
-    ++nlp_solves;
-    if (s.status == Status::Interrupted || (s.status == Status::TimeLimit && out_of_time())) {
-      stop = s.status == Status::Interrupted ? Stop::Interrupted : Stop::TimeLimit;
-      open.push_back(std::move(node));  // not processed: stays open with its bound
-      break;
-    }
-    ++nodes;
-
-    std::vector<double> weights(n, 0.0);  // b_{d, j}, to order the children
-    double value = node.bound;
-    std::shared_ptr<const std::vector<double>> child_start = node.start;
-    if (has_solution(s.status)) {
-      value = std::max(s.objective, node.bound);
-      const std::vector<double>& x = s.solution.x;
-      const Eigen::MatrixXd b = relax.assignment(x.data());
-      for (int j = 0; j < n; ++j) weights[j] = b(d, j);
-      if (relax.is_integral(x.data())) {
-        // The relaxation's solution is an order: solve it as such and fathom the node
-        // (a local solve: "pseudo-optimal", not a proof that the subtree holds nothing better).
-        if (const auto order = relax.order(x.data())) {
-          try_order(*order);
+      if (const auto perm = node.state.permutation()) {  // a leaf: its order is complete
+        const std::vector<int> ids = ids_of(*perm);
+        if (solved.count(ids) || pending_orders.count(ids)) {  // already solved as a rounding
+          ++nodes;
           continue;
         }
+        submit_order(ids, "leaf", std::move(node));
+        continue;
       }
-      try_order(ids_of(round_order(node.prefix, x)));
-      child_start = std::make_shared<const std::vector<double>>(x);
+      nlohmann::json task = {{"kind", "relaxation"}, {"cells", node.state.cells()}, {"deadline", deadline}};
+      if (node.start) task["start"] = *node.start;
+      const int ticket = pool.submit(std::move(task), budget);
+      flight[ticket] = InFlight{true, std::move(node), {}, ""};
+    }
+  };
+
+  // Children of an expanded node, pushed so that depth-first pops the favourite first.
+  auto branch = [&](const Node& node, double value, const std::shared_ptr<const std::vector<double>>& x) {
+    std::vector<std::pair<double, AssignmentState>> children;  // (preference, state)
+    if (options.branching == Options::Branching::NextVisit) {
+      const int k = node.state.first_open_visit();
+      for (int j = 0; j < n; ++j) {
+        if (node.state.cell(k, j) != AssignmentState::Free) continue;
+        AssignmentState child = node.state;
+        if (!child.fix(k, j, AssignmentState::One)) {
+          ++infeasible;
+          continue;
+        }
+        children.push_back({x ? (*x)[relax.b_index(k, j)] : -j, std::move(child)});
+      }
     } else {
-      // A failed local solve bounds nothing: branch with the parent's bound, not fathom
-      // (a subtree is never discarded on a failure).
+      int bk = -1, bj = -1;
+      double best_distance = kInf, value_kj = 0.5;
+      for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j) {
+          if (node.state.cell(k, j) != AssignmentState::Free) continue;
+          const double v = x ? (*x)[relax.b_index(k, j)] : 0.5;
+          if (std::abs(v - 0.5) < best_distance) {
+            best_distance = std::abs(v - 0.5);
+            bk = k, bj = j, value_kj = v;
+          }
+        }
+      for (auto cell : {AssignmentState::Zero, AssignmentState::One}) {
+        AssignmentState child = node.state;
+        if (!child.fix(bk, bj, cell)) {
+          ++infeasible;
+          continue;
+        }
+        children.push_back({cell == AssignmentState::One ? value_kj : 1 - value_kj, std::move(child)});
+      }
+    }
+    std::stable_sort(children.begin(), children.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (auto& [preference, state] : children) open.push_back(Node{std::move(state), value, x, seq++});
+    if (!children.empty()) prefer_seq = open.back().seq;
+  };
+
+  auto handle = [&](WorkerPool::Outcome&& o) {
+    auto it = flight.find(o.ticket);
+    if (it == flight.end()) return;
+    InFlight f = std::move(it->second);
+    flight.erase(it);
+    if (!f.is_relaxation) pending_orders.erase(f.ids);
+    const bool skipped = o.ok && o.reply.contains("skipped");
+    if (skipped || (!o.ok && stop != Stop::None)) {  // not run: the deadline had passed, or killed on stopping
+      if (f.node) open.push_back(std::move(*f.node));
+      if (skipped && stop == Stop::None) stop = Stop::TimeLimit;
+      return;
+    }
+    if (!f.is_relaxation) {
+      Result r;
+      if (o.ok) {
+        r = result_from_json(o.reply.at("result"));
+        ++nlp_solves;
+        if (r.status == Status::Interrupted || (r.status == Status::TimeLimit && out_of_time())) {
+          if (f.node) open.push_back(std::move(*f.node));  // cut short: not an answer for this order
+          if (stop == Stop::None) stop = r.status == Status::Interrupted ? Stop::Interrupted : Stop::TimeLimit;
+          return;
+        }
+      } else {
+        r.status = Status::NumericalFailure;  // the worker died or overran: a failed order
+      }
+      solved[f.ids] = has_solution(r.status) ? r.energy : kInf;
+      if (f.node) ++nodes;
+      offer(std::move(r), f.ids, f.source);
+      return;
+    }
+
+    Node node = std::move(*f.node);
+    NlpSummary s;
+    if (o.ok) {
+      s.status = status_from_string(o.reply.at("status").get<std::string>());
+      s.objective = o.reply.value("objective", 0.0);
+      ++nlp_solves;
+      if (s.status == Status::Interrupted || (s.status == Status::TimeLimit && out_of_time())) {
+        open.push_back(std::move(node));  // not processed: stays open with its bound
+        if (stop == Stop::None) stop = s.status == Status::Interrupted ? Stop::Interrupted : Stop::TimeLimit;
+        return;
+      }
+    } else {
+      s.status = Status::NumericalFailure;
+    }
+    ++nodes;
+    double value = node.bound;
+    std::shared_ptr<const std::vector<double>> child_start = node.start;
+    if (has_solution(s.status) && o.reply.contains("x")) {
+      value = std::max(s.objective, node.bound);
+      auto x = std::make_shared<const std::vector<double>>(o.reply["x"].get<std::vector<double>>());
+      if (relax.is_integral(x->data())) {
+        // The relaxation's solution is an order: solve it as such and fathom the node
+        // (a local solve: "pseudo-optimal", not a proof that the subtree holds nothing better).
+        if (const auto order = relax.order(x->data())) {
+          if (!solved.count(*order) && !pending_orders.count(*order)) submit_order(*order, "integral relaxation", std::nullopt);
+          return;
+        }
+      }
+      for (const std::vector<int>& order : {greedy_rounding(relax, node.state, *x), proximity_rounding(relax, node.state, *x)}) {
+        const std::vector<int> ids = ids_of(order);
+        if (!solved.count(ids) && !pending_orders.count(ids)) submit_order(ids, "rounding", std::nullopt);
+      }
+      child_start = std::move(x);
+    } else {
+      // A failed local solve bounds nothing: branch with the parent's bound (a subtree is
+      // never discarded on a failure).
       ++relaxation_failures;
     }
     // Non-convex relaxation: a local optimum of it is not a lower bound of the subtree,
     // so this pruning is a heuristic ("pseudo-optimal" answers, formulation.md section 4).
     if (value >= incumbent_energy) {
       ++pruned;
-      continue;
+      return;
     }
-    // Children: visit d fixed to each unused waypoint; depth first takes the last pushed,
-    // so push in increasing b_{d, j} to explore the relaxation's favourite first.
-    std::vector<int> unused;
-    for (int j = 0; j < n; ++j)
-      if (std::find(node.prefix.begin(), node.prefix.end(), j) == node.prefix.end()) unused.push_back(j);
-    std::stable_sort(unused.begin(), unused.end(), [&](int a, int c) { return weights[a] < weights[c]; });
-    for (int j : unused) {
-      Node child{node.prefix, value, child_start, seq++};
-      child.prefix.push_back(j);
-      open.push_back(std::move(child));
+    branch(node, value, child_start);
+  };
+
+  double next_log = elapsed() + options.log_interval_s;
+  if (stop == Stop::None) progress_line("start: ");
+  while (stop == Stop::None) {
+    if (interrupt_requested()) { stop = Stop::Interrupted; break; }
+    if (out_of_time()) { stop = Stop::TimeLimit; break; }
+    dispatch();
+    if (flight.empty()) {
+      if (open.empty()) break;  // exhausted
+      if (options.node_limit > 0 && nodes >= options.node_limit) { stop = Stop::NodeLimit; break; }
+    }
+    if (std::optional<WorkerPool::Outcome> o = pool.wait_any(0.25)) handle(std::move(*o));
+    if (elapsed() >= next_log) {
+      progress_line("");
+      next_log = elapsed() + options.log_interval_s;
     }
   }
+  // Let the running solves end (they have the deadline themselves), keep what they found,
+  // and put unfinished nodes back among the open ones for the bound.
+  pool.cancel_queued();
+  const double drain_until = monotonic_seconds() + (stop == Stop::Interrupted ? kDrainAfterInterrupt_s : kDrainAfterTimeLimit_s);
+  while (pool.running() > 0 && monotonic_seconds() < drain_until)
+    if (std::optional<WorkerPool::Outcome> o = pool.wait_any(drain_until - monotonic_seconds())) handle(std::move(*o));
+  for (auto& [ticket, f] : flight)
+    if (f.node) open.push_back(std::move(*f.node));
+  flight.clear();
 
   const bool exhausted = open.empty() && stop == Stop::None;
-  const double best_bound = exhausted ? incumbent_energy : std::min(open_bound(), incumbent_energy);
+  const double best_bound = exhausted ? incumbent_energy : std::min(lowest_open_bound(), incumbent_energy);
   const double gap = (std::isfinite(incumbent_energy) && std::isfinite(best_bound) && incumbent_energy != 0)
                          ? (incumbent_energy - best_bound) / std::abs(incumbent_energy) : kInf;
-  const char* termination = exhausted                     ? "tree exhausted"
-                            : stop == Stop::TimeLimit     ? "time limit"
-                            : stop == Stop::NodeLimit     ? "node limit"
-                            : stop == Stop::Interrupted   ? "interrupted"
-                                                          : "tree exhausted";
-  progress(" done");
+  const char* termination = exhausted                   ? "tree exhausted"
+                            : stop == Stop::TimeLimit   ? "time limit"
+                            : stop == Stop::NodeLimit   ? "node limit"
+                            : stop == Stop::Interrupted ? "interrupted"
+                                                        : "tree exhausted";
+  progress_line((std::string("done (") + termination + "): ").c_str());
 
   Result result;
   if (have_incumbent) {
@@ -292,27 +541,25 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
                     : stop == Stop::NodeLimit   ? Status::NotRun
                                                 : Status::NumericalFailure;
   }
+  result.instance = instance;
   result.method = "bnb";
   result.wall_time_s = elapsed();
   result.nlp_solves = static_cast<int>(nlp_solves);
+  result.extra = nlohmann::json::object();  // drop a multistart incumbent's own fields
   result.extra["nodes"] = nodes;
   result.extra["open_nodes"] = open.size();
   result.extra["pruned_nodes"] = pruned;
+  result.extra["infeasible_nodes"] = infeasible;
   result.extra["relaxation_failures"] = relaxation_failures;
   result.extra["orders_solved"] = solved.size();
   result.extra["best_bound"] = finite_or_null(best_bound);
   result.extra["gap"] = finite_or_null(gap);
   result.extra["termination"] = termination;
   result.extra["incumbent_history"] = history;
+  result.extra["time_to_incumbent_s"] = history.empty() ? nlohmann::json(nullptr) : history.back()["time_s"];
   result.extra["bound_note"] =
       "best_bound and gap are values of a non-convex relaxation solved locally, not certificates";
-  result.extra["options"] = {{"segments", options.setup.segments},
-                             {"min_phase_duration", options.setup.min_phase_duration},
-                             {"time_limit_s", options.time_limit_s},
-                             {"node_limit", options.node_limit},
-                             {"node_selection", options.node_selection ==
-                                                        BranchAndBoundOptions::NodeSelection::BestBound
-                                                    ? "best bound" : "depth first"}};
+  result.extra["options"] = options.to_json();
   return result;
 }
 

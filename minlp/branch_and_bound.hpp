@@ -1,11 +1,22 @@
 #pragma once
-// A first, serial NLP-based branch-and-bound over the visit order (formulation.md
-// section 4), on the continuous relaxation of AssignmentRelaxation.
+// The in-house NLP-based branch-and-bound over the assignment variables b_kj
+// (formulation.md section 4), on the continuous relaxation of AssignmentRelaxation, in
+// the manner of Bonmin's B-BB: a node is a set of fixings (AssignmentState), its
+// relaxation is warm-started from its parent's solution and solved by Ipopt in a worker
+// process, nodes whose relaxation value reaches the incumbent are pruned.
 //
-// Branching rule "next visit": a node holds a partial order, the first d visits fixed
-// (b_{k, j_k} = 1, b_{k, j} = 0 for j != j_k and b_{k', j_k} = 0 for k' != k); its
-// children fix visit d to each waypoint not yet used. A node with N - 1 visits fixed is
-// a leaf: its completion is unique and is solved with solve_fixed_order.
+// Branching:
+// - next-visit (tailored): the first visit without a waypoint gets one child per
+//   waypoint still possible for it, so every node holds a partial order; a node whose
+//   order is complete (propagation forces the last visit) is a leaf, solved with
+//   solve_fixed_order.
+// - most-fractional (generic): the free b_kj closest to 0.5 in the node's relaxation,
+//   children b_kj = 1 and b_kj = 0.
+// Node selection: depth-first; best-bound; dive (the favourite child of the node just
+// expanded when there is one, otherwise the best-bound node: dives from the best node).
+// Incumbents: leaves, integral relaxation solutions, the greedy rounding of every
+// relaxation (largest b per visit) solved as an order, and optionally the multi-start
+// heuristic run first.
 //
 // The relaxation is non-convex: a local solve of a node is not a lower bound, so
 // pruning on it is a heuristic and the result is "pseudo-optimal" (as in the paper).
@@ -14,33 +25,52 @@
 #include <functional>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "assignment_relaxation.hpp"
 #include "instance.hpp"
+#include "multistart.hpp"
 #include "result.hpp"
 
 namespace multigoal {
 
 struct BranchAndBoundOptions {
+  enum class Branching { NextVisit, MostFractional };
+  enum class NodeSelection { DepthFirst, BestBound, Dive };
+  enum class IncumbentSource { None, Multistart };
+
   RelaxationSetup setup;     // S and minimum phase duration, for relaxations and orders
+  Branching branching = Branching::NextVisit;
+  NodeSelection node_selection = NodeSelection::Dive;
+  IncumbentSource incumbent = IncumbentSource::None;
+  MultistartOptions multistart;  // when incumbent == Multistart; its time counts against time_limit_s
   double time_limit_s = 0;   // wall clock; 0 = none. Also bounds every NLP solve.
   long node_limit = 0;       // nodes processed; 0 = none
-  enum class NodeSelection { DepthFirst, BestBound } node_selection = NodeSelection::DepthFirst;
+  int jobs = 1;              // worker processes solving node relaxations and orders
+  double log_interval_s = 5; // seconds between progress lines
 
   // Throws InputError naming the option when a value is out of its range.
-  void validate() const;
+  void validate(const Instance& instance) const;
+  nlohmann::json to_json() const;
 };
+
+const char* to_string(BranchAndBoundOptions::Branching b);
+const char* to_string(BranchAndBoundOptions::NodeSelection s);
+const char* to_string(BranchAndBoundOptions::IncumbentSource s);
+// Parse the names to_string gives; throw InputError listing the accepted names.
+BranchAndBoundOptions::Branching branching_from_string(const std::string& name);
+BranchAndBoundOptions::NodeSelection node_selection_from_string(const std::string& name);
+BranchAndBoundOptions::IncumbentSource incumbent_source_from_string(const std::string& name);
 
 // The incumbent as a Result (method "bnb", from solve_fixed_order), with extra fields
 // "nodes", "best_bound", "gap", "termination" ("tree exhausted", "time limit",
-// "node limit", "interrupted") and "incumbent_history" ([{time_s, energy, order}]).
-// "nodes" counts processed nodes (a relaxation solved, or a leaf's order solved), not
-// those discarded on their parent's value; "open_nodes", "pruned_nodes",
-// "relaxation_failures" and "orders_solved" (distinct orders given to solve_fixed_order)
-// say more. Incumbents come from leaves, integral relaxation solutions and, at every
-// node, the greedy rounding of the relaxation's b (largest b_kj per free visit).
-// Without any incumbent the status is that of the way the search ended (NotRun,
-// TimeLimit, Interrupted) and order is empty. `log` gets a progress line every few
-// seconds and a final line.
+// "node limit", "interrupted") and "incumbent_history" ([{time_s, energy, order, source,
+// nodes}]). "nodes" counts processed nodes (a relaxation solved, or a leaf's order
+// solved), not those pruned on their parent's value; "open_nodes", "pruned_nodes",
+// "infeasible_nodes", "relaxation_failures" and "orders_solved" (distinct orders given
+// to solve_fixed_order) say more. Without any incumbent the status is that of the way
+// the search ended (NotRun, TimeLimit, Interrupted) and order is empty. `log` gets a
+// line on every new incumbent, a progress line every log_interval_s and a final line.
 Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOptions& options,
                             const std::function<void(const std::string&)>& log = {});
 
