@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 
+#include "branch_and_bound.hpp"
 #include "commands.hpp"
 #include "fixed_order_solver.hpp"
 #include "multistart.hpp"
@@ -24,6 +25,7 @@ struct PaperArgs {
   std::string out = "out/paper";
   std::string instances_dir = "instances";
   double time_limit_s = 60.0;
+  double minlp_time_limit_s = 30.0;
   int jobs = 0;
   bool no_plots = false;
 };
@@ -45,12 +47,16 @@ Action register_paper(CLI::App& root) {
   cmd->add_option("--instances", args->instances_dir, "Folder with the paper's instance files")->capture_default_str();
   cmd->add_option("--time-limit", args->time_limit_s, "Wall-clock limit per method and instance [s]")
       ->capture_default_str();
+  cmd->add_option("--minlp-time-limit", args->minlp_time_limit_s,
+                  "Wall-clock limit of the branch-and-bound runs (bnb, bonmin) per instance [s]")
+      ->capture_default_str();
   cmd->add_option("--jobs", args->jobs, "Worker processes (0: number of cores)")->capture_default_str();
   cmd->add_flag("--no-plots", args->no_plots, "Do not draw figures");
 
   return [args]() {
     namespace fs = std::filesystem;
     if (!(args->time_limit_s > 0)) throw InputError("--time-limit must be > 0");
+    if (!(args->minlp_time_limit_s > 0)) throw InputError("--minlp-time-limit must be > 0");
     if (args->jobs < 0) throw InputError("--jobs must be >= 0");
     std::vector<Instance> instances;
     for (const char* name : kPaperInstances)
@@ -63,7 +69,7 @@ Action register_paper(CLI::App& root) {
 
     const auto began = std::chrono::steady_clock::now();
     auto elapsed = [&]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count(); };
-    const int runs_per_instance = 1 + 2 + static_cast<int>(std::size(kBaselines));
+    const int runs_per_instance = 1 + 2 + static_cast<int>(std::size(kBaselines)) + 1;
     const int total = runs_per_instance * static_cast<int>(instances.size());
     int done = 0;
     auto record = [&](const Result& r, const std::string& label) {
@@ -105,6 +111,12 @@ Action register_paper(CLI::App& root) {
         }
         record(run_baseline(instance, bo), std::string("baseline:") + method);
       }
+
+      if (interrupt_requested().load()) break;
+      BranchAndBoundOptions bb;
+      bb.time_limit_s = args->minlp_time_limit_s;
+      bb.jobs = args->jobs > 0 ? args->jobs : MultistartOptions{}.resolved_jobs();
+      record(run_branch_and_bound(instance, bb), "bnb");
     }
     if (interrupt_requested().load()) std::fprintf(stderr, "[paper] interrupted: reporting what has finished\n");
 
@@ -112,7 +124,6 @@ Action register_paper(CLI::App& root) {
     if (args->no_plots) ro.gnuplot.clear();
     ro.title = "multigoal: the paper's seven instances";
     const ReportSummary s = write_report({results_dir.string()}, args->out, ro);
-    std::fprintf(stderr, "[paper] bnb and bonmin: not built yet (issue 4); the report covers the other methods\n");
     for (const auto& k : s.skipped) std::fprintf(stderr, "[paper] skipped %s\n", k.c_str());
     if (!s.figures_note.empty()) std::fprintf(stderr, "[paper] %s\n", s.figures_note.c_str());
     std::printf("report: %s (also %s, %s); %d results, %.0f s\n", s.html_path.c_str(), s.markdown_path.c_str(),
