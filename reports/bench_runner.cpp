@@ -1,1 +1,421 @@
-// placeholder: being written
+#include "bench_runner.hpp"
+
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "nlp_solve.hpp"
+#include "result.hpp"
+
+namespace multigoal {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+double seconds_since(const std::chrono::steady_clock::time_point& t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// stdout of a shell command, or nothing when it fails.
+std::string command_output(const std::string& command) {
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) return {};
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, pipe)) out += buf;
+  if (::pclose(pipe) != 0) return {};
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      return colon == std::string::npos ? "" : line.substr(line.find_first_not_of(' ', colon + 1));
+    }
+  return {};
+}
+
+std::string host_name() {
+  char buf[256] = {};
+  return ::gethostname(buf, sizeof buf - 1) == 0 ? buf : "unknown";
+}
+
+// The last lines of a child's stderr: enough to say why it failed, small enough for a row.
+std::string tail_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  constexpr std::size_t kMax = 1500;
+  if (text.size() > kMax) text = "..." + text.substr(text.size() - kMax);
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  return text;
+}
+
+std::string file_stem_for(const std::string& text) {
+  std::string s;
+  for (char c : text) s += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' ? c : '_';
+  return s;
+}
+
+struct RunningTask {
+  const BenchTask* task = nullptr;
+  pid_t pid = -1;
+  std::chrono::steady_clock::time_point began;
+  std::string started_at;
+  std::vector<std::string> argv;
+  std::string result_path, stderr_path;
+  double budget_s = 0.0;      // time limit + grace: then SIGTERM
+  bool term_sent = false, kill_sent = false;
+  double term_sent_at = 0.0;  // seconds since began
+};
+
+pid_t spawn(const std::vector<std::string>& argv, const std::string& stderr_path) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("bench: fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    // Only async-signal-safe calls between fork and exec.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(127);  // the runner died before prctl took effect
+    const int null_fd = ::open("/dev/null", O_RDWR);
+    const int err_fd = ::open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (null_fd >= 0) {
+      ::dup2(null_fd, 0);
+      ::dup2(null_fd, 1);
+    }
+    if (err_fd >= 0) ::dup2(err_fd, 2);
+    ::execv(args[0], args.data());
+    const char* msg = "bench: cannot execute the multigoal binary\n";
+    (void)!::write(2, msg, std::strlen(msg));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+std::string exit_text(int code) {
+  return code > 128 ? "killed by signal " + std::to_string(code - 128) : "exit code " + std::to_string(code);
+}
+
+// The row for a task whose child has ended with `exit_code`.
+TaskRecord task_record(const BenchSuite& suite, const RunningTask& r, std::int64_t run_id, int exit_code) {
+  const BenchTask& task = *r.task;
+  TaskRecord t;
+  t.run_id = run_id;
+  t.key = task.key;
+  t.instance = suite.instances[task.instance].name;
+  t.method = suite.methods[task.method].name;
+  t.seed = task.seed;
+  t.command = json(std::vector<std::string>(r.argv.begin() + 1, r.argv.end())).dump();
+  t.process_time_s = seconds_since(r.began);
+  t.exit_code = exit_code;
+  t.started_at = r.started_at;
+  t.ended_at = utc_now();
+  if (r.kill_sent) t.error = "still running after its time limit and SIGTERM: killed (SIGKILL)";
+  else if (r.term_sent) t.error = "still running " + std::to_string(static_cast<int>(r.budget_s)) +
+                                  " s after it began (time limit + grace): stopped with SIGTERM";
+
+  std::error_code ec;
+  if (!fs::exists(r.result_path, ec)) {
+    t.status = "failed";
+    const std::string tail = tail_of(r.stderr_path);
+    t.error += (t.error.empty() ? "" : "; ") + ("no result file (" + exit_text(exit_code) + ")") +
+               (tail.empty() ? "" : ": " + tail);
+    return t;
+  }
+  try {
+    std::ifstream in(r.result_path);
+    json j = json::parse(in);
+    const Result result = result_from_json(j);
+    t.status = to_string(result.status);
+    if (has_solution(result.status)) t.energy = result.energy;
+    t.order = result.order;
+    t.wall_time_s = result.wall_time_s;
+    t.nlp_solves = result.nlp_solves;
+    j.erase("trajectory");  // 4001 samples x 7 series: re-solve the order to get them back
+    t.result_json = j.dump();
+    if (exit_code != 0 && exit_code != 3) t.error += (t.error.empty() ? "" : "; ") + exit_text(exit_code);
+  } catch (const std::exception& e) {
+    t.status = "failed";
+    t.error += (t.error.empty() ? "" : "; ") + std::string("unreadable result file: ") + e.what();
+  }
+  return t;
+}
+
+std::string duration_text(double s) {
+  char buf[32];
+  if (s < 10) std::snprintf(buf, sizeof buf, "%.1f s", s);
+  else if (s < 90) std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else if (s < 5400) std::snprintf(buf, sizeof buf, "%.1f min", s / 60);
+  else std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
+  return buf;
+}
+
+// The run to add rows to: with resume, the latest unfinished run of the suite (refused
+// when the suite changed since); otherwise, or without one, a new run.
+RunRecord find_or_begin_run(BenchHistory& history, const BenchSuite& suite, const BenchOptions& options,
+                            const std::function<void(const std::string&)>& say) {
+  if (options.resume) {
+    if (std::optional<RunRecord> run = history.last_unfinished_run(suite.name)) {
+      if (run->suite_hash != suite.hash)
+        throw InputError("--resume: suite '" + suite.name + "' changed since run " + std::to_string(run->id) +
+                         " began (hash " + run->suite_hash + ", now " + suite.hash +
+                         "): run without --resume to start a new run");
+      history.set_run_state(run->id, "running", "");
+      return *run;
+    }
+    say("no unfinished run of suite '" + suite.name + "' in " + options.db_path + ": starting a new one");
+  }
+  RunRecord r;
+  r.suite = suite.name;
+  r.suite_file = suite.file;
+  r.suite_hash = suite.hash;
+  r.commit = describe_commit(suite.file.empty() ? "." : fs::path(suite.file).parent_path().string());
+  r.binary = options.binary;
+  r.machine = host_name();
+  r.cpu = cpu_model();
+  r.cores = static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN));
+  r.jobs = options.jobs;
+  r.started_at = utc_now();
+  r.state = "running";
+  r.tasks_total = static_cast<int>(suite.tasks.size());
+  r.id = history.begin_run(r);
+  return r;
+}
+
+// The instance file of each suite instance: its own file, or the generated one written
+// into `work`.
+std::vector<std::string> instance_files(const BenchSuite& suite, const std::string& work) {
+  std::vector<std::string> files(suite.instances.size());
+  for (std::size_t i = 0; i < suite.instances.size(); ++i) {
+    const SuiteInstance& s = suite.instances[i];
+    if (!s.generator) {
+      files[i] = s.file;
+      continue;
+    }
+    files[i] = (fs::path(work) / (file_stem_for(s.name) + ".instance.json")).string();
+    write_json_file(files[i], generated_instance_json(s.instance, *s.generator));
+  }
+  return files;
+}
+
+RunningTask start_task(const BenchSuite& suite, const BenchTask& task, const BenchOptions& options,
+                       const std::string& instance_file, const std::string& result_dir, const std::string& work) {
+  const SuiteMethod& m = suite.methods[task.method];
+  RunningTask r;
+  r.task = &task;
+  const std::string stem = file_stem_for(suite.instances[task.instance].name + "--" + m.name +
+                                         (task.seed ? "--seed" + std::to_string(*task.seed) : ""));
+  r.result_path = (fs::path(result_dir) / (stem + ".json")).string();
+  r.stderr_path = (fs::path(work) / (stem + ".stderr")).string();
+  std::error_code ec;
+  fs::remove(r.result_path, ec);  // a stale file must not pass for this task's result
+  char limit[32];
+  std::snprintf(limit, sizeof limit, "%g", m.time_limit_s);
+  r.argv.push_back(options.binary);
+  r.argv.insert(r.argv.end(), m.command.begin(), m.command.end());
+  r.argv.insert(r.argv.end(), {instance_file, "--time-limit", limit});
+  if (task.seed) r.argv.insert(r.argv.end(), {"--seed", std::to_string(*task.seed)});
+  r.argv.insert(r.argv.end(), {"--out", r.result_path});
+  r.budget_s = m.time_limit_s + options.kill_grace_s;
+  r.started_at = utc_now();
+  r.began = std::chrono::steady_clock::now();
+  r.pid = spawn(r.argv, r.stderr_path);
+  return r;
+}
+
+// SIGTERM once the budget is spent, SIGKILL `grace_s` after that.
+void enforce_budget(RunningTask& r, double grace_s) {
+  const double age = seconds_since(r.began);
+  if (!r.term_sent && age > r.budget_s) {
+    ::kill(r.pid, SIGTERM);
+    r.term_sent = true;
+    r.term_sent_at = age;
+  } else if (r.term_sent && !r.kill_sent && age > r.term_sent_at + grace_s) {
+    ::kill(r.pid, SIGKILL);
+    r.kill_sent = true;
+  }
+}
+
+std::string done_line(const TaskRecord& t, int recorded, int total, double elapsed_s, double left_s) {
+  char energy[32] = "";
+  if (t.energy) std::snprintf(energy, sizeof energy, " %.6f", *t.energy);
+  return std::to_string(recorded) + "/" + std::to_string(total) + " " + t.instance + " " + t.method +
+         (t.seed ? " seed=" + std::to_string(*t.seed) : "") + ": " + t.status + energy + " in " +
+         duration_text(t.process_time_s) + " | elapsed " + duration_text(elapsed_s) +
+         (recorded < total ? ", about " + duration_text(left_s) + " left" : "") +
+         (t.status == "failed" ? " | " + t.error.substr(0, 200) : "");
+}
+
+
+}  // namespace
+
+void BenchOptions::validate() const {
+  if (db_path.empty()) throw InputError("--db: no database file given");
+  if (jobs < 1 || jobs > 256) throw InputError("--jobs must be in [1, 256], got " + std::to_string(jobs));
+  if (binary.empty() || ::access(binary.c_str(), X_OK) != 0)
+    throw InputError("bench: cannot execute the multigoal binary '" + binary + "'");
+  if (!(kill_grace_s > 0)) throw InputError("bench: kill grace must be > 0 s");
+}
+
+std::string describe_commit(const std::string& dir) {
+  const std::string at = "git -C " + shell_quote(dir.empty() ? "." : dir);
+  std::string commit = command_output(at + " rev-parse HEAD 2>/dev/null");
+  if (!commit.empty()) {
+    if (!command_output(at + " status --porcelain --untracked-files=no 2>/dev/null").empty()) commit += "-dirty";
+    return commit;
+  }
+#ifdef MULTIGOAL_COMMIT
+  return MULTIGOAL_COMMIT;
+#else
+  return "unknown";
+#endif
+}
+
+
+BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, const BenchProgress& progress) {
+  options.validate();
+  auto say = [&progress](const std::string& line) {
+    if (progress) progress(line);
+  };
+  BenchHistory history(options.db_path, true);  // refuses an unwritable --db now
+  if (!options.results_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(options.results_dir, ec);
+    if (ec) throw InputError("--results-dir: cannot create '" + options.results_dir + "': " + ec.message());
+    check_writable((fs::path(options.results_dir) / "probe.json").string());
+  }
+  const RunRecord run = find_or_begin_run(history, suite, options, say);
+
+  BenchOutcome outcome;
+  outcome.run_id = run.id;
+  outcome.total = static_cast<int>(suite.tasks.size());
+  const std::set<std::string> done = history.task_keys(run.id);
+  std::vector<const BenchTask*> pending;
+  for (const auto& t : suite.tasks)
+    if (!done.count(t.key)) pending.push_back(&t);
+  outcome.recorded_before = outcome.total - static_cast<int>(pending.size());
+
+  // Work folder: generated instances, stderr of the children, results unless kept.
+  std::string work = (fs::temp_directory_path() / "multigoal-bench-XXXXXX").string();
+  if (!::mkdtemp(work.data()))
+    throw InputError("bench: cannot create a work folder in " + fs::temp_directory_path().string());
+  struct RemoveOnExit {
+    std::string dir;
+    ~RemoveOnExit() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } cleanup{work};
+  std::string result_dir = work;
+  if (!options.results_dir.empty()) {
+    result_dir = (fs::path(options.results_dir) / ("run-" + std::to_string(run.id))).string();
+    fs::create_directories(result_dir);
+  }
+  const std::vector<std::string> files = instance_files(suite, work);
+
+  const auto began = std::chrono::steady_clock::now();
+  say("run " + std::to_string(run.id) + " of suite '" + suite.name + "' (hash " + suite.hash + "): " +
+      std::to_string(outcome.total) + " tasks, " + std::to_string(outcome.recorded_before) + " recorded before, " +
+      std::to_string(pending.size()) + " to run, " + std::to_string(options.jobs) + " at a time");
+
+  std::vector<RunningTask> running;
+  std::size_t next = 0;
+  // Process time per method over the tasks recorded in this call, for the estimate of
+  // what is left: methods differ by orders of magnitude (a solve, a 60 s bnb).
+  std::vector<double> method_seconds(suite.methods.size(), 0.0);
+  std::vector<int> method_tasks(suite.methods.size(), 0);
+  double busy_s = 0.0;
+  auto seconds_left = [&]() {
+    const double overall = busy_s / std::max(1, outcome.recorded);
+    auto mean = [&](int m) { return method_tasks[m] ? method_seconds[m] / method_tasks[m] : overall; };
+    double left = 0.0;
+    for (std::size_t k = next; k < pending.size(); ++k) left += mean(pending[k]->method);
+    for (const auto& r : running) left += std::max(0.0, mean(r.task->method) - seconds_since(r.began));
+    return left / options.jobs;
+  };
+  bool forwarded = false;
+  while (true) {
+    while (!interrupt_requested().load() && static_cast<int>(running.size()) < options.jobs && next < pending.size()) {
+      const BenchTask& task = *pending[next++];
+      running.push_back(start_task(suite, task, options, files[task.instance], result_dir, work));
+    }
+    if (running.empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+
+    if (interrupt_requested().load() && !forwarded) {
+      for (auto& r : running) {
+        ::kill(r.pid, SIGTERM);
+        r.term_sent = true;
+        r.term_sent_at = seconds_since(r.began);
+      }
+      forwarded = true;
+      say("interrupted: stopping " + std::to_string(running.size()) +
+          " running task(s); they are not recorded (--resume runs them again)");
+    }
+    for (auto it = running.begin(); it != running.end();) {
+      RunningTask& r = *it;
+      int status = 0;
+      const pid_t got = ::waitpid(r.pid, &status, WNOHANG);
+      if (got == 0) {
+        enforce_budget(r, options.kill_grace_s);
+        ++it;
+        continue;
+      }
+      const int exit_code = got < 0 ? 127 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      // After an interrupt every result is cut short: record none of them.
+      if (!forwarded && !interrupt_requested().load()) {
+        const TaskRecord t = task_record(suite, r, run.id, exit_code);
+        history.record_task(t);
+        ++outcome.recorded;
+        if (t.status == "failed") ++outcome.failed;
+        busy_s += t.process_time_s;
+        method_seconds[r.task->method] += t.process_time_s;
+        ++method_tasks[r.task->method];
+        say(done_line(t, outcome.recorded_before + outcome.recorded, outcome.total, seconds_since(began),
+                      seconds_left()));
+      }
+      if (options.results_dir.empty()) {
+        std::error_code ec;
+        fs::remove(r.result_path, ec);
+      }
+      it = running.erase(it);
+    }
+  }
+
+  outcome.elapsed_s = seconds_since(began);
+  outcome.interrupted = outcome.recorded_before + outcome.recorded < outcome.total;
+  history.set_run_state(run.id, outcome.interrupted ? "interrupted" : "complete", outcome.interrupted ? "" : utc_now());
+  return outcome;
+}
+
+}  // namespace multigoal

@@ -1,1 +1,195 @@
-// placeholder: being written
+#include "history_report.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include "instance.hpp"
+
+namespace multigoal {
+
+namespace {
+
+using RowKey = std::tuple<std::string, std::string, std::optional<std::uint64_t>>;
+
+std::string format(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+std::string seed_text(const std::optional<std::uint64_t>& seed) { return seed ? std::to_string(*seed) : ""; }
+
+std::string cell_text(const HistoryCell& c) {
+  if (!c.present) return "";
+  const std::string time = c.time_s ? format("%.2f s", *c.time_s) : "";
+  if (c.energy) return format("%.6f", *c.energy) + " / " + time;
+  return c.status + (time.empty() ? "" : " / " + time);
+}
+
+std::string run_heading(const RunRecord& r) {
+  return "run " + std::to_string(r.id) + " (" + r.started_at.substr(0, 10) + ", " + r.commit.substr(0, 7) +
+         (r.commit.size() > 40 ? "-dirty" : "") + ")";
+}
+
+std::vector<Regression> compare(const HistoryCell& previous, const HistoryCell& latest, const HistoryThresholds& t) {
+  std::vector<Regression> out;
+  if (!previous.present || !latest.present) return out;
+  if (previous.energy && !latest.energy) {
+    out.push_back({"failed", *previous.energy, 0.0,
+                   "solved -> " + latest.status + " (was " + format("%.6f", *previous.energy) + ")"});
+    return out;
+  }
+  if (!previous.energy || !latest.energy) return out;
+  if (*latest.energy > *previous.energy * (1.0 + t.energy_relative))
+    out.push_back({"energy", *previous.energy, *latest.energy,
+                   "energy " + format("%+.2f%%", 100.0 * (*latest.energy / *previous.energy - 1.0)) + " (" +
+                       format("%.6f", *previous.energy) + " -> " + format("%.6f", *latest.energy) + ")"});
+  if (previous.time_s && latest.time_s && *latest.time_s > *previous.time_s * (1.0 + t.time_relative) &&
+      *latest.time_s - *previous.time_s > t.time_floor_s)
+    out.push_back({"time", *previous.time_s, *latest.time_s,
+                   "time " + format("%+.0f%%", 100.0 * (*latest.time_s / *previous.time_s - 1.0)) + " (" +
+                       format("%.2f", *previous.time_s) + " s -> " + format("%.2f", *latest.time_s) + " s)"});
+  return out;
+}
+
+}  // namespace
+
+HistoryData build_history(const BenchHistory& history, const std::string& suite, const HistoryThresholds& thresholds,
+                          int max_runs) {
+  HistoryData d;
+  d.thresholds = thresholds;
+  const std::vector<RunRecord> all = history.runs();
+  if (all.empty()) throw InputError("--db: the history has no runs yet (run multigoal bench first)");
+  for (const auto& r : all)
+    if (std::find(d.suites.begin(), d.suites.end(), r.suite) == d.suites.end()) d.suites.push_back(r.suite);
+  d.suite = suite.empty() ? all.back().suite : suite;
+  for (const auto& r : all)
+    if (r.suite == d.suite) d.runs.push_back(r);
+  if (d.runs.empty()) {
+    std::string known;
+    for (const auto& s : d.suites) known += (known.empty() ? "" : ", ") + s;
+    throw InputError("--suite: no run of suite '" + d.suite + "' in the history (it has: " + known + ")");
+  }
+  if (max_runs > 0 && static_cast<int>(d.runs.size()) > max_runs)
+    d.runs.erase(d.runs.begin(), d.runs.end() - max_runs);
+
+  std::map<RowKey, HistoryRow> rows;
+  for (std::size_t k = 0; k < d.runs.size(); ++k)
+    for (const TaskRecord& t : history.tasks(d.runs[k].id)) {
+      HistoryRow& row = rows[{t.instance, t.method, t.seed}];
+      if (row.cells.empty()) {
+        row.instance = t.instance;
+        row.method = t.method;
+        row.seed = t.seed;
+        row.cells.resize(d.runs.size());
+      }
+      HistoryCell& c = row.cells[k];
+      c.present = true;
+      c.status = t.status;
+      c.energy = t.energy;
+      c.time_s = t.wall_time_s ? t.wall_time_s : std::optional<double>(t.process_time_s);
+    }
+  d.latest = d.runs.back().id;
+  d.previous = d.runs.size() >= 2 ? d.runs[d.runs.size() - 2].id : 0;
+  for (auto& [key, row] : rows) {
+    (void)key;
+    if (d.previous) row.regressions = compare(row.cells[row.cells.size() - 2], row.cells.back(), thresholds);
+    d.regressions += static_cast<int>(row.regressions.size());
+    d.rows.push_back(std::move(row));
+  }
+  return d;
+}
+
+ReportSection history_section(const HistoryData& d) {
+  ReportSection s;
+  s.id = "history";
+  s.title = "Benchmark history: suite " + d.suite;
+  const HistoryThresholds& t = d.thresholds;
+  const std::string rule =
+      "Each cell: energy / time of one task (time: the method's wall time, else the process time; a status "
+      "instead of the energy when there is no solution). Flags compare the latest run with the one before it: "
+      "energy worse by more than " + format("%g%%", 100 * t.energy_relative) + ", time slower by more than " +
+      format("%g%%", 100 * t.time_relative) + " and by more than " + format("%g s", t.time_floor_s) +
+      " (both solved), or solved before and not now. Tasks missing from either run are not compared.";
+  const std::string verdict =
+      d.previous == 0 ? "Only one run of this suite: nothing to compare yet."
+      : d.regressions == 0
+          ? "No regression in run " + std::to_string(d.latest) + " against run " + std::to_string(d.previous) + "."
+          : std::to_string(d.regressions) + " regression(s) in run " + std::to_string(d.latest) + " against run " +
+                std::to_string(d.previous) + ".";
+
+  std::ostringstream h, m;
+  h << "<p class=\"small\">" << html_escape(rule) << "</p>\n<p" << (d.regressions ? " class=\"note\"" : "") << ">"
+    << html_escape(verdict) << "</p>\n";
+  m << rule << "\n\n" << (d.regressions ? "**" + verdict + "**" : verdict) << "\n\n";
+
+  // the runs
+  h << "<table>\n<thead><tr><th>run</th><th>started</th><th>ended</th><th>state</th><th>commit</th><th>machine</th>"
+       "<th class=\"num\">cores</th><th class=\"num\">jobs</th><th class=\"num\">tasks</th></tr></thead>\n<tbody>\n";
+  m << "| run | started | ended | state | commit | machine | cores | jobs | tasks |\n|---:|---|---|---|---|---|---:|---:|---:|\n";
+  for (const auto& r : d.runs) {
+    const std::string tasks = std::to_string(r.tasks_recorded) + " of " + std::to_string(r.tasks_total);
+    h << "<tr><td class=\"num\">" << r.id << "</td><td>" << html_escape(r.started_at) << "</td><td>"
+      << html_escape(r.ended_at) << "</td><td>" << html_escape(r.state) << "</td><td class=\"order\">"
+      << html_escape(r.commit) << "</td><td>" << html_escape(r.machine) << "</td><td class=\"num\">" << r.cores
+      << "</td><td class=\"num\">" << r.jobs << "</td><td class=\"num\">" << tasks << "</td></tr>\n";
+    m << "| " << r.id << " | " << r.started_at << " | " << r.ended_at << " | " << r.state << " | "
+      << md_escape(r.commit) << " | " << md_escape(r.machine) << " | " << r.cores << " | " << r.jobs << " | " << tasks
+      << " |\n";
+  }
+  h << "</tbody>\n</table>\n";
+  m << '\n';
+
+  // the tasks across runs
+  h << "<table class=\"results\">\n<thead><tr><th>instance</th><th>method</th><th class=\"num\">seed</th>";
+  m << "| instance | method | seed |";
+  for (const auto& r : d.runs) {
+    h << "<th class=\"num\">" << html_escape(run_heading(r)) << "</th>";
+    m << ' ' << md_escape(run_heading(r)) << " |";
+  }
+  h << "<th>flags</th></tr></thead>\n<tbody>\n";
+  m << " flags |\n|---|---|---:|";
+  for (std::size_t k = 0; k < d.runs.size(); ++k) m << "---:|";
+  m << "---|\n";
+  for (const auto& row : d.rows) {
+    std::string flags;
+    for (const auto& r : row.regressions) flags += (flags.empty() ? "" : "; ") + r.text;
+    h << "<tr><td>" << html_escape(row.instance) << "</td><td>" << html_escape(row.method) << "</td><td class=\"num\">"
+      << seed_text(row.seed) << "</td>";
+    m << "| " << md_escape(row.instance) << " | " << md_escape(row.method) << " | " << seed_text(row.seed) << " |";
+    for (const auto& c : row.cells) {
+      const bool bad = c.present && !c.energy;
+      h << "<td class=\"num" << (bad ? " bad" : "") << "\">" << html_escape(cell_text(c)) << "</td>";
+      m << ' ' << md_escape(cell_text(c)) << " |";
+    }
+    h << "<td" << (flags.empty() ? "" : " class=\"bad\"") << ">" << html_escape(flags) << "</td></tr>\n";
+    m << ' ' << md_escape(flags.empty() ? "" : "**" + flags + "**") << " |\n";
+  }
+  h << "</tbody>\n</table>\n";
+  s.html = h.str();
+  s.markdown = m.str();
+  return s;
+}
+
+std::string history_csv(const HistoryData& d) {
+  std::ostringstream o;
+  o << "instance,method,seed,run_id,started_at,commit,status,energy,time_s,flags\n";
+  for (const auto& row : d.rows)
+    for (std::size_t k = 0; k < row.cells.size(); ++k) {
+      const HistoryCell& c = row.cells[k];
+      if (!c.present) continue;
+      std::string flags;
+      if (k + 1 == row.cells.size())
+        for (const auto& r : row.regressions) flags += (flags.empty() ? "" : "; ") + r.text;
+      o << csv_field(row.instance) << ',' << csv_field(row.method) << ',' << seed_text(row.seed) << ',' << d.runs[k].id << ','
+        << d.runs[k].started_at << ',' << csv_field(d.runs[k].commit) << ',' << c.status << ','
+        << (c.energy ? format("%.9g", *c.energy) : "") << ',' << (c.time_s ? format("%.4f", *c.time_s) : "") << ','
+        << csv_field(flags) << '\n';
+    }
+  return o.str();
+}
+
+}  // namespace multigoal

@@ -19,11 +19,20 @@
 
 namespace multigoal {
 
+// A section added by another part (the bench history, history_report.hpp): rendered
+// after the figures and before the notes, in both files; `html` and `markdown` are its
+// body, already escaped.
+struct ReportSection {
+  std::string id, title;
+  std::string html, markdown;
+};
+
 struct ReportOptions {
   std::string gnuplot = "gnuplot";  // program (PATH lookup) or path; empty: no figures
   VerifyOptions verify;             // tolerances for the replay of every result
   std::string title = "multigoal report";
   double gnuplot_timeout_s = 60.0;  // per figure; a gnuplot that takes longer is killed
+  std::vector<ReportSection> sections;  // extra sections (see ReportSection)
 };
 
 // What was written, for the caller to print.
@@ -44,6 +53,15 @@ struct ReportSummary {
 // Inputs that are not result files become notes, never exceptions.
 ReportSummary write_report(const std::vector<std::string>& inputs, const std::string& out_dir,
                            const ReportOptions& options);
+
+// A report of `options.sections` alone, in the same style: DIR/index.html and DIR/index.md
+// (report --db without result files). Throws InputError when out_dir cannot be written.
+ReportSummary write_sections_report(const std::string& out_dir, const ReportOptions& options);
+
+// Text into the report's HTML and Markdown (for sections made elsewhere).
+std::string html_escape(const std::string& s);
+std::string md_escape(const std::string& s);
+std::string csv_field(const std::string& s);  // quoted when it holds , " or a line break
 
 // ---- The data behind the report (exposed for tests and for other commands) ----
 

@@ -43,6 +43,8 @@ struct Table {
   }
 };
 
+}  // namespace
+
 std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -73,6 +75,8 @@ std::string csv_field(const std::string& s) {
   for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
   return q + "\"";
 }
+
+namespace {
 
 std::string html_table(const Table& t) {
   std::ostringstream o;
@@ -377,6 +381,14 @@ ul.notes li{margin:.2em 0}
 p.small{font-size:.9em;color:#444}
 )";
 
+// The page up to and including its title heading.
+std::string html_head(const std::string& title) {
+  return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+         "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>" +
+         html_escape(title) + "</title>\n<style>\n" + kCss + "</style>\n</head>\n<body>\n<h1>" + html_escape(title) +
+         "</h1>\n";
+}
+
 void write_text_file(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
   {
@@ -444,13 +456,13 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
 
   // ---- HTML ----
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>"
-    << html_escape(options.title) << "</title>\n<style>\n" << kCss << "</style>\n</head>\n<body>\n"
-    << "<h1>" << html_escape(options.title) << "</h1>\n<p>" << html_escape(overview) << "</p>\n"
+  h << html_head(options.title) << "<p>" << html_escape(overview) << "</p>\n"
     << "<nav><a href=\"#summary\">Summary</a><a href=\"#instances\">Per instance</a>"
        "<a href=\"#paper\">Paper reproduction</a><a href=\"#profiles\">Profiles</a>"
-       "<a href=\"#figures\">Figures</a><a href=\"#notes\">Notes</a></nav>\n";
+       "<a href=\"#figures\">Figures</a>";
+  for (const auto& section : options.sections)
+    h << "<a href=\"#" << html_escape(section.id) << "\">" << html_escape(section.title) << "</a>";
+  h << "<a href=\"#notes\">Notes</a></nav>\n";
   if (!figs.note.empty()) h << "<p class=\"note\">" << html_escape(figs.note) << "</p>\n";
   h << "<h2 id=\"summary\">Summary</h2>\n<p class=\"small\">" << html_escape(definitions(options)) << "</p>\n"
     << html_table(t_methods) << "<h3>Virtual best per instance</h3>\n" << html_table(t_best);
@@ -475,6 +487,8 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
     h << html_figure(f.workspace, "workspace", d.instances[i].name + ": workspace")
       << html_figure(f.motion, "motion", d.instances[i].name + ": joint velocities and torques");
   }
+  for (const auto& section : options.sections)
+    h << "<h2 id=\"" << html_escape(section.id) << "\">" << html_escape(section.title) << "</h2>\n" << section.html;
   h << "<h2 id=\"notes\">Notes</h2>\n";
   if (summary.notes.empty()) {
     h << "<p>None: every result was read and passed verify, and no method is missing.</p>\n";
@@ -502,6 +516,7 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
     m << md_figure(f.workspace, d.instances[i].name + " workspace")
       << md_figure(f.motion, d.instances[i].name + " joint velocities and torques");
   }
+  for (const auto& section : options.sections) m << "## " << section.title << "\n\n" << section.markdown << '\n';
   m << "## Notes\n\n";
   if (summary.notes.empty()) m << "None.\n";
   for (const auto& n : summary.notes) m << "- " << md_escape(n) << '\n';
@@ -512,6 +527,29 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
   write_text_file(summary.html_path, h.str());
   write_text_file(summary.markdown_path, m.str());
   write_text_file(summary.csv_path, report_csv(d));
+  return summary;
+}
+
+ReportSummary write_sections_report(const std::string& out_dir, const ReportOptions& options) {
+  if (out_dir.empty()) throw InputError("report: --out: no output folder given");
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec || !fs::is_directory(out_dir))
+    throw InputError("report: --out: cannot create folder '" + out_dir + "'" + (ec ? ": " + ec.message() : ""));
+  check_writable(out_dir + "/index.html");
+  std::ostringstream h, m;
+  h << html_head(options.title);
+  m << "# " << options.title << "\n\n";
+  for (const auto& section : options.sections) {
+    h << "<h2 id=\"" << html_escape(section.id) << "\">" << html_escape(section.title) << "</h2>\n" << section.html;
+    m << "## " << section.title << "\n\n" << section.markdown << '\n';
+  }
+  h << "</body>\n</html>\n";
+  ReportSummary summary;
+  summary.html_path = out_dir + "/index.html";
+  summary.markdown_path = out_dir + "/index.md";
+  write_text_file(summary.html_path, h.str());
+  write_text_file(summary.markdown_path, m.str());
   return summary;
 }
 

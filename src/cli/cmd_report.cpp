@@ -1,7 +1,10 @@
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
+#include "history_report.hpp"
 #include "report.hpp"
 
 namespace multigoal::cli {
@@ -12,30 +15,76 @@ struct ReportArgs {
   std::string out;
   bool no_plots = false;
   ReportOptions options;
+  std::string db, suite;
+  bool fail_on_regression = false;
 };
+
+void write_csv(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!(out << text)) throw InputError("cannot write to '" + path + "'");
+  }
+  std::filesystem::rename(tmp, path);
+}
 }  // namespace
 
 Action register_report(CLI::App& root) {
   auto args = std::make_shared<ReportArgs>();
   CLI::App* cmd = root.add_subcommand(
       "report",
-      "Report on result files: DIR/index.html (self-contained, figures inline), DIR/index.md, DIR/results.csv");
-  cmd->add_option("results", args->inputs, "Result JSON files, or folders (every *.json directly inside)")
-      ->required();
+      "Report on result files: DIR/index.html (self-contained, figures inline), DIR/index.md, DIR/results.csv; "
+      "with --db the benchmark history (DIR/history.csv too)");
+  cmd->add_option("results", args->inputs, "Result JSON files, or folders (every *.json directly inside)");
   cmd->add_option("--out", args->out, "Folder to write the report into (created if needed)")->required();
   cmd->add_flag("--no-plots", args->no_plots, "Do not draw figures (no gnuplot run)");
   cmd->add_option("--gnuplot", args->options.gnuplot, "The gnuplot program to draw figures with")
       ->capture_default_str();
+  cmd->add_option("--db", args->db, "Bench history (SQLite): add energy and time across its runs, regression flags");
+  cmd->add_option("--suite", args->suite, "With --db: the suite to report (default: that of the latest run)");
+  cmd->add_flag("--fail-on-regression", args->fail_on_regression,
+                "With --db: exit 3 when the latest run regressed against the previous one (the report is written)");
 
   return [args]() {
+    if (args->inputs.empty() && args->db.empty()) throw InputError("report: give result files or folders, or --db");
+    if (args->db.empty() && (!args->suite.empty() || args->fail_on_regression))
+      throw InputError(std::string(args->suite.empty() ? "--fail-on-regression" : "--suite") + " needs --db");
     if (args->no_plots) args->options.gnuplot.clear();
-    const ReportSummary s = write_report(args->inputs, args->out, args->options);
-    for (const auto& skipped : s.skipped) std::cerr << "multigoal report: skipped: " << skipped << '\n';
-    if (!s.figures_note.empty()) std::cerr << "multigoal report: " << s.figures_note << '\n';
-    std::cout << "report: " << s.html_path << ", " << s.markdown_path << ", " << s.csv_path << " (" << s.results
-              << " results, " << s.instances << " instances, " << s.methods << " methods"
-              << (s.skipped.empty() ? "" : ", " + std::to_string(s.skipped.size()) + " files skipped") << ")\n";
-    return kExitSolved;
+
+    std::optional<HistoryData> history;
+    if (!args->db.empty()) {
+      const BenchHistory db(args->db, false);
+      history = build_history(db, args->suite);
+      args->options.sections.push_back(history_section(*history));
+    }
+    if (args->inputs.empty()) {
+      args->options.title = "multigoal benchmark history: suite " + history->suite;
+      const ReportSummary s = write_sections_report(args->out, args->options);
+      std::cout << "report: " << s.html_path << ", " << s.markdown_path << '\n';
+    } else {
+      const ReportSummary s = write_report(args->inputs, args->out, args->options);
+      for (const auto& skipped : s.skipped) std::cerr << "multigoal report: skipped: " << skipped << '\n';
+      if (!s.figures_note.empty()) std::cerr << "multigoal report: " << s.figures_note << '\n';
+      std::cout << "report: " << s.html_path << ", " << s.markdown_path << ", " << s.csv_path << " (" << s.results
+                << " results, " << s.instances << " instances, " << s.methods << " methods"
+                << (s.skipped.empty() ? "" : ", " + std::to_string(s.skipped.size()) + " files skipped") << ")\n";
+    }
+    if (!history) return kExitSolved;
+
+    const std::string csv = args->out + "/history.csv";
+    write_csv(csv, history_csv(*history));
+    std::cout << "history: suite " << history->suite << ", " << history->runs.size() << " runs shown, " << csv << '\n';
+    if (history->previous == 0) {
+      std::cout << "history: one run only, nothing to compare\n";
+      return kExitSolved;
+    }
+    std::cout << "history: run " << history->latest << " against run " << history->previous << ": "
+              << history->regressions << " regression(s)\n";
+    for (const auto& row : history->rows)
+      for (const auto& r : row.regressions)
+        std::cout << "  REGRESSION " << row.instance << " " << row.method
+                  << (row.seed ? " seed=" + std::to_string(*row.seed) : "") << ": " << r.text << '\n';
+    return args->fail_on_regression && history->regressions > 0 ? kExitNoSolution : kExitSolved;
   };
 }
 

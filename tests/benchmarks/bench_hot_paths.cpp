@@ -1,2 +1,146 @@
+// Micro-benchmarks of the hot paths, on LAT-18 and its paper order (the README's timing
+// case): the robot's dynamics and the effort derivatives, the NLP's function, Jacobian
+// and Hessian evaluations at the initial guess, one whole fixed-order solve, and the
+// heuristic's candidate generation. Not part of the test suite:
+//   build/tests/benchmarks/multigoal_benchmarks [--benchmark_filter=REGEX]
+
 #include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "candidate_orders.hpp"
+#include "fixed_order_solver.hpp"
+#include "instance.hpp"
+#include "robot_model.hpp"
+#include "torque_effort.hpp"
+#include "transcription.hpp"
+
+namespace {
+
+using namespace multigoal;
+
+const Instance& lat18() {
+  static const Instance instance = load_instance(MULTIGOAL_INSTANCES_DIR "/LAT-18.json");
+  return instance;
+}
+
+const std::vector<int>& paper_order() { return lat18().reference_orders.at("paper-multistart"); }
+
+const FixedOrderTranscription& lat18_nlp() {
+  static const FixedOrderTranscription problem(fixed_order_setup(lat18(), paper_order(), FixedOrderOptions{}));
+  return problem;
+}
+
+void BM_InverseDynamics(benchmark::State& state) {
+  const RobotModel robot{RobotParams{}};
+  Vec2 q{0.3, 1.1}, qd{0.5, -0.7}, qdd{1.2, 0.4};
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(q);
+    benchmark::DoNotOptimize(robot.inverse_dynamics(q, qd, qdd));
+  }
+}
+BENCHMARK(BM_InverseDynamics);
+
+void BM_ForwardDynamics(benchmark::State& state) {
+  const RobotModel robot{RobotParams{}};
+  Vec2 q{0.3, 1.1}, qd{0.5, -0.7}, tau{1.2, 0.4};
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(q);
+    benchmark::DoNotOptimize(robot.forward_dynamics(q, qd, tau));
+  }
+}
+BENCHMARK(BM_ForwardDynamics);
+
+// tau1^2 + tau2^2 with its exact gradient and Hessian: the cost's inner loop.
+void BM_TorqueEffortDerivatives(benchmark::State& state) {
+  const RobotModel robot{RobotParams{}};
+  EffortPoint y;
+  y << 1.1, 0.5, -0.7, 1.2, 0.4;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(y);
+    benchmark::DoNotOptimize(torque_effort(robot.constants(), y));
+  }
+}
+BENCHMARK(BM_TorqueEffortDerivatives);
+
+void BM_NlpObjective(benchmark::State& state) {
+  const auto& nlp = lat18_nlp();
+  const std::vector<double> x = nlp.initial_point();
+  for (auto _ : state) benchmark::DoNotOptimize(nlp.objective(x.data()));
+  state.counters["variables"] = nlp.num_variables();
+}
+BENCHMARK(BM_NlpObjective);
+
+void BM_NlpGradient(benchmark::State& state) {
+  const auto& nlp = lat18_nlp();
+  const std::vector<double> x = nlp.initial_point();
+  std::vector<double> g(nlp.num_variables());
+  for (auto _ : state) {
+    nlp.objective_gradient(x.data(), g.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_NlpGradient);
+
+void BM_NlpConstraints(benchmark::State& state) {
+  const auto& nlp = lat18_nlp();
+  const std::vector<double> x = nlp.initial_point();
+  std::vector<double> g(nlp.num_constraints());
+  for (auto _ : state) {
+    nlp.constraints(x.data(), g.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["constraints"] = nlp.num_constraints();
+}
+BENCHMARK(BM_NlpConstraints);
+
+void BM_NlpJacobian(benchmark::State& state) {
+  const auto& nlp = lat18_nlp();
+  const std::vector<double> x = nlp.initial_point();
+  std::vector<double> values(nlp.jacobian_pattern().nonzeros());
+  for (auto _ : state) {
+    nlp.jacobian_values(x.data(), values.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["nonzeros"] = nlp.jacobian_pattern().nonzeros();
+}
+BENCHMARK(BM_NlpJacobian);
+
+void BM_NlpHessian(benchmark::State& state) {
+  const auto& nlp = lat18_nlp();
+  const std::vector<double> x = nlp.initial_point();
+  const std::vector<double> multipliers(nlp.num_constraints(), 0.5);
+  std::vector<double> values(nlp.hessian_pattern().nonzeros());
+  for (auto _ : state) {
+    nlp.hessian_values(x.data(), 1.0, multipliers.data(), values.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["nonzeros"] = nlp.hessian_pattern().nonzeros();
+}
+BENCHMARK(BM_NlpHessian);
+
+// Transcription, spline guess, Ipopt (about 37 iterations) and sampling of the result.
+void BM_FixedOrderSolveLat18(benchmark::State& state) {
+  FixedOrderOptions options;
+  int iterations = 0;
+  for (auto _ : state) {
+    const Result r = solve_fixed_order(lat18(), paper_order(), options);
+    if (!has_solution(r.status)) state.SkipWithError("LAT-18 paper order did not solve");
+    iterations = r.solver.value("iterations", 0);
+  }
+  state.counters["ipopt_iterations"] = iterations;
+}
+BENCHMARK(BM_FixedOrderSolveLat18)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+// Steps 1-5 of the heuristic with the default 50 x 60 rounds.
+void BM_CandidateGenerationLat18(benchmark::State& state) {
+  const CandidateOptions options;
+  std::size_t distinct = 0;
+  for (auto _ : state) distinct = generate_candidate_orders(lat18(), options).size();
+  state.counters["distinct_orders"] = static_cast<double>(distinct);
+}
+BENCHMARK(BM_CandidateGenerationLat18)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
 BENCHMARK_MAIN();

@@ -1,0 +1,63 @@
+#pragma once
+// `multigoal bench`: runs the tasks of a suite, each as a child process of the multigoal
+// executable,
+//   multigoal COMMAND... INSTANCE --time-limit T [--seed S] --out RESULT
+// and records each in the history (bench_history.hpp) in its own transaction when the
+// child ends: status, energy, order, times and NLP solves from the result file; a child
+// that leaves no result (unknown subcommand, refused input, crash) is a "failed" row with
+// its exit code and the tail of its stderr.
+//
+// - jobs children run at once; the parent alone writes the database.
+// - A child still running kill_grace_s after its time limit gets SIGTERM (it writes its
+//   best result, which is recorded), and SIGKILL kill_grace_s later ("failed").
+// - interrupt_requested() (SIGINT/SIGTERM) stops handing out tasks, forwards SIGTERM to
+//   the running children and records nothing from them: their results are cut short,
+//   and --resume runs them again. The run stays "interrupted".
+// - Children get SIGTERM when the runner dies (PR_SET_PDEATHSIG), so a runner killed
+//   with SIGKILL leaves no orphan solving on.
+// - resume: continue the latest run of the suite that is not complete, running only the
+//   task keys it does not have; refused when the suite (or one of its instances)
+//   changed since (its hash differs). Without such a run a new one starts.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "bench_history.hpp"
+#include "bench_suite.hpp"
+
+namespace multigoal {
+
+struct BenchOptions {
+  std::string db_path;
+  std::string binary;           // the multigoal executable to run tasks with
+  int jobs = 1;
+  bool resume = false;
+  std::string results_dir;      // keep each result as DIR/run-ID/TASK.json; empty: keep none
+  double kill_grace_s = 10.0;
+
+  void validate() const;        // throws InputError naming the option
+};
+
+struct BenchOutcome {
+  std::int64_t run_id = 0;
+  int total = 0;                // tasks of the suite
+  int recorded_before = 0;      // already in the run when this call began (resume)
+  int recorded = 0;             // recorded by this call
+  int failed = 0;               // of those, rows with status "failed"
+  bool interrupted = false;
+  double elapsed_s = 0.0;
+};
+
+using BenchProgress = std::function<void(const std::string& line)>;
+
+// Opens (or creates) the history first, so an unwritable --db is refused before any
+// task. Throws InputError on bad options.
+BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, const BenchProgress& progress = {});
+
+// The commit being measured: `git rev-parse HEAD` run in `dir` at run time, with
+// "-dirty" when tracked files differ from it; MULTIGOAL_COMMIT (a compile-time
+// definition, when the build gives one) when git cannot say; else "unknown".
+std::string describe_commit(const std::string& dir);
+
+}  // namespace multigoal

@@ -1,0 +1,68 @@
+#pragma once
+// The bench history as a report section (`multigoal report --db FILE`): per instance,
+// method and seed, energy and time across the stored runs of one suite, and regression
+// flags of the latest run against the run before it (same suite):
+//   - energy: both solved and E_latest > E_previous (1 + energy_relative)        (0.1%)
+//   - time:   both solved, t_latest > t_previous (1 + time_relative)             (25%)
+//             and t_latest - t_previous > time_floor_s (timer noise on short tasks)
+//   - failed: solved in the previous run, recorded without a solution in the latest.
+// Time is the method's own wall time (result file), else the child's process time.
+// Tasks missing from either run are not compared (a run still going, a changed suite).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bench_history.hpp"
+#include "report.hpp"
+
+namespace multigoal {
+
+struct HistoryThresholds {
+  double energy_relative = 0.001;
+  double time_relative = 0.25;
+  double time_floor_s = 0.1;
+};
+
+struct HistoryCell {
+  bool present = false;     // the run has a row for this task
+  std::string status;
+  std::optional<double> energy;
+  std::optional<double> time_s;
+};
+
+struct Regression {
+  std::string kind;         // "energy", "time", "failed"
+  double previous = 0.0, latest = 0.0;  // energies or times (failed: the previous energy, 0)
+  std::string text;         // e.g. "energy +0.52% (7.917035 -> 7.958210)"
+};
+
+struct HistoryRow {
+  std::string instance, method;
+  std::optional<std::uint64_t> seed;
+  std::vector<HistoryCell> cells;        // one per HistoryData::runs
+  std::vector<Regression> regressions;   // latest against previous
+};
+
+struct HistoryData {
+  std::string suite;
+  std::vector<std::string> suites;       // every suite in the history
+  std::vector<RunRecord> runs;           // of the suite, oldest first, the last max_runs
+  std::vector<HistoryRow> rows;          // sorted by instance, method, seed
+  std::int64_t latest = 0, previous = 0; // run ids compared (0: none)
+  int regressions = 0;
+  HistoryThresholds thresholds;
+};
+
+// `suite` empty: the suite of the latest run. Throws InputError when the history has no
+// runs or no run of `suite` (the message lists the suites it has).
+HistoryData build_history(const BenchHistory& history, const std::string& suite, const HistoryThresholds& thresholds = {},
+                          int max_runs = 10);
+
+// The section for the report (HTML and Markdown), id "history".
+ReportSection history_section(const HistoryData& data);
+// history.csv: instance,method,seed,run_id,started_at,commit,status,energy,time_s,flags
+std::string history_csv(const HistoryData& data);
+
+}  // namespace multigoal

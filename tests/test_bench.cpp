@@ -1,0 +1,367 @@
+// Benchmark suites, the SQLite history and its regression flags (reports/bench_*.hpp,
+// reports/history_report.hpp), and `multigoal bench` / `report --db` as a user runs them.
+// Killing and resuming a bench is in test_robustness.cpp.
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "bench_history.hpp"
+#include "bench_runner.hpp"
+#include "bench_suite.hpp"
+#include "history_report.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using namespace multigoal;
+namespace fs = std::filesystem;
+using nlohmann::json;
+using test_support::quote;
+
+const std::string kInstances = MULTIGOAL_INSTANCES_DIR;
+
+class Bench : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string pattern = (fs::temp_directory_path() / "multigoal-bench-test-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  static std::string path(const std::string& name) { return (dir_ / name).string(); }
+  static std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(path(name)) << text;
+    return path(name);
+  }
+  static test_support::CommandRun run(const std::string& args) { return test_support::run_multigoal(dir_, args); }
+  static fs::path dir_;
+};
+fs::path Bench::dir_;
+
+// Tasks a suite file should expand to, counted from its JSON alone.
+std::size_t expected_tasks(const json& suite) {
+  std::vector<std::string> groups;  // one entry per instance
+  for (const auto& e : suite["instances"]) {
+    const std::string fallback = e.contains("generate") ? e["generate"]["family"].get<std::string>() : "files";
+    const std::string group = e.value("group", fallback);
+    const std::size_t n = e.contains("files") ? e["files"].size() : e.contains("seeds") ? e["seeds"].size() : 1;
+    groups.insert(groups.end(), n, group);
+  }
+  std::size_t tasks = 0;
+  for (const auto& m : suite["methods"]) {
+    const std::size_t seeds = m.contains("seeds") ? m["seeds"].size() : 1;
+    for (const auto& g : groups) {
+      const bool applies = !m.contains("groups") ||
+                           std::find(m["groups"].begin(), m["groups"].end(), json(g)) != m["groups"].end();
+      if (applies) tasks += seeds;
+    }
+  }
+  return tasks;
+}
+
+TEST_F(Bench, RepositorySuitesLoadAndExpandAsTheirFilesSay) {
+  std::set<std::string> subcommands;
+  for (const char* name : {"smoke", "paper", "nightly"}) {
+    const std::string file = kInstances + "/suites/" + name + ".json";
+    const BenchSuite suite = load_suite(file);
+    EXPECT_EQ(suite.name, name);
+    std::ifstream in(file);
+    EXPECT_EQ(suite.tasks.size(), expected_tasks(json::parse(in))) << name;
+    std::set<std::string> keys;
+    for (const auto& t : suite.tasks) EXPECT_TRUE(keys.insert(t.key).second) << "repeated key " << t.key;
+    for (const auto& m : suite.methods) subcommands.insert(m.command.front());
+  }
+  // Every subcommand a suite names exists (a typo would make every one of its tasks fail).
+  for (const auto& sub : subcommands) EXPECT_EQ(run(sub + " --help").code, 0) << sub;
+}
+
+TEST_F(Bench, SuiteMistakesAreRefusedNamingTheEntry) {
+  const std::string lin = quote(kInstances + "/LIN-12A.json");
+  const json good_instance = {{"file", kInstances + "/LIN-12A.json"}};
+  const json good_method = {{"command", {"solve", "--order", "reference:paper-multistart"}}};
+  auto suite = [&](json instances, json methods) {
+    return json{{"name", "t"}, {"instances", instances}, {"methods", methods}};
+  };
+  const std::vector<std::pair<json, std::string>> cases = {
+      {json{{"name", "t"}, {"instance", json::array({good_instance})}, {"methods", {good_method}}}, "unknown key 'instance'"},
+      {suite({good_instance}, {{{"command", {"solve", "--out", "x.json"}}}}), "--out is added by the runner"},
+      {suite({good_instance}, {{{"command", {"heuristic"}}, {"groups", {"nope"}}}}), "no instance is in group 'nope'"},
+      {suite({good_instance}, {{{"command", json::array()}}}), "methods[0].command"},
+      {suite({good_instance}, {good_method, good_method}), "repeated"},
+      {suite({good_instance, good_instance}, {good_method}), "two instances are named 'LIN-12A'"},
+      {suite({{{"file", path("missing.json")}}}, {good_method}), "missing.json"},
+      {suite({{{"generate", {{"family", "lattice"}, {"rows", 50}, {"spacing", 0.2}}}}}, {good_method}),
+       "instances[0].generate"},
+      {suite({{{"generate", {{"family", "ring"}, {"rows", 3}}}}}, {good_method}), "not a parameter of family ring"},
+      {suite({{{"file", kInstances + "/LIN-12A.json"}, {"seeds", {1}}}}, {good_method}), "\"seeds\" only applies"},
+      {suite({good_instance}, {{{"command", {"heuristic"}}, {"time_limit_s", -1}}}), "time_limit_s"},
+  };
+  for (const auto& [j, needle] : cases) {
+    try {
+      suite_from_json(j, ".", j.dump());
+      ADD_FAILURE() << "accepted: " << j.dump();
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what() << "\n  expected: " << needle;
+    }
+  }
+}
+
+TEST_F(Bench, SuiteHashFollowsInstanceContentNotItsLayout) {
+  json instance = json::parse(test_support::read_text(kInstances + "/LIN-12A.json"));
+  const std::string file = path("hash-instance.json");
+  const std::string text = R"({"name": "h", "instances": [{"file": ")" + file + R"("}],
+                               "methods": [{"command": ["heuristic"]}]})";
+  auto hash = [&]() { return suite_from_json(json::parse(text), ".", text).hash; };
+  std::ofstream(file) << instance.dump(1);
+  const std::string h1 = hash();
+  std::ofstream(file) << instance.dump(4);  // same content, other layout
+  EXPECT_EQ(hash(), h1);
+  instance["t_final"] = 4.5;
+  std::ofstream(file) << instance.dump(1);
+  EXPECT_NE(hash(), h1);
+}
+
+TEST_F(Bench, HistoryStoresATaskOnceAndReadsItBack) {
+  BenchHistory db(path("once.db"), true);
+  RunRecord run;
+  run.suite = "s";
+  run.suite_hash = "abc";
+  run.started_at = utc_now();
+  run.tasks_total = 2;
+  const std::int64_t id = db.begin_run(run);
+  TaskRecord t;
+  t.run_id = id;
+  t.key = "I|m|seed=3|x|limit=1";
+  t.instance = "I";
+  t.method = "m";
+  t.seed = 3;
+  t.status = "optimal";
+  t.energy = 1.25;
+  t.order = {3, 1, 2};
+  t.wall_time_s = 0.5;
+  t.process_time_s = 0.75;
+  t.nlp_solves = 4;
+  db.record_task(t);
+  EXPECT_THROW(db.record_task(t), std::runtime_error);
+  const auto tasks = db.tasks(id);
+  ASSERT_EQ(tasks.size(), 1u);
+  EXPECT_EQ(tasks[0].order, t.order);
+  EXPECT_EQ(*tasks[0].energy, 1.25);
+  EXPECT_EQ(*tasks[0].seed, 3u);
+  EXPECT_EQ(tasks[0].nlp_solves, 4);
+  ASSERT_TRUE(db.last_unfinished_run("s"));
+  EXPECT_EQ(db.last_unfinished_run("s")->tasks_recorded, 1);
+  db.set_run_state(id, "complete", utc_now());
+  EXPECT_FALSE(db.last_unfinished_run("s"));
+}
+
+TEST_F(Bench, UnwritableOrForeignDatabasesAreRefused) {
+  EXPECT_THROW(BenchHistory("/nonexistent-folder/x.db", true), InputError);
+  EXPECT_THROW(BenchHistory(write("text.db", "this is not a database, just text of some length\n"), true), InputError);
+  EXPECT_THROW(BenchHistory(path("absent.db"), false), InputError);
+  const auto r = run("bench --suite " + quote(kInstances + "/suites/smoke.json") + " --db /nonexistent-folder/x.db");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--db"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("[bench] run"), std::string::npos) << "no task may start: " << r.err;
+  const auto rep = run("report --db " + quote(path("text.db")) + " --out " + quote(path("rep-bad")));
+  EXPECT_EQ(rep.code, 2);
+  EXPECT_NE(rep.err.find("--db"), std::string::npos) << rep.err;
+}
+
+// Two runs of suite "s" with known numbers, then one run of suite "t".
+void fill_known_history(const std::string& file) {
+  BenchHistory db(file, true);
+  auto begin = [&db](const std::string& suite) {
+    RunRecord r;
+    r.suite = suite;
+    r.suite_hash = "h";
+    r.commit = "c0ffee";
+    r.started_at = utc_now();
+    r.state = "complete";
+    return db.begin_run(r);
+  };
+  auto task = [&db](std::int64_t run, const std::string& instance, std::optional<double> energy, double time,
+                    const std::string& status = "optimal") {
+    TaskRecord t;
+    t.run_id = run;
+    t.instance = instance;
+    t.method = "m";
+    t.key = instance + "|m";
+    t.status = energy ? status : "failed";
+    t.energy = energy;
+    t.wall_time_s = time;
+    db.record_task(t);
+  };
+  const auto r1 = begin("s"), r2 = begin("s");
+  task(r1, "same", 10.0, 1.0), task(r2, "same", 10.005, 1.2);              // +0.05%, +20%: nothing
+  task(r1, "worse", 10.0, 1.0), task(r2, "worse", 10.02, 1.0);             // +0.2%: energy
+  task(r1, "slower", 10.0, 1.0), task(r2, "slower", 10.0, 1.3);            // +30%: time
+  task(r1, "tiny", 1.0, 0.05), task(r2, "tiny", 1.0, 0.09);                // +80% but 0.04 s: nothing
+  task(r1, "broke", 10.0, 1.0), task(r2, "broke", std::nullopt, 0.1);      // solved -> failed
+  task(r1, "fixed", std::nullopt, 1.0), task(r2, "fixed", 10.0, 5.0);      // failed -> solved: nothing
+  task(r1, "dropped", 10.0, 1.0);                                          // not in run 2: nothing
+  task(r2, "new", 10.0, 1.0);                                              // not in run 1: nothing
+  task(r1, "better", 10.0, 1.0), task(r2, "better", 9.0, 0.5);             // better: nothing
+  task(begin("t"), "other", 1.0, 1.0);
+}
+
+TEST_F(Bench, RegressionFlagsOnKnownNumbers) {
+  const std::string file = path("known.db");
+  fill_known_history(file);
+  const BenchHistory db(file, false);
+  const HistoryData d = build_history(db, "s");
+  ASSERT_EQ(d.runs.size(), 2u);
+  std::map<std::string, std::vector<std::string>> kinds;
+  for (const auto& row : d.rows)
+    for (const auto& r : row.regressions) kinds[row.instance].push_back(r.kind);
+  const std::map<std::string, std::vector<std::string>> expected{
+      {"worse", {"energy"}}, {"slower", {"time"}}, {"broke", {"failed"}}};
+  EXPECT_EQ(kinds, expected);
+  EXPECT_EQ(d.regressions, 3);
+  EXPECT_EQ(d.rows.size(), 9u);
+  EXPECT_EQ(build_history(db, "").suite, "t");  // default: the latest run's suite
+  EXPECT_EQ(build_history(db, "t").regressions, 0);
+  EXPECT_THROW(build_history(db, "nope"), InputError);
+
+  const auto fail = run("report --db " + quote(file) + " --suite s --out " + quote(path("rep-s")) +
+                        " --fail-on-regression");
+  EXPECT_EQ(fail.code, 3) << fail.err;
+  EXPECT_NE(fail.out.find("REGRESSION worse m: energy +0.20%"), std::string::npos) << fail.out;
+  const std::string html = test_support::read_text(path("rep-s") + "/index.html");
+  EXPECT_NE(html.find("Benchmark history: suite s"), std::string::npos);
+  EXPECT_NE(html.find("solved -&gt; failed"), std::string::npos);
+  EXPECT_NE(test_support::read_text(path("rep-s") + "/index.md").find("time +30%"), std::string::npos);
+  EXPECT_EQ(run("report --db " + quote(file) + " --suite s --out " + quote(path("rep-s2"))).code, 0);
+  EXPECT_EQ(run("report --db " + quote(file) + " --suite t --out " + quote(path("rep-t")) + " --fail-on-regression").code, 0);
+}
+
+TEST_F(Bench, HistorySectionJoinsTheResultReport) {
+  const std::string file = path("joined.db");
+  fill_known_history(file);
+  const std::string result = path("tiny.json");
+  ASSERT_EQ(run("solve " + quote(std::string(MULTIGOAL_INSTANCES_DIR) + "/../tests/fixtures/report/tiny-2.json") +
+                " --order 1,2 --quiet --out " + quote(result))
+                .code,
+            0);
+  const auto r = run("report " + quote(result) + " --no-plots --db " + quote(file) + " --suite s --out " +
+                     quote(path("rep-joined")));
+  EXPECT_EQ(r.code, 0) << r.err;
+  const std::string html = test_support::read_text(path("rep-joined") + "/index.html");
+  EXPECT_NE(html.find("Results per instance"), std::string::npos);
+  EXPECT_NE(html.find("<h2 id=\"history\">Benchmark history: suite s</h2>"), std::string::npos);
+  EXPECT_NE(html.find("href=\"#history\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(path("rep-joined") + "/history.csv"));
+}
+
+TEST_F(Bench, AFailingSubcommandIsAFailedRowAndTheRunGoesOn) {
+  const std::string suite = write("failing.json", R"({
+    "name": "failing", "time_limit_s": 30,
+    "instances": [{"file": ")" + kInstances + R"(/LIN-12A.json"}],
+    "methods": [
+      {"name": "unknown", "command": ["no-such-subcommand"]},
+      {"name": "bad-order", "command": ["solve", "--order", "reference:no-such-order"]},
+      {"name": "good", "command": ["solve", "--order", "reference:paper-multistart"]}]})");
+  const std::string db = path("failing.db");
+  const auto r = run("bench --suite " + quote(suite) + " --db " + quote(db));
+  EXPECT_EQ(r.code, 0) << r.err;
+  const BenchHistory history(db, false);
+  const auto runs = history.runs();
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].state, "complete");
+  std::map<std::string, TaskRecord> by_method;
+  for (const auto& t : history.tasks(runs[0].id)) by_method[t.method] = t;
+  ASSERT_EQ(by_method.size(), 3u);
+  EXPECT_EQ(by_method["unknown"].status, "failed");
+  EXPECT_EQ(by_method["unknown"].exit_code, 2);
+  // The row carries the child's own complaint (the tail of its stderr).
+  EXPECT_NE(by_method["unknown"].error.find("no result file (exit code 2)"), std::string::npos) << by_method["unknown"].error;
+  EXPECT_NE(by_method["unknown"].error.find("subcommand"), std::string::npos) << by_method["unknown"].error;
+  EXPECT_EQ(by_method["bad-order"].status, "failed");
+  EXPECT_NE(by_method["bad-order"].error.find("no-such-order"), std::string::npos) << by_method["bad-order"].error;
+  EXPECT_EQ(by_method["good"].status, "optimal");
+  EXPECT_TRUE(by_method["good"].energy);
+  EXPECT_FALSE(by_method["good"].result_json.empty());
+  EXPECT_FALSE(json::parse(by_method["good"].result_json).contains("trajectory"));
+}
+
+TEST_F(Bench, ResumeRefusesASuiteThatChangedSinceTheRunBegan) {
+  const std::string suite = write("changing.json", R"({"name": "changing",
+    "instances": [{"file": ")" + kInstances + R"(/LIN-12A.json"}],
+    "methods": [{"command": ["solve", "--order", "reference:paper-multistart"]}]})");
+  const std::string db = path("changing.db");
+  {
+    BenchHistory history(db, true);
+    RunRecord r;
+    r.suite = "changing";
+    r.suite_hash = "0000000000000000";
+    r.started_at = utc_now();
+    history.begin_run(r);  // left "running", as a killed bench leaves it
+  }
+  const auto r = run("bench --suite " + quote(suite) + " --db " + quote(db) + " --resume");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("changed since run 1"), std::string::npos) << r.err;
+}
+
+TEST_F(Bench, GenerateWritesAReadableInstanceOrExitsTwoNamingTheOption) {
+  const auto ok = run("generate lines --lines 2 --points-per-line 5 --seed 4 --out " + quote(path("gen.json")));
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  const Instance in = load_instance(path("gen.json"));
+  EXPECT_EQ(in.waypoints.size(), 10u);
+  EXPECT_EQ(in.name, "lines-2x5-seed4");
+  const auto to_stdout = run("generate ring --points 6");
+  EXPECT_EQ(to_stdout.code, 0) << to_stdout.err;
+  EXPECT_EQ(instance_from_json(json::parse(to_stdout.out)).waypoints.size(), 6u);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"generate lattice --rows 0", "rows"},
+      {"generate lattice --rows 9 --cols 9 --spacing 0.3", "change spacing"},
+      {"generate random --r-min 0", "r_min"},
+      {"generate ring --centre 1,x", "--centre"},
+      {"generate random --out /nonexistent-folder/g.json", "cannot write"},
+      {"generate hexagon", "hexagon"},
+  };
+  for (const auto& [args, word] : bad) {
+    const auto r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(word), std::string::npos) << args << "\n" << r.err;
+  }
+}
+
+// A stand-in for multigoal that overruns every time limit: the runner stops it with
+// SIGTERM after limit + grace, and with SIGKILL when it ignores SIGTERM.
+TEST_F(Bench, ATaskOverrunningItsTimeLimitIsStoppedAndRecordedAsFailed) {
+  const std::string text = R"({"name": "overrun", "time_limit_s": 0.5,
+    "instances": [{"file": ")" + kInstances + R"(/LIN-12A.json"}], "methods": [{"command": ["anything"]}]})";
+  const BenchSuite suite = suite_from_json(json::parse(text), ".", text);
+  const std::vector<std::pair<std::string, int>> cases = {{"exec sleep 30", 128 + SIGTERM},
+                                                          {"trap '' TERM; exec sleep 30", 128 + SIGKILL}};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const std::string script = write("sleeper" + std::to_string(k) + ".sh", "#!/bin/sh\n" + cases[k].first + "\n");
+    fs::permissions(script, fs::perms::owner_all);
+    BenchOptions options;
+    options.db_path = path("overrun" + std::to_string(k) + ".db");
+    options.binary = script;
+    options.kill_grace_s = 0.5;
+    const BenchOutcome out = run_bench(suite, options);
+    EXPECT_EQ(out.recorded, 1);
+    EXPECT_EQ(out.failed, 1);
+    const BenchHistory history(options.db_path, false);
+    const auto tasks = history.tasks(out.run_id);
+    ASSERT_EQ(tasks.size(), 1u);
+    EXPECT_EQ(tasks[0].status, "failed");
+    EXPECT_EQ(tasks[0].exit_code, cases[k].second) << cases[k].first;
+    EXPECT_NE(tasks[0].error.find(k == 0 ? "stopped with SIGTERM" : "killed (SIGKILL)"), std::string::npos)
+        << tasks[0].error;
+  }
+}
+
+}  // namespace
