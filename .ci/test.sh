@@ -7,3 +7,9 @@ bash .ci/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
+# The smoke benchmark suite (about 35 s on 2 cores) and its history report: every method
+# runs end to end through the command line. Failed tasks are rows, not a red build;
+# regressions are not enforced here (two runs on a loaded machine differ in time).
+rm -f build/smoke.db build/smoke.db-wal build/smoke.db-shm
+./build/multigoal bench --suite smoke --db build/smoke.db --jobs "$(nproc)"
+./build/multigoal report --db build/smoke.db --out build/smoke-report --no-plots
