@@ -1,8 +1,104 @@
-// placeholder: being written
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
 #include "commands.hpp"
+#include "run_bonmin.hpp"
+
 namespace multigoal::cli {
-Action register_bonmin(CLI::App& root) {
-  root.add_subcommand("bonmin", "(not yet built)");
-  return [] { return kExitInternal; };
+
+namespace {
+struct BonminArgs {
+  std::string instance_path, out, start_order, heuristics = "bonmin";
+  BonminOptions options;
+  bool quiet = false;
+};
+
+std::string choices(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
 }
+
+void print_summary(const Result& r) {
+  const auto& b = r.extra["bonmin"];
+  auto number = [](const nlohmann::json& j, const char* key) { return j[key].is_number() ? j[key].get<double>() : NAN; };
+  std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
+  std::printf("algorithm:     Bonmin %s (%s, heuristics %s)\n", b.value("algorithm", "").c_str(),
+              b.value("variable_selection", "").c_str(), b.value("heuristics", "").c_str());
+  std::printf("termination:   %s (Bonmin status %s, %s)\n", r.extra.value("termination", "").c_str(),
+              b.value("status", "").c_str(), b["mip_status"].is_string() ? b["mip_status"].get<std::string>().c_str() : "-");
+  std::printf("status:        %s\n", to_string(r.status));
+  if (!r.order.empty()) std::printf("order:         %s\n", format_order(r.order).c_str());
+  if (has_solution(r.status))
+    std::printf("energy:        %.6f N^2 m^2 s (re-solved; Bonmin's objective %.6f, found at %.1f s)\n", r.energy,
+                number(b, "objective"), number(r.extra, "time_to_incumbent_s"));
+  else if (b["objective"].is_number())
+    std::printf("energy:        none (not re-solved; Bonmin's objective %.6f)\n", number(b, "objective"));
+  else
+    std::printf("energy:        none (no order found)\n");
+  std::printf("best bound:    %.6f (relaxation value, not a certificate); gap %.2f%%; root relaxation %.6f\n",
+              number(r.extra, "best_bound"), 100 * number(r.extra, "gap"), number(b, "root_relaxation"));
+  std::printf("nodes:         %.0f (%.0f NLP calls)\n", number(b, "nodes"), number(b, "nlp_calls"));
+  if (b["error"].is_string()) std::printf("Bonmin error:  %s\n", b["error"].get<std::string>().c_str());
+  if (b["worker_failure"].is_string()) std::printf("worker:        %s\n", b["worker_failure"].get<std::string>().c_str());
+  std::printf("wall time:     %.3f s (Bonmin %.3f s wall, %.3f s CPU)\n", r.wall_time_s, number(b, "wall_time_s"),
+              number(b, "cpu_time_s"));
+}
+}  // namespace
+
+Action register_bonmin(CLI::App& root) {
+  auto args = std::make_shared<BonminArgs>();
+  auto& o = args->options;
+  CLI::App* cmd = root.add_subcommand(
+      "bonmin", "The real Bonmin on the same MINLP as bnb (its best order re-solved by the fixed-order optimiser)");
+  cmd->add_option("instance", args->instance_path, "Instance JSON file")->required();
+  cmd->add_option("--algorithm", o.algorithm,
+                  choices(bonmin_algorithms()) +
+                      " (all but B-BB use outer approximation, which assumes convexity: on this problem they may "
+                      "fail or stop at a wrong order)")
+      ->capture_default_str();
+  cmd->add_option("--variable-selection", o.variable_selection,
+                  "Bonmin's branching variable selection: " + choices(bonmin_variable_selections()))
+      ->capture_default_str();
+  cmd->add_option("--heuristics", args->heuristics,
+                  "bonmin (Bonmin's own for the algorithm; B-BB: feasibility pump and MIP dive at the root, which "
+                  "can take minutes on 12 waypoints) or none")
+      ->capture_default_str();
+  cmd->add_option("--time-limit", o.time_limit_s,
+                  "Wall-clock limit for Bonmin's search [s] (0: none); the re-solve of its order comes after")
+      ->capture_default_str();
+  cmd->add_option("--node-limit", o.node_limit, "Bonmin's node limit (0: none)")->capture_default_str();
+  cmd->add_option("--segments", o.setup.segments, "Collocation segments per phase")->capture_default_str();
+  cmd->add_option("--start-order", args->start_order,
+                  "Order (e.g. 3,1,2 or reference:NAME) whose spline guess starts the root NLP (default: ascending ids)");
+  cmd->add_option("--out", args->out, "Write the result JSON here (also on a time limit or SIGINT)");
+  cmd->add_flag("--quiet", args->quiet, "No progress on stderr and no summary on stdout");
+
+  return [args]() {
+    const Instance instance = load_instance(args->instance_path);
+    BonminOptions& o = args->options;
+    if (!args->start_order.empty()) {
+      try {
+        o.start_order = parse_order(instance, args->start_order);
+      } catch (const InputError& e) {
+        const std::string what = e.what(), prefix = "--order: ";
+        throw InputError("--start-order: " + (what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what));
+      }
+    }
+    o.heuristics = bonmin_heuristics_from_string(args->heuristics);
+    o.bonmin_log = !args->quiet;
+    o.validate(instance);
+    if (!args->out.empty()) check_writable(args->out);
+    std::function<void(const std::string&)> log;
+    if (!args->quiet) log = [](const std::string& line) { std::cerr << "[bonmin] " << line << std::endl; };
+    const Result r = run_bonmin(instance, o, log);
+    if (!args->out.empty()) write_json_file(args->out, result_to_json(r));
+    if (!args->quiet) print_summary(r);
+    if (!has_solution(r.status)) std::cerr << "multigoal bonmin: no solution: " << to_string(r.status) << '\n';
+    return exit_code(r.status);
+  };
+}
+
 }  // namespace multigoal::cli
