@@ -11,6 +11,7 @@
 #include "nlp_solve.hpp"
 #include "order_baselines.hpp"
 #include "report.hpp"
+#include "run_bonmin.hpp"
 
 namespace multigoal::cli {
 
@@ -69,7 +70,7 @@ Action register_paper(CLI::App& root) {
 
     const auto began = std::chrono::steady_clock::now();
     auto elapsed = [&]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count(); };
-    const int runs_per_instance = 1 + 2 + static_cast<int>(std::size(kBaselines)) + 1;
+    const int runs_per_instance = 1 + 2 + static_cast<int>(std::size(kBaselines)) + 2;
     const int total = runs_per_instance * static_cast<int>(instances.size());
     int done = 0;
     auto record = [&](const Result& r, const std::string& label) {
@@ -117,6 +118,15 @@ Action register_paper(CLI::App& root) {
       bb.time_limit_s = args->minlp_time_limit_s;
       bb.jobs = args->jobs > 0 ? args->jobs : MultistartOptions{}.resolved_jobs();
       record(run_branch_and_bound(instance, bb), "bnb");
+
+      if (interrupt_requested().load()) break;
+      BonminOptions bm;
+      bm.time_limit_s = args->minlp_time_limit_s;
+      // Bonmin's root heuristics found nothing within 60 s on any paper instance; without
+      // them its tree search finds orders on some (README, "Bonmin reference").
+      bm.heuristics = BonminOptions::Heuristics::None;
+      bm.bonmin_log = false;
+      record(run_bonmin(instance, bm), "bonmin");
     }
     if (interrupt_requested().load()) std::fprintf(stderr, "[paper] interrupted: reporting what has finished\n");
 
