@@ -1,1 +1,626 @@
-// placeholder: being written
+#include "local_search.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <thread>
+
+#include "candidate_orders.hpp"
+#include "nlp_solve.hpp"
+#include "transcription.hpp"
+#include "warm_start.hpp"
+#include "worker_pool.hpp"
+
+namespace multigoal {
+
+namespace {
+
+// Time a worker may overrun the deadline (Ipopt checks it once per iteration) before
+// it is killed.
+constexpr double kGrace_s = 2.0;
+constexpr double kProgressEvery_s = 3.0;
+// Samples of the trajectory a worker returns: the parent resamples the winner itself.
+constexpr int kWorkerSamples = 2;
+
+using nlohmann::json;
+using Order = std::vector<int>;
+
+json point_to_json(const NlpPoint& p) {
+  return {{"x", p.x}, {"z_lower", p.z_lower}, {"z_upper", p.z_upper}, {"multipliers", p.multipliers}};
+}
+
+NlpPoint point_from_json(const json& j) {
+  NlpPoint p;
+  p.x = j.at("x").get<std::vector<double>>();
+  p.z_lower = j.at("z_lower").get<std::vector<double>>();
+  p.z_upper = j.at("z_upper").get<std::vector<double>>();
+  p.multipliers = j.at("multipliers").get<std::vector<double>>();
+  return p;
+}
+
+// A solved order: its energy, Ipopt's primal-dual point and the worker's result (with
+// kWorkerSamples samples).
+struct Solution {
+  Order order;
+  double energy = 0.0;
+  NlpPoint point;
+  json result;
+};
+
+double path_length(const Instance& instance, const Order& order) {
+  std::vector<Vec2> route = {instance.start};
+  for (int id : order) route.push_back(instance.waypoints[instance.index_of(id)].p);
+  route.push_back(instance.goal);
+  double length = 0.0;
+  for (std::size_t i = 1; i < route.size(); ++i)
+    length += std::hypot(route[i][0] - route[i - 1][0], route[i][1] - route[i - 1][1]);
+  return length;
+}
+
+// The worker: one fixed-order solve, cold or warm-started from the task's base point.
+WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOptions& options) {
+  FixedOrderOptions solve = options.solve;
+  solve.samples = kWorkerSamples;
+  const bool duals = options.dual_warm_start;
+  // The layout depends only on the number of visits and S, the same for every task.
+  auto layout = std::make_shared<std::unique_ptr<FixedOrderTranscription>>();
+  SurrogateOptions surrogate = options.surrogate_options();
+  return [&instance, solve, duals, layout, surrogate](const json& task) -> json {
+    if (task.contains("surrogate")) {
+      json energies = json::array();
+      int evaluations = 0;
+      for (const json& order : task["surrogate"]) {
+        const SurrogateEstimate e = estimate_energy(instance, order.get<Order>(), surrogate);
+        energies.push_back(std::isfinite(e.energy) ? json(e.energy) : json(nullptr));
+        evaluations += e.evaluations;
+      }
+      return {{"energies", energies}, {"evaluations", evaluations}};
+    }
+    FixedOrderOptions o = solve;
+    if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit"}};
+    const Order order = task.at("order").get<Order>();
+    NlpPoint start;
+    const bool warm = task.contains("base");
+    if (warm) {
+      if (!*layout) *layout = std::make_unique<FixedOrderTranscription>(fixed_order_setup(instance, order, o));
+      const Order base_order = task.at("base_order").get<Order>();
+      const NlpPoint base = point_from_json(task.at("base"));
+      if (duals) {
+        start = warm_start_point(**layout, base_order, base, order);
+        o.nlp.warm_start = true;
+      } else {
+        start.x = warm_start_guess(**layout, base_order, base.x, order);
+      }
+    }
+    NlpPoint solution;
+    const Result r = solve_fixed_order(instance, order, o, warm ? &start : nullptr, &solution);
+    json reply = {{"result", result_to_json(r)}};
+    if (has_solution(r.status)) reply["point"] = point_to_json(solution);
+    return reply;
+  };
+}
+
+class Search {
+ public:
+  Search(const Instance& instance, const LocalSearchOptions& options, const ProgressSink& progress, double deadline,
+         double began, double incumbent)
+      : instance_(instance),
+        options_(options),
+        progress_(progress),
+        deadline_(deadline),
+        began_(began),
+        best_energy_(incumbent),
+        rng_(options.seed),
+        pool_(options.resolved_jobs(), make_handler(instance, options)),
+        last_report_(began) {}
+
+  // The multi-start's starts, then perturbations of the best while they pay off.
+  std::optional<Solution> run(const std::vector<Order>& starts) {
+    std::optional<Solution> best;
+    for (std::size_t i = 0; i < starts.size() && !should_stop(); ++i) {
+      stage_ = "start " + std::to_string(i + 1);
+      std::optional<Solution> s = solve_one(starts[i], nullptr);
+      if (!s) continue;
+      s = descend(std::move(*s));
+      if (!best || s->energy < best->energy) best = std::move(s);
+    }
+    const int n = static_cast<int>(instance_.waypoints.size());
+    int in_a_row = 0;
+    while (best && n >= 3 && in_a_row < options_.restarts && !should_stop()) {
+      ++perturbations_;
+      stage_ = "perturbation " + std::to_string(perturbations_);
+      OrderMove kick;
+      Order kicked;
+      if (!draw_kick(best->order, kick, kicked)) {
+        ++in_a_row;  // every kick drawn was solved before: nothing new to learn
+        continue;
+      }
+      std::optional<Solution> s = solve_one(kicked, &*best);
+      if (!s) {
+        ++in_a_row;
+        continue;
+      }
+      note_if_best(*s, kick.describe());
+      s = descend(std::move(*s));
+      if (s->energy < best->energy * (1.0 - options_.min_improvement)) {
+        best = std::move(s);
+        in_a_row = 0;
+      } else {
+        ++in_a_row;
+      }
+    }
+    if (interrupt_requested().load()) stop_reason_ = "interrupted";
+    else if (out_of_time()) stop_reason_ = "time limit";
+    else stop_reason_ = best ? "local optimum and " + std::to_string(options_.restarts) + " perturbations without improvement"
+                             : "no start solved";
+    return best;
+  }
+
+  json statistics() const {
+    return {{"nlp_solves", nlp_solves_},      {"orders_solved", static_cast<int>(cache_.size())},
+            {"steps", steps_},                {"local_optima", local_optima_},
+            {"perturbations", perturbations_}, {"stop_reason", stop_reason_},
+            {"surrogate_evaluations", surrogate_evaluations_}, {"surrogate_time_s", surrogate_time_s_},
+            {"accepted_ranks", accepted_ranks_},
+            {"surrogate_pool", options_.resolved_surrogate_pool(static_cast<int>(instance_.waypoints.size()))},
+            {"wall_time_s", monotonic_seconds() - began_}};
+  }
+  int nlp_solves() const { return nlp_solves_; }
+  int surrogate_evaluations() const { return surrogate_evaluations_; }
+  const json& improvements() const { return improvements_; }
+
+ private:
+  bool out_of_time() const { return deadline_ > 0 && monotonic_seconds() >= deadline_; }
+  bool should_stop() const { return out_of_time() || interrupt_requested().load(); }
+
+  // A random double bridge of `order` giving an order not solved before: with the
+  // surrogate ranking the best by the surrogate of kick_candidates such draws (a blind
+  // kick mostly lands far uphill). False when none of the draws was new.
+  bool draw_kick(const Order& order, OrderMove& kick, Order& kicked) {
+    const int n = static_cast<int>(order.size());
+    const int wanted = options_.ranking == NeighbourRanking::Surrogate ? options_.kick_candidates : 1;
+    std::vector<OrderMove> moves;
+    std::vector<Order> orders;
+    for (int draw = 0; draw < 4 * wanted && static_cast<int>(orders.size()) < wanted; ++draw) {
+      const OrderMove m = random_double_bridge(n, rng_);
+      Order next = apply_move(order, m);
+      if (cache_.count(next) || std::find(orders.begin(), orders.end(), next) != orders.end()) continue;
+      moves.push_back(m);
+      orders.push_back(std::move(next));
+    }
+    if (orders.empty()) return false;
+    std::size_t pick = 0;
+    if (orders.size() > 1) {
+      const std::vector<double> estimates = estimate(orders);
+      pick = static_cast<std::size_t>(std::min_element(estimates.begin(), estimates.end()) - estimates.begin());
+    }
+    kick = moves[pick];
+    kicked = std::move(orders[pick]);
+    return true;
+  }
+
+  // Descends from s to a local optimum of the ranked, truncated neighbourhood.
+  Solution descend(Solution s) {
+    for (;;) {
+      if (should_stop()) return s;
+      std::vector<OrderMove> moves;
+      const std::vector<Order> neighbours = ranked_neighbours(s.order, moves);
+      std::optional<Solution> next = first_better(neighbours, s, &moves);
+      if (!next) {
+        if (!should_stop()) ++local_optima_;
+        return s;
+      }
+      ++steps_;
+      accepted_ranks_.push_back(last_rank_);
+      s = std::move(*next);
+      note_if_best(s, last_move_, last_rank_);
+    }
+  }
+
+  // Distinct neighbours of `order` not solved before, cheapest-looking first, at most
+  // max_neighbours of them; `moves` receives the move that made each.
+  std::vector<Order> ranked_neighbours(const Order& order, std::vector<OrderMove>& moves) {
+    struct Candidate {
+      Order order;
+      OrderMove move;
+      double score;
+    };
+    std::vector<Candidate> all;
+    std::set<Order> seen = {order};
+    int index = 0;
+    for (const OrderMove& m : enumerate_moves(static_cast<int>(order.size()), options_.neighbourhoods)) {
+      Order next = apply_move(order, m);
+      if (!seen.insert(next).second || cache_.count(next)) continue;
+      double score = index++;
+      if (options_.ranking == NeighbourRanking::Turning) score = total_turning_angle(instance_, next);
+      if (options_.ranking == NeighbourRanking::Length || options_.ranking == NeighbourRanking::Surrogate)
+        score = path_length(instance_, next);
+      all.push_back({std::move(next), m, score});
+    }
+    auto by_score = [](const Candidate& a, const Candidate& b) { return a.score < b.score; };
+    std::stable_sort(all.begin(), all.end(), by_score);
+    if (options_.ranking == NeighbourRanking::Surrogate) {
+      // The surrogate agrees with the NLP far better than the path length does
+      // (README, "Order improvement"), but costs milliseconds per order: only the
+      // shortest surrogate_pool are estimated, and they go first.
+      const int pool = std::min<int>(options_.resolved_surrogate_pool(static_cast<int>(order.size())),
+                                     static_cast<int>(all.size()));
+      std::vector<Order> shortest;
+      for (int i = 0; i < pool; ++i) shortest.push_back(all[i].order);
+      const std::vector<double> estimates = estimate(shortest);
+      for (int i = 0; i < pool; ++i) all[i].score = estimates[i];
+      std::stable_sort(all.begin(), all.begin() + pool, by_score);
+    }
+    if (options_.max_neighbours > 0 && static_cast<int>(all.size()) > options_.max_neighbours)
+      all.resize(options_.max_neighbours);
+    std::vector<Order> out;
+    moves.clear();
+    for (auto& c : all) {
+      out.push_back(std::move(c.order));
+      moves.push_back(c.move);
+    }
+    return out;
+  }
+
+  // Surrogate energies of `orders` (infinity where it found none), computed in the
+  // workers, a contiguous share each, and remembered.
+  std::vector<double> estimate(const std::vector<Order>& orders) {
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> out(orders.size(), inf);
+    std::vector<int> missing;
+    for (std::size_t i = 0; i < orders.size(); ++i) {
+      auto it = surrogate_cache_.find(orders[i]);
+      if (it != surrogate_cache_.end()) out[i] = it->second;
+      else missing.push_back(static_cast<int>(i));
+    }
+    if (missing.empty()) return out;
+    const double began = monotonic_seconds();
+    const int chunks = std::min<int>(pool_.workers(), static_cast<int>(missing.size()));
+    std::map<int, std::vector<int>> chunk_of_ticket;
+    for (int c = 0; c < chunks; ++c) {
+      std::vector<int> members;
+      json list = json::array();
+      for (std::size_t k = c * missing.size() / chunks; k < (c + 1) * missing.size() / chunks; ++k) {
+        members.push_back(missing[k]);
+        list.push_back(orders[missing[k]]);
+      }
+      chunk_of_ticket[pool_.submit({{"surrogate", list}}, budget())] = members;
+    }
+    int left = chunks;
+    while (left > 0) {
+      std::optional<WorkerPool::Outcome> o = receive();
+      if (!o) {
+        if (pool_.running() == 0 && pool_.queued() == 0) break;
+        continue;
+      }
+      auto it = chunk_of_ticket.find(o->ticket);
+      if (it == chunk_of_ticket.end()) continue;
+      --left;
+      if (!o->ok) continue;  // a dead worker: its share ranks last, uncached
+      const json& energies = o->reply.at("energies");
+      for (std::size_t k = 0; k < it->second.size(); ++k) {
+        const int i = it->second[k];
+        out[i] = energies[k].is_number() ? energies[k].get<double>() : inf;
+        surrogate_cache_[orders[i]] = out[i];
+      }
+      surrogate_evaluations_ += static_cast<int>(it->second.size());
+    }
+    surrogate_time_s_ += monotonic_seconds() - began;
+    return out;
+  }
+
+  // The next finished task; NLP solves are counted here, whoever asked for them.
+  std::optional<WorkerPool::Outcome> receive() {
+    std::optional<WorkerPool::Outcome> o = pool_.wait_any(0.5);
+    if (o && o->ok && o->reply.contains("result")) ++nlp_solves_;
+    return o;
+  }
+
+  // Solves one order, warm-started from `base` or (nullptr) cold.
+  std::optional<Solution> solve_one(const Order& order, const Solution* base) {
+    return first_below({order}, base, std::numeric_limits<double>::infinity(), nullptr);
+  }
+
+  // The best order of the first batch of `orders` that has one below base's energy by
+  // min_improvement; every order warm-started from base.
+  std::optional<Solution> first_better(const std::vector<Order>& orders, const Solution& base,
+                                       const std::vector<OrderMove>* moves) {
+    return first_below(orders, &base, base.energy * (1.0 - options_.min_improvement), moves);
+  }
+
+  // Solves `orders` (warm-started from `base`, or cold) in batches of batch, 2 batch,
+  // 4 batch, then 8 batch orders in list order, and returns the lowest energy below
+  // `threshold` of the first batch that has one (ties: the earlier). The batches do not
+  // depend on the number of workers, and every solve of a batch counts, so the search
+  // is the same for any number of workers and no solve is wasted; the batches grow
+  // because the best-ranked neighbours are the likely improvements, and a batch ends
+  // by waiting for its slowest solve.
+  std::optional<Solution> first_below(const std::vector<Order>& orders, const Solution* base, double threshold,
+                                      const std::vector<OrderMove>* moves) {
+    json task = json::object();
+    if (base) task = {{"base_order", base->order}, {"base", point_to_json(base->point)}};
+    task["deadline"] = deadline_;
+    const int n = static_cast<int>(orders.size());
+    int size = options_.batch;
+    for (int begin = 0; begin < n && !should_stop(); begin += size, size = std::min(2 * size, 8 * options_.batch)) {
+      const int end = std::min(n, begin + size);
+      std::map<int, int> index_of_ticket;
+      for (int i = begin; i < end; ++i) {
+        task["order"] = orders[i];
+        index_of_ticket[pool_.submit(task, budget())] = i;
+      }
+      std::vector<std::optional<WorkerPool::Outcome>> outcomes(end - begin);
+      int waiting = end - begin;
+      while (waiting > 0) {
+        if (should_stop()) {
+          pool_.cancel_queued();  // what has arrived still counts
+          break;
+        }
+        std::optional<WorkerPool::Outcome> o = receive();
+        report(base ? base->energy : best_energy_);
+        if (!o) {
+          if (pool_.running() == 0 && pool_.queued() == 0) break;  // nothing left to wait for
+          continue;
+        }
+        auto it = index_of_ticket.find(o->ticket);
+        if (it == index_of_ticket.end()) continue;  // left over from a stopped batch
+        outcomes[it->second - begin] = std::move(*o);
+        --waiting;
+      }
+      std::optional<Solution> best;
+      int best_index = -1;
+      for (int i = begin; i < end; ++i) {
+        if (!outcomes[i - begin]) continue;
+        std::optional<Solution> s = take(orders[i], *outcomes[i - begin]);
+        if (s && s->energy < threshold && (!best || s->energy < best->energy)) {
+          best = std::move(s);
+          best_index = i;
+        }
+      }
+      if (best) {
+        if (moves) last_move_ = (*moves)[best_index].describe();
+        last_rank_ = best_index + 1;
+        return best;
+      }
+    }
+    return std::nullopt;
+  }
+
+  // The solution in an outcome, if any; every finished solve goes into the cache.
+  std::optional<Solution> take(const Order& order, const WorkerPool::Outcome& o) {
+    if (!o.ok || o.reply.contains("skipped")) return std::nullopt;  // failed or cut: not cached
+    const json& r = o.reply.at("result");
+    const Status status = status_from_string(r.value("status", "not_run"));
+    if (status == Status::TimeLimit || status == Status::Interrupted) return std::nullopt;
+    if (!has_solution(status) || !o.reply.contains("point")) {
+      cache_[order] = std::numeric_limits<double>::quiet_NaN();
+      return std::nullopt;
+    }
+    Solution s;
+    s.order = order;
+    s.energy = r.at("energy").get<double>();
+    s.point = point_from_json(o.reply.at("point"));
+    s.result = r;
+    cache_[order] = s.energy;
+    return s;
+  }
+
+  // `rank`: the neighbour's place in its ranked list (0: not from a neighbourhood).
+  void note_if_best(const Solution& s, const std::string& move, int rank = 0) {
+    if (!(s.energy < best_energy_ * (1.0 - options_.min_improvement))) return;
+    best_energy_ = s.energy;
+    improvements_.push_back({{"time_s", monotonic_seconds() - began_},
+                             {"energy", s.energy},
+                             {"order", s.order},
+                             {"move", move},
+                             {"stage", stage_},
+                             {"nlp_solves", nlp_solves_},
+                             {"surrogate_evaluations", surrogate_evaluations_}});
+    if (rank > 0) improvements_.back()["neighbour_rank"] = rank;
+    char line[256];
+    std::snprintf(line, sizeof line, "%.1f s: new best %.6f by %s (%s)", monotonic_seconds() - began_, s.energy,
+                  move.c_str(), stage_.c_str());
+    say(line);
+  }
+
+  void report(double current) {
+    const double now = monotonic_seconds();
+    if (now - last_report_ < kProgressEvery_s) return;
+    last_report_ = now;
+    char line[256];
+    std::snprintf(line, sizeof line, "%.1f s: %d NLP solves, %zu orders; current %.6f, best %.6f; %s, %d moves",
+                  now - began_, nlp_solves_, cache_.size(), current, best_energy_, stage_.c_str(), steps_);
+    say(line);
+  }
+
+  void say(const std::string& line) const {
+    if (progress_) progress_(line);
+  }
+
+  double budget() const {
+    double b = options_.solve.nlp.time_limit_s > 0 ? options_.solve.nlp.time_limit_s + kGrace_s : 0.0;
+    if (deadline_ > 0) {
+      const double left = std::max(0.0, deadline_ - monotonic_seconds()) + kGrace_s;
+      b = b > 0 ? std::min(b, left) : left;
+    }
+    return b;
+  }
+
+  const Instance& instance_;
+  const LocalSearchOptions& options_;
+  const ProgressSink& progress_;
+  double deadline_, began_, best_energy_;
+  SplitMix64 rng_;
+  WorkerPool pool_;
+  std::map<Order, double> cache_;  // energy of every order solved (NaN: no solution)
+  std::map<Order, double> surrogate_cache_;
+  int surrogate_evaluations_ = 0;
+  double surrogate_time_s_ = 0.0;
+  json improvements_ = json::array();
+  std::vector<int> accepted_ranks_;  // place of each accepted neighbour in its ranked list
+  std::string stage_, last_move_, stop_reason_;
+  int nlp_solves_ = 0, steps_ = 0, local_optima_ = 0, perturbations_ = 0, last_rank_ = 0;
+  double last_report_;
+};
+
+// The best `count` distinct solved orders of a multi-start result, lowest energy first
+// (ties: better rank).
+std::vector<Order> start_orders(const Result& multistart, int count) {
+  struct Candidate {
+    double energy;
+    int rank;
+    Order order;
+  };
+  std::vector<Candidate> solved;
+  for (const json& c : multistart.extra.value("candidates", json::array())) {
+    if (!c.contains("energy") || !c["energy"].is_number()) continue;
+    if (!has_solution(status_from_string(c.value("status", "not_run")))) continue;
+    solved.push_back({c["energy"].get<double>(), c.value("rank", 0), c.at("order").get<Order>()});
+  }
+  std::stable_sort(solved.begin(), solved.end(), [](const Candidate& a, const Candidate& b) {
+    return a.energy < b.energy || (a.energy == b.energy && a.rank < b.rank);
+  });
+  std::vector<Order> out;
+  std::set<Order> seen;
+  for (const auto& c : solved)
+    if (static_cast<int>(out.size()) < count && seen.insert(c.order).second) out.push_back(c.order);
+  if (out.empty() && has_solution(multistart.status) && !multistart.order.empty()) out.push_back(multistart.order);
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(NeighbourRanking ranking) {
+  switch (ranking) {
+    case NeighbourRanking::Surrogate: return "surrogate";
+    case NeighbourRanking::Turning: return "turning";
+    case NeighbourRanking::Length: return "length";
+    case NeighbourRanking::Enumeration: return "enumeration";
+  }
+  return "unknown";
+}
+
+NeighbourRanking neighbour_ranking_from_string(const std::string& name) {
+  for (NeighbourRanking r : {NeighbourRanking::Surrogate, NeighbourRanking::Length, NeighbourRanking::Turning,
+                             NeighbourRanking::Enumeration})
+    if (name == to_string(r)) return r;
+  throw InputError("ls-ranking must be one of surrogate, length, turning, enumeration, got '" + name + "'");
+}
+
+int LocalSearchOptions::resolved_jobs() const {
+  if (jobs > 0) return jobs;
+  const unsigned cores = std::thread::hardware_concurrency();
+  return cores == 0 ? 1 : static_cast<int>(cores);
+}
+
+void LocalSearchOptions::validate(const Instance& instance) const {
+  neighbourhoods.validate();
+  if (starts < 1 || starts > 1000) throw InputError("ls-starts must be in [1, 1000], got " + std::to_string(starts));
+  if (restarts < 0 || restarts > 1000000)
+    throw InputError("ls-restarts must be in [0, 1000000], got " + std::to_string(restarts));
+  if (max_neighbours < 0) throw InputError("ls-max-neighbours must be >= 0 (0 = all), got " + std::to_string(max_neighbours));
+  if (!std::isfinite(min_improvement) || min_improvement < 0 || min_improvement >= 0.5)
+    throw InputError("ls-min-improvement must be in [0, 0.5), got " + std::to_string(min_improvement));
+  if (!std::isfinite(time_limit_s) || time_limit_s < 0)
+    throw InputError("improve-time must be >= 0 (0 = none), got " + std::to_string(time_limit_s));
+  if (kick_candidates < 1 || kick_candidates > 10000)
+    throw InputError("ls-kick-candidates must be in [1, 10000], got " + std::to_string(kick_candidates));
+  if (batch < 1 || batch > 64) throw InputError("ls-batch must be in [1, 64], got " + std::to_string(batch));
+  if (surrogate_pool < 0)
+    throw InputError("ls-surrogate-pool must be >= 0 (0 = automatic), got " + std::to_string(surrogate_pool));
+  if (jobs < 0 || jobs > 256) throw InputError("jobs must be in [0, 256] (0 = cores), got " + std::to_string(jobs));
+  solve.validate(instance);
+  surrogate_options().validate(instance);
+}
+
+int LocalSearchOptions::resolved_surrogate_pool(int waypoints) const {
+  if (surrogate_pool > 0) return surrogate_pool;
+  return std::clamp(1100 / std::max(waypoints, 1), 20, 60);
+}
+
+SurrogateOptions LocalSearchOptions::surrogate_options() const {
+  SurrogateOptions o;
+  o.min_phase_duration = solve.min_phase_duration;
+  return o;
+}
+
+json LocalSearchOptions::to_json() const {
+  return {{"reversals", neighbourhoods.reversals},
+          {"run_moves", neighbourhoods.run_moves},
+          {"swaps", neighbourhoods.swaps},
+          {"max_run", neighbourhoods.max_run},
+          {"ranking", to_string(ranking)},
+          {"surrogate_pool", surrogate_pool},
+          {"starts", starts},
+          {"restarts", restarts},
+          {"max_neighbours", max_neighbours},
+          {"batch", batch},
+          {"kick_candidates", kick_candidates},
+          {"min_improvement", min_improvement},
+          {"time_limit_s", time_limit_s},
+          {"dual_warm_start", dual_warm_start},
+          {"seed", seed},
+          {"jobs", resolved_jobs()}};
+}
+
+Result improve_multistart(const Instance& instance, const Result& multistart, const LocalSearchOptions& options,
+                          const ProgressSink& progress, double deadline) {
+  const double began = monotonic_seconds();
+  options.validate(instance);
+  if (options.time_limit_s > 0) deadline = deadline > 0 ? std::min(deadline, began + options.time_limit_s)
+                                                         : began + options.time_limit_s;
+  const bool have_start = has_solution(multistart.status);
+  const double incumbent = have_start ? multistart.energy : std::numeric_limits<double>::infinity();
+
+  std::optional<Solution> best;
+  json statistics, improvements = json::array();
+  int solves = 0, surrogate_evaluations = 0;
+  if (!interrupt_requested().load()) {
+    const std::vector<Order> starts = start_orders(multistart, options.starts);
+    char line[128];
+    std::snprintf(line, sizeof line, "local search from %zu start(s), %d worker(s)", starts.size(),
+                  options.resolved_jobs());
+    if (progress) progress(line);
+    Search search(instance, options, progress, deadline, began, incumbent);
+    best = search.run(starts);
+    statistics = search.statistics();
+    improvements = search.improvements();
+    solves = search.nlp_solves();
+    surrogate_evaluations = search.surrogate_evaluations();
+  } else {
+    statistics = {{"nlp_solves", 0}, {"stop_reason", "interrupted"}};
+  }
+
+  Result result = multistart;
+  if (best && (!have_start || best->energy < multistart.energy * (1.0 - options.min_improvement))) {
+    result = result_from_json(best->result);
+    const FixedOrderTranscription problem(fixed_order_setup(instance, best->order, options.solve));
+    result.trajectory = problem.sample(best->point.x.data(), options.solve.samples);
+    result.passage_times = problem.passage_times(best->point.x.data());
+    result.solver["options"] = options.solve.to_json();
+    result.extra = multistart.extra;
+  }
+  result.instance = instance;
+  result.method = "multistart+ls";
+  result.nlp_solves = multistart.nlp_solves + solves;
+  result.wall_time_s = multistart.wall_time_s + (monotonic_seconds() - began);
+  statistics["options"] = options.to_json();
+  result.extra["paper_faithful"] = {
+      {"energy", have_start ? json(multistart.energy) : json(nullptr)},
+      {"order", multistart.order},
+      {"status", to_string(multistart.status)},
+      {"nlp_solves", multistart.nlp_solves},
+      {"wall_time_s", multistart.wall_time_s}};
+  result.extra["improvements"] = improvements;
+  result.extra["local_search"] = statistics;
+  result.extra["surrogate_evaluations"] = surrogate_evaluations;
+  if (interrupt_requested().load()) result.extra["interrupted"] = true;
+  return result;
+}
+
+}  // namespace multigoal

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "transcription.hpp"
@@ -44,11 +45,8 @@ bool limit_to_deadline(FixedOrderOptions& options, double deadline) {
   return true;
 }
 
-Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options) {
-  const auto began = std::chrono::steady_clock::now();
-  check_visit_order(instance, order);
-  options.validate(instance);
-
+TranscriptionSetup fixed_order_setup(const Instance& instance, const std::vector<int>& order,
+                                     const FixedOrderOptions& options) {
   const RobotModel robot(instance.robot);
   TranscriptionSetup setup;
   setup.robot = instance.robot;
@@ -59,9 +57,25 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   setup.t_final = instance.t_final;
   setup.segments = options.segments;
   setup.min_phase_duration = options.min_phase_duration;
-  const FixedOrderTranscription problem(setup);
+  return setup;
+}
 
-  const NlpSummary summary = solve_nlp(problem, options.nlp);
+Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options) {
+  return solve_fixed_order(instance, order, options, nullptr, nullptr);
+}
+
+Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
+                         const NlpPoint* start, NlpPoint* solution) {
+  const auto began = std::chrono::steady_clock::now();
+  check_visit_order(instance, order);
+  options.validate(instance);
+  const FixedOrderTranscription problem(fixed_order_setup(instance, order, options));
+  if (start != nullptr && static_cast<int>(start->x.size()) != problem.num_variables())
+    throw std::invalid_argument("solve_fixed_order: the start point has " + std::to_string(start->x.size()) +
+                                " variables, the transcription " + std::to_string(problem.num_variables()));
+
+  const NlpSummary summary = solve_nlp(problem, options.nlp, start);
+  if (solution != nullptr) *solution = summary.solution;
 
   Result r;
   r.instance = instance;

@@ -9,6 +9,7 @@
 #include "instance.hpp"
 #include "nlp_solve.hpp"
 #include "result.hpp"
+#include "transcription.hpp"
 
 namespace multigoal {
 
@@ -36,5 +37,15 @@ bool limit_to_deadline(FixedOrderOptions& options, double deadline);
 // Solves the order (waypoint ids) and fills a Result with method "fixed-order". Throws
 // InputError on a bad order or options; a solver failure is a status, not an exception.
 Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options);
+
+// The same solve from `start` instead of the spline guess (its duals too when
+// options.nlp.warm_start is set; start = nullptr: the spline guess). When `solution` is
+// given it receives Ipopt's last primal-dual point, also when the solve did not converge.
+Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
+                         const NlpPoint* start, NlpPoint* solution);
+
+// The transcription setup solve_fixed_order uses for `order` (no checks).
+TranscriptionSetup fixed_order_setup(const Instance& instance, const std::vector<int>& order,
+                                     const FixedOrderOptions& options);
 
 }  // namespace multigoal

@@ -482,6 +482,15 @@ void FixedOrderTranscription::build_initial_guess() {
   std::vector<double> h(num_phases_);
   for (int p = 0; p < num_phases_; ++p)
     h[p] = T * (inverse_min_jerk(length[p + 1] / total_length) - inverse_min_jerk(length[p] / total_length));
+  if (static_cast<int>(setup_.initial_durations.size()) == num_phases_) {
+    double sum = 0.0;
+    bool positive = true;
+    for (double v : setup_.initial_durations) {
+      sum += v;
+      positive = positive && std::isfinite(v) && v > 0.0;
+    }
+    if (positive && std::abs(sum - T) <= 1e-9 * T) h = setup_.initial_durations;
+  }
   const double floor = std::min(1.5 * setup_.min_phase_duration, 0.5 * (setup_.min_phase_duration + T / num_phases_));
   for (int pass = 0; pass < 50; ++pass) {
     double deficit = 0.0, spare = 0.0;

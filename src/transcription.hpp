@@ -34,6 +34,10 @@ struct TranscriptionSetup {
   double t_final = 0.0;
   int segments = 4;                // S, per phase
   double min_phase_duration = 0.02;
+  // Phase durations for the initial guess, e.g. the energy surrogate's; used when there is
+  // one per phase, each finite and positive, summing to t_final (1e-9 relative); otherwise
+  // the durations come from a minimum-jerk profile along the path.
+  std::vector<double> initial_durations;
 };
 
 class FixedOrderTranscription : public NlpProblem {
@@ -65,6 +69,12 @@ class FixedOrderTranscription : public NlpProblem {
   // point 0..4S of the phase; component 0, 1: qdd1, qdd2
   int control_index(int phase, int point, int component) const {
     return controls_begin_ + (phase * (4 * setup_.segments + 1) + point) * 2 + component;
+  }
+  // Constraint row of the defect at collocation point `collocation` (0, 1) of segment
+  // `segment` of `phase`, component 0, 1 (q1, q2) or 2, 3 (qd1, qd2): rows run phase by
+  // phase, segment by segment, as build_defects adds them.
+  int defect_row(int phase, int segment, int collocation, int component) const {
+    return ((phase * setup_.segments + segment) * 2 + collocation) * 4 + component;
   }
   // Constraint rows of the waypoint of visit k (x then y); the goal's rows follow the last visit.
   int waypoint_row(int visit) const { return waypoint_rows_begin_ + 2 * visit; }

@@ -485,7 +485,7 @@ fs::path MultistartCli::dir_;
 TEST_F(MultistartCli, HeuristicWritesAResultThatVerifyAccepts) {
   const std::string instance = write_instance(random_instance(5, 5));
   const std::string out = (dir_ / "heuristic-result.json").string();
-  const Run h = run("heuristic " + quote(instance) + " --jobs 2 --quiet --out " + quote(out));
+  const Run h = run("heuristic " + quote(instance) + " --paper-only --jobs 2 --quiet --out " + quote(out));
   ASSERT_EQ(h.code, 0) << h.err;
   EXPECT_TRUE(h.out.empty()) << "--quiet: " << h.out;
   EXPECT_TRUE(h.err.empty()) << "--quiet: " << h.err;
@@ -499,7 +499,7 @@ TEST_F(MultistartCli, HeuristicWritesAResultThatVerifyAccepts) {
 
   // Without --quiet: progress on stderr, a summary on stdout (3 solves, to stay quick).
   const std::string out2 = (dir_ / "heuristic-result-2.json").string();
-  const Run loud = run("heuristic " + quote(instance) + " --jobs 1 --nlp-top 3 --out " + quote(out2));
+  const Run loud = run("heuristic " + quote(instance) + " --paper-only --jobs 1 --nlp-top 3 --out " + quote(out2));
   ASSERT_EQ(loud.code, 0) << loud.err;
   EXPECT_NE(loud.err.find("[multistart]"), std::string::npos) << loud.err;
   EXPECT_NE(loud.out.find("energy:"), std::string::npos) << loud.out;

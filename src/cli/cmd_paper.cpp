@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -6,6 +7,7 @@
 
 #include "branch_and_bound.hpp"
 #include "commands.hpp"
+#include "local_search.hpp"
 #include "fixed_order_solver.hpp"
 #include "multistart.hpp"
 #include "nlp_solve.hpp"
@@ -70,7 +72,7 @@ Action register_paper(CLI::App& root) {
 
     const auto began = std::chrono::steady_clock::now();
     auto elapsed = [&]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count(); };
-    const int runs_per_instance = 1 + 2 + static_cast<int>(std::size(kBaselines)) + 2;
+    const int runs_per_instance = 1 + 2 + static_cast<int>(std::size(kBaselines)) + 3;
     const int total = runs_per_instance * static_cast<int>(instances.size());
     int done = 0;
     auto record = [&](const Result& r, const std::string& label) {
@@ -86,7 +88,18 @@ Action register_paper(CLI::App& root) {
       MultistartOptions ms;
       ms.jobs = args->jobs;
       ms.time_limit_s = args->time_limit_s;
-      record(run_multistart(instance, ms), "multistart");
+      const Result multistart = run_multistart(instance, ms);
+      record(multistart, "multistart");
+      if (interrupt_requested().load()) break;
+      // The improved heuristic (issue 7): local search from the paper-faithful result, so
+      // the report shows both stages side by side.
+      LocalSearchOptions ls;
+      ls.jobs = args->jobs;
+      ls.time_limit_s = std::min(ls.time_limit_s, args->time_limit_s);
+      ls.seed = ms.candidates.seed;
+      ls.solve = ms.solve;
+      Result improved = improve_multistart(instance, multistart, ls);
+      record(improved, "multistart+ls");
 
       for (const char* ref : {"paper-multistart", "paper-bonmin"}) {
         if (interrupt_requested().load() || !instance.reference_orders.count(ref)) continue;

@@ -1,0 +1,399 @@
+// Order improvement by local search (heuristic/local_search.hpp): it never returns an
+// order worse than where it started; on 6-waypoint random instances the multi-start
+// plus local search reaches the best of all 720 orders (each solved by the fixed-order
+// optimiser in worker processes) within 0.5%; from a poor start it improves, and every
+// recorded improvement is a real, decreasing energy; the same seed gives the same search
+// for 1 and 2 workers; the result follows the README's contract and passes the
+// independent replay; the command line validates its options, keeps --paper-only
+// faithful and writes the best so far on SIGINT.
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "fixed_order_solver.hpp"
+#include "local_search.hpp"
+#include "multistart.hpp"
+#include "result.hpp"
+#include "test_support.hpp"
+#include "verify.hpp"
+#include "worker_pool.hpp"
+
+namespace multigoal {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using test_support::quote;
+using test_support::random_instance;
+using test_support::read_text;
+
+double seconds_since(std::chrono::steady_clock::time_point began) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+}
+
+FixedOrderOptions quick_solve() {
+  FixedOrderOptions o;
+  o.samples = 2001;
+  return o;
+}
+
+MultistartOptions small_multistart(int nlp_top) {
+  MultistartOptions o;
+  o.nlp_top = nlp_top;
+  o.jobs = 2;
+  o.solve = quick_solve();
+  return o;
+}
+
+LocalSearchOptions search_options(int jobs) {
+  LocalSearchOptions o;
+  o.jobs = jobs;
+  o.time_limit_s = 0.0;  // stop by the search's own rules: the same for any machine
+  o.solve = quick_solve();
+  return o;
+}
+
+// A "multi-start result" holding one given order, so that the search can start from an
+// order of the test's choosing.
+Result start_at(const Instance& in, const std::vector<int>& order, const FixedOrderOptions& solve = quick_solve()) {
+  Result r = solve_fixed_order(in, order, solve);
+  r.method = "multistart";
+  r.extra["candidates"] = json::array(
+      {{{"rank", 1}, {"order", order}, {"status", to_string(r.status)}, {"energy", r.energy}}});
+  return r;
+}
+
+// The lowest energy over all orders of the instance, each solved from the spline guess
+// in worker processes.
+struct Exhaustive {
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<int> best_order;
+  int solved = 0;
+  double seconds = 0.0;
+};
+
+Exhaustive exhaustive(const Instance& in, int segments) {
+  const auto began = std::chrono::steady_clock::now();
+  FixedOrderOptions o;
+  o.segments = segments;
+  o.samples = 2;
+  std::vector<int> order;
+  for (const auto& w : in.waypoints) order.push_back(w.id);
+  std::sort(order.begin(), order.end());
+  std::vector<json> tasks;
+  do tasks.push_back({{"order", order}});
+  while (std::next_permutation(order.begin(), order.end()));
+  WorkerPool pool(2, [&in, o](const json& task) -> json {
+    const Result r = solve_fixed_order(in, task.at("order").get<std::vector<int>>(), o);
+    return {{"solved", has_solution(r.status)}, {"energy", has_solution(r.status) ? r.energy : 0.0}};
+  });
+  Exhaustive e;
+  const auto outcomes = pool.run_all(tasks, 60.0);
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    if (!outcomes[i].ok || !outcomes[i].reply.value("solved", false)) continue;
+    ++e.solved;
+    const double energy = outcomes[i].reply["energy"].get<double>();
+    if (energy < e.best) {
+      e.best = energy;
+      e.best_order = tasks[i]["order"].get<std::vector<int>>();
+    }
+  }
+  e.seconds = seconds_since(began);
+  return e;
+}
+
+std::string format_order(const std::vector<int>& order) {
+  std::string s;
+  for (int id : order) s += (s.empty() ? "" : " ") + std::to_string(id);
+  return s;
+}
+
+// Seed 7 is also the 6-waypoint instance of test_multistart. One seed only, and S = 2
+// for every solve of this comparison (exhaustive and heuristic alike): the 720 solves
+// are still the most this suite can spend on one comparison (~15 s of CPU).
+constexpr int kExhaustiveSegments = 2;
+const Instance& six_waypoints() {
+  static const Instance in = random_instance(7, 6);
+  return in;
+}
+const Exhaustive& six_waypoints_exhaustive() {
+  static const Exhaustive e = exhaustive(six_waypoints(), kExhaustiveSegments);
+  return e;
+}
+
+TEST(LocalSearch, ReachesTheBestOfAll720OrdersOnSixWaypoints) {
+  const Instance& in = six_waypoints();
+  const Exhaustive& e = six_waypoints_exhaustive();
+  ASSERT_GT(e.solved, 700) << "most orders must solve for the comparison to mean anything";
+  const auto began = std::chrono::steady_clock::now();
+  MultistartOptions mo = small_multistart(4);
+  mo.solve.segments = kExhaustiveSegments;
+  const Result ms = run_multistart(in, mo);
+  ASSERT_TRUE(has_solution(ms.status));
+  LocalSearchOptions lo = search_options(2);
+  lo.solve.segments = kExhaustiveSegments;
+  const Result r = improve_multistart(in, ms, lo);
+  ASSERT_TRUE(has_solution(r.status));
+  const double gap = (r.energy - e.best) / e.best;
+  std::printf("[ measured ] %s: all 720 orders %.6f (%s, %d solved, %.1f s); multistart (4 NLPs) %.6f; "
+              "+ local search %.6f (%s), gap %.3f%%, %d NLP solves, %d surrogate, %.1f s\n",
+              in.name.c_str(), e.best, format_order(e.best_order).c_str(), e.solved, e.seconds, ms.energy, r.energy,
+              format_order(r.order).c_str(), 100 * gap, r.nlp_solves, r.extra["surrogate_evaluations"].get<int>(),
+              seconds_since(began));
+  EXPECT_LE(gap, 5e-3);
+  EXPECT_LE(r.energy, ms.energy);
+}
+
+TEST(LocalSearch, FromAPoorStartItImprovesAndRecordsRealImprovements) {
+  const Instance in = random_instance(12, 7);
+  // The identity order of random points is a zig-zag: a poor start.
+  std::vector<int> order(7);
+  std::iota(order.begin(), order.end(), 1);
+  const Result start = start_at(in, order);
+  ASSERT_TRUE(has_solution(start.status));
+  LocalSearchOptions o = search_options(2);
+  o.restarts = 0;  // descent only, to stay quick
+  const Result r = improve_multistart(in, start, o);
+  ASSERT_TRUE(has_solution(r.status));
+  EXPECT_EQ(r.method, "multistart+ls");
+  EXPECT_LT(r.energy, start.energy * 0.999) << "no improvement from a zig-zag order";
+  const json& imp = r.extra["improvements"];
+  ASSERT_FALSE(imp.empty());
+  double previous = start.energy, previous_time = 0.0;
+  for (const json& i : imp) {
+    EXPECT_LT(i["energy"].get<double>(), previous);
+    EXPECT_GE(i["time_s"].get<double>(), previous_time);
+    EXPECT_FALSE(i["move"].get<std::string>().empty());
+    previous = i["energy"].get<double>();
+    previous_time = i["time_s"].get<double>();
+  }
+  EXPECT_EQ(imp.back()["energy"].get<double>(), r.energy);
+  EXPECT_EQ(imp.back()["order"].get<std::vector<int>>(), r.order);
+  // The returned order's energy is what a separate solve of it says (cold from the
+  // spline guess it may end in another local optimum, so only never below by much).
+  const Result again = solve_fixed_order(in, r.order, quick_solve());
+  ASSERT_TRUE(has_solution(again.status));
+  EXPECT_LE(r.energy, again.energy * (1 + 1e-6));
+  // The trajectory is the improved order's: the independent replay passes.
+  const VerifyReport v = verify_result(r, VerifyOptions{});
+  EXPECT_TRUE(v.passed) << (v.failures.empty() ? "" : v.failures[0]);
+  EXPECT_EQ(r.extra["paper_faithful"]["energy"].get<double>(), start.energy);
+  EXPECT_EQ(r.extra["paper_faithful"]["order"].get<std::vector<int>>(), order);
+  EXPECT_EQ(r.nlp_solves, start.nlp_solves + r.extra["local_search"]["nlp_solves"].get<int>());
+  std::printf("[ measured ] %s from 1..7: %.6f -> %.6f in %zu improvements, %d NLP solves, %d surrogate\n",
+              in.name.c_str(), start.energy, r.energy, imp.size(), r.nlp_solves,
+              r.extra["surrogate_evaluations"].get<int>());
+}
+
+TEST(LocalSearch, NeverReturnsAnOrderWorseThanItsStart) {
+  // A start that is already a local optimum of every neighbourhood is returned as it is.
+  const Instance& in = six_waypoints();
+  const Exhaustive& e = six_waypoints_exhaustive();  // the best order: no neighbour is better
+  FixedOrderOptions solve = quick_solve();
+  solve.segments = kExhaustiveSegments;
+  const Result start = start_at(in, e.best_order, solve);
+  LocalSearchOptions o = search_options(2);
+  o.solve = solve;
+  o.restarts = 0;
+  const Result r = improve_multistart(in, start, o);
+  ASSERT_TRUE(has_solution(r.status));
+  EXPECT_LE(r.energy, start.energy);
+  if (r.order == start.order) {
+    EXPECT_EQ(r.energy, start.energy);
+  }
+  EXPECT_EQ(r.trajectory.size(), start.trajectory.size());
+}
+
+TEST(LocalSearch, SameSeedSameSearchForOneAndTwoWorkers) {
+  const Instance in = random_instance(31, 6);
+  std::vector<int> order = {6, 5, 4, 3, 2, 1};
+  const Result start = start_at(in, order);
+  ASSERT_TRUE(has_solution(start.status));
+  LocalSearchOptions o = search_options(1);
+  o.restarts = 1;
+  o.max_neighbours = 12;  // keeps the test short; the decision rule is what is tested
+  const Result one = improve_multistart(in, start, o);
+  o.jobs = 2;
+  const Result two = improve_multistart(in, start, o);
+  EXPECT_EQ(one.order, two.order);
+  EXPECT_EQ(one.energy, two.energy);
+  const json &a = one.extra["improvements"], &b = two.extra["improvements"];
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i]["order"], b[i]["order"]);
+    EXPECT_EQ(a[i]["energy"], b[i]["energy"]);
+    EXPECT_EQ(a[i]["move"], b[i]["move"]);
+  }
+  EXPECT_EQ(one.extra["local_search"]["orders_solved"], two.extra["local_search"]["orders_solved"]);
+  EXPECT_EQ(one.extra["local_search"]["steps"], two.extra["local_search"]["steps"]);
+}
+
+TEST(LocalSearch, ATimeLimitEndsTheSearchWithAValidResult) {
+  const Instance in = random_instance(5, 9, 3.0);
+  std::vector<int> order(9);
+  std::iota(order.begin(), order.end(), 1);
+  const Result start = start_at(in, order);
+  ASSERT_TRUE(has_solution(start.status));
+  LocalSearchOptions o = search_options(2);
+  o.time_limit_s = 1.0;
+  o.restarts = 1000;
+  const auto began = std::chrono::steady_clock::now();
+  const Result r = improve_multistart(in, start, o);
+  const double took = seconds_since(began);
+  std::printf("[ measured ] improve-time 1 s took %.2f s\n", took);
+  EXPECT_EQ(r.extra["local_search"]["stop_reason"], "time limit");
+  ASSERT_TRUE(has_solution(r.status));
+  EXPECT_LE(r.energy, start.energy);
+}
+
+TEST(LocalSearch, OptionsAreValidated) {
+  const Instance in = random_instance(5, 5);
+  auto rejects = [&](const LocalSearchOptions& o, const std::string& name) {
+    try {
+      o.validate(in);
+      ADD_FAILURE() << "accepted, expected a complaint about " << name;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  LocalSearchOptions o;
+  o.starts = 0;
+  rejects(o, "ls-starts");
+  o = {};
+  o.restarts = -1;
+  rejects(o, "ls-restarts");
+  o = {};
+  o.max_neighbours = -2;
+  rejects(o, "ls-max-neighbours");
+  o = {};
+  o.time_limit_s = -1;
+  rejects(o, "improve-time");
+  o = {};
+  o.neighbourhoods.max_run = 0;
+  rejects(o, "max-run");
+  o = {};
+  o.surrogate_pool = -1;
+  rejects(o, "ls-surrogate-pool");
+  EXPECT_THROW(neighbour_ranking_from_string("best"), InputError);
+  EXPECT_EQ(neighbour_ranking_from_string("length"), NeighbourRanking::Length);
+}
+
+// ---------------------------------------------------------------------------------------
+// The command line.
+
+class LocalSearchCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("multigoal-test-ls-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static std::string write_instance(const Instance& in) {
+    const fs::path p = dir_ / (in.name + ".json");
+    std::ofstream(p) << instance_to_json(in).dump(2);
+    return p.string();
+  }
+  static fs::path dir_;
+};
+fs::path LocalSearchCli::dir_;
+
+TEST_F(LocalSearchCli, ImprovedByDefaultPaperOnlyOnRequest) {
+  const std::string instance = write_instance(random_instance(5, 5));
+  const std::string out = (dir_ / "improved.json").string(), faithful = (dir_ / "faithful.json").string();
+  const auto improved = test_support::run_multigoal(dir_, "heuristic " + quote(instance) + " --jobs 2 --nlp-top 3 --ls-restarts 3 --out " + quote(out));
+  ASSERT_EQ(improved.code, 0) << improved.err;
+  EXPECT_NE(improved.err.find("[improve]"), std::string::npos) << improved.err;
+  const json j = json::parse(read_text(out));
+  EXPECT_EQ(j["method"], "multistart+ls");
+  for (const char* key : {"energy", "order", "nlp_solves", "wall_time_s"})
+    EXPECT_TRUE(j["paper_faithful"].contains(key)) << key;
+  EXPECT_TRUE(j["improvements"].is_array());
+  EXPECT_TRUE(j["surrogate_evaluations"].is_number());
+  EXPECT_LE(j["energy"].get<double>(), j["paper_faithful"]["energy"].get<double>());
+  EXPECT_EQ(test_support::run_multigoal(dir_, "verify " + quote(out)).code, 0);
+
+  const auto paper = test_support::run_multigoal(
+      dir_, "heuristic " + quote(instance) + " --jobs 2 --nlp-top 3 --paper-only --quiet --out " + quote(faithful));
+  ASSERT_EQ(paper.code, 0) << paper.err;
+  const json p = json::parse(read_text(faithful));
+  EXPECT_EQ(p["method"], "multistart");
+  EXPECT_FALSE(p.contains("improvements"));
+  EXPECT_EQ(p["energy"], j["paper_faithful"]["energy"]);
+}
+
+TEST_F(LocalSearchCli, BadOptionsExitTwoNamingTheOption) {
+  const std::string instance = write_instance(random_instance(5, 5));
+  const std::pair<const char*, const char*> cases[] = {
+      {"--ls-max-run 4", "max-run"},
+      {"--ls-neighbourhoods 2opt,3opt", "ls-neighbourhoods"},
+      {"--ls-ranking best", "ls-ranking"},
+      {"--ls-starts 0", "ls-starts"},
+      {"--improve-share 1", "improve-share"},
+      {"--improve-time -1", "improve-time"},
+      {"--ls-surrogate-pool -1", "ls-surrogate-pool"},
+  };
+  for (const auto& [args, name] : cases) {
+    SCOPED_TRACE(args);
+    const std::string out = (dir_ / "never-written.json").string();
+    const auto r = test_support::run_multigoal(dir_, "heuristic " + quote(instance) + " " + args + " --out " + quote(out));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_LT(r.seconds, 5.0) << "checked before any solving";
+  }
+}
+
+// LIN-18B with a two-candidate multi-start: the local search finds better orders within
+// its first seconds; SIGINT after the first one must still write the best so far.
+TEST_F(LocalSearchCli, InterruptWritesTheBestSoFar) {
+  const std::string instance = std::string(MULTIGOAL_INSTANCES_DIR) + "/LIN-18B.json";
+  const fs::path out = dir_ / "interrupted.json", err = dir_ / "interrupted.err";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::freopen(err.c_str(), "w", stderr);
+    std::freopen("/dev/null", "w", stdout);
+    ::execl(MULTIGOAL_BINARY, MULTIGOAL_BINARY, "heuristic", instance.c_str(), "--jobs", "2", "--nlp-top", "2",
+            "--improve-time", "120", "--out", out.c_str(), static_cast<char*>(nullptr));
+    std::_Exit(127);
+  }
+  const auto began = std::chrono::steady_clock::now();
+  while (read_text(err).find("new best") == std::string::npos && seconds_since(began) < 90)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  const auto signalled = std::chrono::steady_clock::now();
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  std::printf("[ measured ] heuristic stopped %.2f s after SIGINT\n", seconds_since(signalled));
+  const std::string log = read_text(err);
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << log;
+  const Result r = load_result(out.string());
+  EXPECT_EQ(r.method, "multistart+ls");
+  EXPECT_EQ(r.extra["interrupted"], true);
+  EXPECT_EQ(r.extra["local_search"]["stop_reason"], "interrupted");
+  ASSERT_TRUE(has_solution(r.status));
+  ASSERT_FALSE(r.extra["improvements"].empty()) << log;
+  EXPECT_LT(r.energy, r.extra["paper_faithful"]["energy"].get<double>());
+  EXPECT_TRUE(verify_result(r, VerifyOptions{}).passed);
+}
+
+}  // namespace
+}  // namespace multigoal
