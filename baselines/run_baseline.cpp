@@ -28,12 +28,6 @@ constexpr int kBestOrdersKept = 10;
 
 bool is_reference(const std::string& method) { return method.rfind("reference:", 0) == 0; }
 
-std::string format_order(const std::vector<int>& order) {
-  std::string s;
-  for (int id : order) s += (s.empty() ? "" : " ") + std::to_string(id);
-  return s;
-}
-
 std::string format_number(double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", x);

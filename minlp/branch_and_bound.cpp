@@ -117,12 +117,6 @@ std::string format_percent(double fraction) {
   return buf;
 }
 
-std::string format_ids(const std::vector<int>& ids) {
-  std::string s;
-  for (int id : ids) s += (s.empty() ? "" : " ") + std::to_string(id);
-  return s;
-}
-
 // The waypoint indices of a state's visits: assigned ones as fixed, the others filled
 // with the unused waypoints in ascending order (the relaxation's trajectory guess).
 std::vector<int> completed_order(const AssignmentState& state) {
@@ -272,7 +266,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     char buf[160];
     std::snprintf(buf, sizeof buf, "new incumbent %s (%s) after %ld nodes, %.1f s: ", format_value(incumbent_energy).c_str(),
                   source.c_str(), nodes, elapsed());
-    say(buf + format_ids(ids));
+    say(buf + format_order(ids));
   };
 
   if (options.incumbent == Options::IncumbentSource::Multistart) {

@@ -65,12 +65,6 @@ constexpr double kIntegralityTolerance = 1e-4;
 
 json finite_or_null(double v) { return std::isfinite(v) && std::abs(v) < 1e99 ? json(v) : json(nullptr); }
 
-std::string format_order(const std::vector<int>& order) {
-  std::string s;
-  for (int id : order) s += (s.empty() ? "" : " ") + std::to_string(id);
-  return s;
-}
-
 std::string format_number(double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", x);

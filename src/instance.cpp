@@ -306,4 +306,10 @@ void check_visit_order(const Instance& instance, const std::vector<int>& order) 
   }
 }
 
+std::string format_order(const std::vector<int>& order) {
+  std::string s;
+  for (int id : order) s += (s.empty() ? "" : " ") + std::to_string(id);
+  return s;
+}
+
 }  // namespace multigoal

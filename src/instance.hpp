@@ -46,5 +46,7 @@ nlohmann::json instance_to_json(const Instance& instance);
 
 // Throws InputError unless `order` is a permutation of the instance's waypoint ids.
 void check_visit_order(const Instance& instance, const std::vector<int>& order);
+// Waypoint ids separated by spaces ("12 11 10"), for logs and summaries.
+std::string format_order(const std::vector<int>& order);
 
 }  // namespace multigoal

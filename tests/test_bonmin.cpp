@@ -35,20 +35,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Every order's energy (inf when the solve fails), by solve_fixed_order one by one.
-std::map<std::vector<int>, double> all_orders(const Instance& in) {
-  std::vector<int> ids;
-  for (const auto& w : in.waypoints) ids.push_back(w.id);
-  std::sort(ids.begin(), ids.end());
-  FixedOrderOptions o;
-  o.samples = 2;
-  std::map<std::vector<int>, double> energies;
-  do {
-    const Result r = solve_fixed_order(in, ids, o);
-    energies[ids] = has_solution(r.status) ? r.energy : std::numeric_limits<double>::infinity();
-  } while (std::next_permutation(ids.begin(), ids.end()));
-  return energies;
-}
+using test_support::all_orders;
 
 BonminOptions quiet_options() {
   BonminOptions o;

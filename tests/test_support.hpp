@@ -11,11 +11,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "candidate_orders.hpp"  // SplitMix64
+#include "fixed_order_solver.hpp"
 #include "instance.hpp"
 
 namespace multigoal::test_support {
@@ -49,6 +52,21 @@ inline Instance random_instance(std::uint64_t seed, int n, double t_final = 2.0)
       points.push_back({x, y});
   }
   return make_instance("random-" + std::to_string(n) + "-seed" + std::to_string(seed), points, t_final);
+}
+
+// Every order's energy (inf when the solve fails), by solve_fixed_order one by one.
+inline std::map<std::vector<int>, double> all_orders(const Instance& in) {
+  std::vector<int> ids;
+  for (const auto& w : in.waypoints) ids.push_back(w.id);
+  std::sort(ids.begin(), ids.end());
+  FixedOrderOptions o;
+  o.samples = 2;
+  std::map<std::vector<int>, double> energies;
+  do {
+    const Result r = solve_fixed_order(in, ids, o);
+    energies[ids] = has_solution(r.status) ? r.energy : std::numeric_limits<double>::infinity();
+  } while (std::next_permutation(ids.begin(), ids.end()));
+  return energies;
 }
 
 // s in single quotes for /bin/sh.

@@ -36,6 +36,6 @@ Action register_bench(CLI::App& root);
 
 // "12,11,10" or "reference:NAME" (an order stored in the instance). Throws InputError.
 std::vector<int> parse_order(const Instance& instance, const std::string& text);
-std::string format_order(const std::vector<int>& order);
+using multigoal::format_order;  // "12 11 10", from instance.hpp
 
 }  // namespace multigoal::cli

@@ -44,12 +44,6 @@ std::vector<int> parse_order(const Instance& instance, const std::string& text) 
   return order;
 }
 
-std::string format_order(const std::vector<int>& order) {
-  std::string s;
-  for (int id : order) s += (s.empty() ? "" : " ") + std::to_string(id);
-  return s;
-}
-
 }  // namespace multigoal::cli
 
 namespace {
