@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <tuple>
 #include <thread>
 
 #include "candidate_orders.hpp"
@@ -62,6 +63,95 @@ double path_length(const Instance& instance, const Order& order) {
   return length;
 }
 
+struct Neighbour {
+  Order order;
+  OrderMove move;
+};
+
+// The distinct neighbours of `order` (without itself), in enumeration order.
+std::vector<Neighbour> distinct_neighbours(const Order& order, const NeighbourhoodOptions& hood) {
+  std::vector<Neighbour> out;
+  std::set<Order> seen = {order};
+  for (const OrderMove& m : enumerate_moves(static_cast<int>(order.size()), hood)) {
+    Order next = apply_move(order, m);
+    if (seen.insert(next).second) out.push_back({std::move(next), m});
+  }
+  return out;
+}
+
+struct SurrogateSearchResult {
+  Order order;
+  double estimate = std::numeric_limits<double>::infinity();
+  int evaluations = 0;
+};
+
+// An iterated local search on the surrogate alone, milliseconds per order instead of
+// a fraction of a second: first-improvement descents over the `pool` neighbours with
+// the shortest paths, then random double bridges of the best (from `seed`), until
+// `budget` surrogate evaluations are spent or the deadline (monotonic_seconds, 0 =
+// none) has passed. Short of the deadline it depends only on its arguments.
+SurrogateSearchResult surrogate_search(const Instance& instance, const Order& start, const LocalSearchOptions& options,
+                                       int budget, std::uint64_t seed, double deadline) {
+  const SurrogateOptions surrogate = options.surrogate_options();
+  const int pool = options.resolved_surrogate_pool(static_cast<int>(start.size()));
+  std::map<Order, double> known;
+  SurrogateSearchResult result;
+  auto estimate = [&](const Order& o) -> std::optional<double> {
+    auto it = known.find(o);
+    if (it != known.end()) return it->second;
+    if (result.evaluations >= budget || (deadline > 0 && monotonic_seconds() >= deadline)) return std::nullopt;
+    ++result.evaluations;
+    double e = estimate_energy(instance, o, surrogate).energy;
+    if (!std::isfinite(e)) e = std::numeric_limits<double>::infinity();
+    return known[o] = e;
+  };
+  auto descend = [&](Order o, double e) {
+    for (bool improved = true; improved;) {
+      improved = false;
+      std::vector<Neighbour> next = distinct_neighbours(o, options.neighbourhoods);
+      std::vector<double> length;
+      for (const Neighbour& c : next) length.push_back(path_length(instance, c.order));
+      std::vector<int> by_length(next.size());
+      for (std::size_t i = 0; i < next.size(); ++i) by_length[i] = static_cast<int>(i);
+      std::stable_sort(by_length.begin(), by_length.end(), [&](int a, int b) { return length[a] < length[b]; });
+      for (int k = 0; k < std::min<int>(pool, static_cast<int>(next.size())); ++k) {
+        const std::optional<double> ec = estimate(next[by_length[k]].order);
+        if (!ec) return std::make_pair(o, e);  // budget spent
+        if (*ec < e * (1.0 - options.min_improvement)) {
+          o = next[by_length[k]].order;
+          e = *ec;
+          improved = true;
+          break;
+        }
+      }
+    }
+    return std::make_pair(o, e);
+  };
+  const std::optional<double> e0 = estimate(start);
+  result.order = start;
+  if (!e0) return result;
+  std::tie(result.order, result.estimate) = descend(start, *e0);
+  const int n = static_cast<int>(start.size());
+  SplitMix64 rng(seed);
+  // On few waypoints every kick soon lands on known orders: stop when kicks stop
+  // costing evaluations, as they then teach nothing.
+  constexpr int kStaleKicks = 20;
+  for (int stale = 0; n >= 3 && stale < kStaleKicks && result.evaluations < budget;) {
+    if (deadline > 0 && monotonic_seconds() >= deadline) break;
+    const int spent = result.evaluations;
+    const Order kicked = apply_move(result.order, random_double_bridge(n, rng));
+    const std::optional<double> ek = estimate(kicked);
+    if (!ek) break;
+    const auto [local, e] = descend(kicked, *ek);
+    if (e < result.estimate) {
+      result.order = local;
+      result.estimate = e;
+    }
+    stale = result.evaluations == spent ? stale + 1 : 0;
+  }
+  return result;
+}
+
 // The worker: one fixed-order solve, cold or warm-started from the task's base point.
 WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOptions& options) {
   FixedOrderOptions solve = options.solve;
@@ -70,7 +160,7 @@ WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOpti
   // The layout depends only on the number of visits and S, the same for every task.
   auto layout = std::make_shared<std::unique_ptr<FixedOrderTranscription>>();
   SurrogateOptions surrogate = options.surrogate_options();
-  return [&instance, solve, duals, layout, surrogate](const json& task) -> json {
+  return [&instance, &options, solve, duals, layout, surrogate](const json& task) -> json {
     if (task.contains("surrogate")) {
       json energies = json::array();
       int evaluations = 0;
@@ -81,12 +171,21 @@ WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOpti
       }
       return {{"energies", energies}, {"evaluations", evaluations}};
     }
+    if (task.contains("surrogate_search")) {
+      const json& t = task["surrogate_search"];
+      const SurrogateSearchResult r = surrogate_search(instance, t.at("start").get<Order>(), options,
+                                                       t.at("budget").get<int>(), t.at("seed").get<std::uint64_t>(),
+                                                       task.value("deadline", 0.0));
+      return {{"order", r.order},
+              {"estimate", std::isfinite(r.estimate) ? json(r.estimate) : json(nullptr)},
+              {"evaluations", r.evaluations}};
+    }
     FixedOrderOptions o = solve;
     if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit"}};
     const Order order = task.at("order").get<Order>();
     NlpPoint start;
-    const bool warm = task.contains("base");
-    if (warm) {
+    bool have_start = false;
+    if (task.contains("base")) {
       if (!*layout) *layout = std::make_unique<FixedOrderTranscription>(fixed_order_setup(instance, order, o));
       const Order base_order = task.at("base_order").get<Order>();
       const NlpPoint base = point_from_json(task.at("base"));
@@ -96,9 +195,13 @@ WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOpti
       } else {
         start.x = warm_start_guess(**layout, base_order, base.x, order);
       }
+      have_start = true;
+    } else if (task.value("surrogate_guess", false)) {
+      start.x = surrogate_initial_point(instance, order, o, surrogate);
+      have_start = true;
     }
     NlpPoint solution;
-    const Result r = solve_fixed_order(instance, order, o, warm ? &start : nullptr, &solution);
+    const Result r = solve_fixed_order(instance, order, o, have_start ? &start : nullptr, &solution);
     json reply = {{"result", result_to_json(r)}};
     if (has_solution(r.status)) reply["point"] = point_to_json(solution);
     return reply;
@@ -130,6 +233,9 @@ class Search {
       if (!best || s->energy < best->energy) best = std::move(s);
     }
     const int n = static_cast<int>(instance_.waypoints.size());
+    if (best && n >= 3 && options_.ranking == NeighbourRanking::Surrogate && options_.surrogate_searches > 0 &&
+        !should_stop())
+      best = from_surrogate_searches(std::move(*best));
     int in_a_row = 0;
     while (best && n >= 3 && in_a_row < options_.restarts && !should_stop()) {
       ++perturbations_;
@@ -167,16 +273,60 @@ class Search {
             {"perturbations", perturbations_}, {"stop_reason", stop_reason_},
             {"surrogate_evaluations", surrogate_evaluations_}, {"surrogate_time_s", surrogate_time_s_},
             {"accepted_ranks", accepted_ranks_},
+            {"surrogate_search_orders", surrogate_search_orders_},
+            {"surrogate_guesses", surrogate_guesses_},
             {"surrogate_pool", options_.resolved_surrogate_pool(static_cast<int>(instance_.waypoints.size()))},
             {"wall_time_s", monotonic_seconds() - began_}};
   }
   int nlp_solves() const { return nlp_solves_; }
-  int surrogate_evaluations() const { return surrogate_evaluations_; }
+  int surrogate_evaluations() const { return surrogate_evaluations_ + surrogate_guesses_; }
   const json& improvements() const { return improvements_; }
 
  private:
   bool out_of_time() const { return deadline_ > 0 && monotonic_seconds() >= deadline_; }
   bool should_stop() const { return out_of_time() || interrupt_requested().load(); }
+
+  // surrogate_searches surrogate-only searches from best's order, in the workers (a fixed
+  // number, with seeds from the run's stream, so the outcome does not depend on --jobs);
+  // the orders they end at are solved cold, descended from by NLP, and the best kept.
+  Solution from_surrogate_searches(Solution best) {
+    stage_ = "surrogate search";
+    const int budget = options_.resolved_surrogate_budget(static_cast<int>(best.order.size()));
+    std::map<int, int> search_of_ticket;
+    for (int k = 0; k < options_.surrogate_searches; ++k) {
+      const json task = {{"surrogate_search", {{"start", best.order}, {"budget", budget}, {"seed", rng_.next()}}},
+                         {"deadline", deadline_}};
+      search_of_ticket[pool_.submit(task, budget_s())] = k;
+    }
+    const double began = monotonic_seconds();
+    std::vector<Order> found(options_.surrogate_searches);
+    int waiting = options_.surrogate_searches;
+    while (waiting > 0 && !interrupt_requested().load()) {
+      std::optional<WorkerPool::Outcome> o = receive();
+      if (!o) {
+        if (pool_.running() == 0 && pool_.queued() == 0) break;
+        continue;
+      }
+      auto it = search_of_ticket.find(o->ticket);
+      if (it == search_of_ticket.end()) continue;
+      --waiting;
+      if (!o->ok) continue;  // a dead worker: that search found nothing
+      found[it->second] = o->reply.at("order").get<Order>();
+      surrogate_evaluations_ += o->reply.value("evaluations", 0);
+    }
+    surrogate_time_s_ += monotonic_seconds() - began;
+    std::set<Order> tried;
+    for (const Order& order : found) {
+      if (order.empty() || cache_.count(order) || !tried.insert(order).second || should_stop()) continue;
+      ++surrogate_search_orders_;
+      std::optional<Solution> s = solve_one(order, nullptr);
+      if (!s) continue;
+      note_if_best(*s, "surrogate search");
+      s = descend(std::move(*s));
+      if (s->energy < best.energy * (1.0 - options_.min_improvement)) best = std::move(*s);
+    }
+    return best;
+  }
 
   // A random double bridge of `order` giving an order not solved before: with the
   // surrogate ranking the best by the surrogate of kick_candidates such draws (a blind
@@ -231,16 +381,15 @@ class Search {
       double score;
     };
     std::vector<Candidate> all;
-    std::set<Order> seen = {order};
     int index = 0;
-    for (const OrderMove& m : enumerate_moves(static_cast<int>(order.size()), options_.neighbourhoods)) {
-      Order next = apply_move(order, m);
-      if (!seen.insert(next).second || cache_.count(next)) continue;
+    for (Neighbour& c : distinct_neighbours(order, options_.neighbourhoods)) {
+      if (cache_.count(c.order)) continue;
+      Order& next = c.order;
       double score = index++;
       if (options_.ranking == NeighbourRanking::Turning) score = total_turning_angle(instance_, next);
       if (options_.ranking == NeighbourRanking::Length || options_.ranking == NeighbourRanking::Surrogate)
         score = path_length(instance_, next);
-      all.push_back({std::move(next), m, score});
+      all.push_back({std::move(next), c.move, score});
     }
     auto by_score = [](const Candidate& a, const Candidate& b) { return a.score < b.score; };
     std::stable_sort(all.begin(), all.end(), by_score);
@@ -289,7 +438,7 @@ class Search {
         members.push_back(missing[k]);
         list.push_back(orders[missing[k]]);
       }
-      chunk_of_ticket[pool_.submit({{"surrogate", list}}, budget())] = members;
+      chunk_of_ticket[pool_.submit({{"surrogate", list}}, budget_s())] = members;
     }
     int left = chunks;
     while (left > 0) {
@@ -317,11 +466,14 @@ class Search {
   // The next finished task; NLP solves are counted here, whoever asked for them.
   std::optional<WorkerPool::Outcome> receive() {
     std::optional<WorkerPool::Outcome> o = pool_.wait_any(0.5);
-    if (o && o->ok && o->reply.contains("result")) ++nlp_solves_;
+    if (o && o->ok && o->reply.contains("result")) {
+      ++nlp_solves_;
+      if (options_.guess == InitialGuess::Surrogate) ++surrogate_guesses_;
+    }
     return o;
   }
 
-  // Solves one order, warm-started from `base` or (nullptr) cold.
+  // Solves one order, warm-started from `base` (with the warm guess) or not.
   std::optional<Solution> solve_one(const Order& order, const Solution* base) {
     return first_below({order}, base, std::numeric_limits<double>::infinity(), nullptr);
   }
@@ -333,7 +485,8 @@ class Search {
     return first_below(orders, &base, base.energy * (1.0 - options_.min_improvement), moves);
   }
 
-  // Solves `orders` (warm-started from `base`, or cold) in batches of batch, 2 batch,
+  // Solves `orders` (from the guess of options.guess; `base` is the current solution
+  // the warm guess starts from, nullptr for none) in batches of batch, 2 batch,
   // 4 batch, then 8 batch orders in list order, and returns the lowest energy below
   // `threshold` of the first batch that has one (ties: the earlier). The batches do not
   // depend on the number of workers, and every solve of a batch counts, so the search
@@ -343,7 +496,8 @@ class Search {
   std::optional<Solution> first_below(const std::vector<Order>& orders, const Solution* base, double threshold,
                                       const std::vector<OrderMove>* moves) {
     json task = json::object();
-    if (base) task = {{"base_order", base->order}, {"base", point_to_json(base->point)}};
+    if (base && options_.guess == InitialGuess::Warm) task = {{"base_order", base->order}, {"base", point_to_json(base->point)}};
+    if (options_.guess == InitialGuess::Surrogate) task["surrogate_guess"] = true;
     task["deadline"] = deadline_;
     const int n = static_cast<int>(orders.size());
     int size = options_.batch;
@@ -352,7 +506,7 @@ class Search {
       std::map<int, int> index_of_ticket;
       for (int i = begin; i < end; ++i) {
         task["order"] = orders[i];
-        index_of_ticket[pool_.submit(task, budget())] = i;
+        index_of_ticket[pool_.submit(task, budget_s())] = i;
       }
       std::vector<std::optional<WorkerPool::Outcome>> outcomes(end - begin);
       int waiting = end - begin;
@@ -442,7 +596,7 @@ class Search {
     if (progress_) progress_(line);
   }
 
-  double budget() const {
+  double budget_s() const {
     double b = options_.solve.nlp.time_limit_s > 0 ? options_.solve.nlp.time_limit_s + kGrace_s : 0.0;
     if (deadline_ > 0) {
       const double left = std::max(0.0, deadline_ - monotonic_seconds()) + kGrace_s;
@@ -465,6 +619,8 @@ class Search {
   std::vector<int> accepted_ranks_;  // place of each accepted neighbour in its ranked list
   std::string stage_, last_move_, stop_reason_;
   int nlp_solves_ = 0, steps_ = 0, local_optima_ = 0, perturbations_ = 0, last_rank_ = 0;
+  int surrogate_search_orders_ = 0;  // distinct new orders the surrogate searches ended at
+  int surrogate_guesses_ = 0;        // surrogate estimates made for initial guesses
   double last_report_;
 };
 
@@ -495,6 +651,15 @@ std::vector<Order> start_orders(const Result& multistart, int count) {
 
 }  // namespace
 
+std::vector<double> surrogate_initial_point(const Instance& instance, const std::vector<int>& order,
+                                            const FixedOrderOptions& options, const SurrogateOptions& surrogate) {
+  TranscriptionSetup setup = fixed_order_setup(instance, order, options);
+  // The transcription falls back to its own durations when these are unusable (NaN
+  // after a surrogate failure, or not one per phase).
+  setup.initial_durations = estimate_energy(instance, order, surrogate).durations;
+  return FixedOrderTranscription(setup).initial_point();
+}
+
 const char* to_string(NeighbourRanking ranking) {
   switch (ranking) {
     case NeighbourRanking::Surrogate: return "surrogate";
@@ -503,6 +668,21 @@ const char* to_string(NeighbourRanking ranking) {
     case NeighbourRanking::Enumeration: return "enumeration";
   }
   return "unknown";
+}
+
+const char* to_string(InitialGuess guess) {
+  switch (guess) {
+    case InitialGuess::Surrogate: return "surrogate";
+    case InitialGuess::Warm: return "warm";
+    case InitialGuess::Spline: return "spline";
+  }
+  return "unknown";
+}
+
+InitialGuess initial_guess_from_string(const std::string& name) {
+  for (InitialGuess g : {InitialGuess::Surrogate, InitialGuess::Warm, InitialGuess::Spline})
+    if (name == to_string(g)) return g;
+  throw InputError("ls-guess must be one of surrogate, warm, spline, got '" + name + "'");
 }
 
 NeighbourRanking neighbour_ranking_from_string(const std::string& name) {
@@ -531,11 +711,22 @@ void LocalSearchOptions::validate(const Instance& instance) const {
   if (kick_candidates < 1 || kick_candidates > 10000)
     throw InputError("ls-kick-candidates must be in [1, 10000], got " + std::to_string(kick_candidates));
   if (batch < 1 || batch > 64) throw InputError("ls-batch must be in [1, 64], got " + std::to_string(batch));
+  if (surrogate_searches < 0 || surrogate_searches > 64)
+    throw InputError("ls-surrogate-searches must be in [0, 64], got " + std::to_string(surrogate_searches));
+  if (surrogate_budget < 0)
+    throw InputError("ls-surrogate-budget must be >= 0 (0 = automatic), got " + std::to_string(surrogate_budget));
   if (surrogate_pool < 0)
     throw InputError("ls-surrogate-pool must be >= 0 (0 = automatic), got " + std::to_string(surrogate_pool));
   if (jobs < 0 || jobs > 256) throw InputError("jobs must be in [0, 256] (0 = cores), got " + std::to_string(jobs));
   solve.validate(instance);
   surrogate_options().validate(instance);
+}
+
+int LocalSearchOptions::resolved_surrogate_budget(int waypoints) const {
+  if (surrogate_budget > 0) return surrogate_budget;
+  // An estimate costs about N^2 (3 ms at N = 18): about 3 s per search at any size.
+  const int n = std::max(waypoints, 1);
+  return std::clamp(360000 / (n * n), 100, 2000);
 }
 
 int LocalSearchOptions::resolved_surrogate_pool(int waypoints) const {
@@ -556,6 +747,8 @@ json LocalSearchOptions::to_json() const {
           {"max_run", neighbourhoods.max_run},
           {"ranking", to_string(ranking)},
           {"surrogate_pool", surrogate_pool},
+          {"surrogate_searches", surrogate_searches},
+          {"surrogate_budget", surrogate_budget},
           {"starts", starts},
           {"restarts", restarts},
           {"max_neighbours", max_neighbours},
@@ -563,6 +756,7 @@ json LocalSearchOptions::to_json() const {
           {"kick_candidates", kick_candidates},
           {"min_improvement", min_improvement},
           {"time_limit_s", time_limit_s},
+          {"guess", to_string(guess)},
           {"dual_warm_start", dual_warm_start},
           {"seed", seed},
           {"jobs", resolved_jobs()}};

@@ -6,6 +6,7 @@
 #include <limits>
 #include <thread>
 
+#include "local_search.hpp"  // surrogate_initial_point
 #include "nlp_solve.hpp"
 #include "worker_pool.hpp"
 
@@ -40,6 +41,7 @@ nlohmann::json MultistartOptions::to_json() const {
           {"angle_tolerance_deg", candidates.angle_tolerance_deg},
           {"include_sub_segments", candidates.include_sub_segments},
           {"nlp_top", nlp_top},
+          {"surrogate_guess", surrogate_guess},
           {"jobs", resolved_jobs()},
           {"time_limit_s", time_limit_s},
           {"solve", solve.to_json()}};
@@ -64,11 +66,17 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   // Each worker solves one order; the run's deadline travels with the task (the
   // monotonic clock is shared by the processes) so a solve started late gets less time.
   const FixedOrderOptions solve_options = options.solve;
-  auto handler = [&instance, solve_options](const nlohmann::json& task) -> nlohmann::json {
+  const bool surrogate_guess = options.surrogate_guess;
+  auto handler = [&instance, solve_options, surrogate_guess](const nlohmann::json& task) -> nlohmann::json {
     FixedOrderOptions o = solve_options;
     if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit reached before this candidate started"}};
-    const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), o);
-    return result_to_json(r);
+    const std::vector<int> order = task.at("order").get<std::vector<int>>();
+    if (!surrogate_guess) return result_to_json(solve_fixed_order(instance, order, o));
+    SurrogateOptions surrogate;
+    surrogate.min_phase_duration = o.min_phase_duration;
+    NlpPoint start;
+    start.x = surrogate_initial_point(instance, order, o, surrogate);
+    return result_to_json(solve_fixed_order(instance, order, o, &start, nullptr));
   };
 
   std::vector<nlohmann::json> tasks;

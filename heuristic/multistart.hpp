@@ -20,6 +20,10 @@ struct MultistartOptions {
   int jobs = 0;              // worker processes; 0 = number of cores
   double time_limit_s = 0.0; // whole run, wall clock; 0 = none
   FixedOrderOptions solve;   // per candidate (its own nlp.time_limit_s is a cap per solve)
+  // Start each candidate's NLP from the spline guess with the energy surrogate's phase
+  // durations instead of the minimum-jerk ones (beyond the paper; README, "Order
+  // improvement"): the same energies in far fewer Ipopt iterations where measured.
+  bool surrogate_guess = false;
 
   void validate(const Instance& instance) const;  // throws InputError naming the option
   nlohmann::json to_json() const;

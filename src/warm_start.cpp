@@ -1,6 +1,7 @@
 #include "warm_start.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <stdexcept>

@@ -29,6 +29,7 @@
 #include "fixed_order_solver.hpp"
 #include "local_search.hpp"
 #include "multistart.hpp"
+#include "order_moves.hpp"
 #include "result.hpp"
 #include "test_support.hpp"
 #include "verify.hpp"
@@ -201,6 +202,34 @@ TEST(LocalSearch, FromAPoorStartItImprovesAndRecordsRealImprovements) {
               r.extra["surrogate_evaluations"].get<int>());
 }
 
+// Every initial guess drives the same kind of search; from the zig-zag start each finds
+// an order at least 10x cheaper, and where they end in the same order they agree on its
+// energy.
+TEST(LocalSearch, EveryInitialGuessImproves) {
+  const Instance in = random_instance(12, 7);
+  std::vector<int> order(7);
+  std::iota(order.begin(), order.end(), 1);
+  const Result start = start_at(in, order);
+  ASSERT_TRUE(has_solution(start.status));
+  std::vector<Result> results;
+  for (InitialGuess guess : {InitialGuess::Surrogate, InitialGuess::Warm, InitialGuess::Spline}) {
+    LocalSearchOptions o = search_options(2);
+    o.restarts = 0;
+    o.surrogate_searches = 0;
+    o.guess = guess;
+    results.push_back(improve_multistart(in, start, o));
+    ASSERT_TRUE(has_solution(results.back().status)) << to_string(guess);
+    EXPECT_LT(results.back().energy, 0.1 * start.energy) << to_string(guess);
+    std::printf("[ measured ] guess %s: %.6f, %d NLP solves\n", to_string(guess), results.back().energy,
+                results.back().extra["local_search"]["nlp_solves"].get<int>());
+  }
+  for (const Result& r : results) {
+    if (r.order == results[0].order) {
+      EXPECT_NEAR(r.energy, results[0].energy, 1e-4 * results[0].energy);
+    }
+  }
+}
+
 TEST(LocalSearch, NeverReturnsAnOrderWorseThanItsStart) {
   // A start that is already a local optimum of every neighbourhood is returned as it is.
   const Instance& in = six_waypoints();
@@ -262,6 +291,41 @@ TEST(LocalSearch, ATimeLimitEndsTheSearchWithAValidResult) {
   EXPECT_LE(r.energy, start.energy);
 }
 
+// The surrogate's durations as the initial guess: the cold solve's energy (0.01%) in
+// fewer Ipopt iterations, over every 2-opt neighbour of a 7-waypoint order.
+TEST(LocalSearch, SurrogateGuessReachesTheColdEnergyInFewerIterations) {
+  const Instance in = random_instance(21, 7);
+  std::vector<int> order(7);
+  std::iota(order.begin(), order.end(), 1);
+  FixedOrderOptions o;
+  o.samples = 2;
+  SurrogateOptions surrogate;
+  surrogate.min_phase_duration = o.min_phase_duration;
+  NeighbourhoodOptions hood;
+  hood.run_moves = hood.swaps = false;
+  int cold_iterations = 0, guess_iterations = 0, agree = 0, total = 0;
+  for (const OrderMove& m : enumerate_moves(7, hood)) {
+    const std::vector<int> next = apply_move(order, m);
+    const Result cold = solve_fixed_order(in, next, o);
+    NlpPoint start;
+    start.x = surrogate_initial_point(in, next, o, surrogate);
+    const Result guessed = solve_fixed_order(in, next, o, &start, nullptr);
+    ASSERT_TRUE(has_solution(cold.status) && has_solution(guessed.status)) << m.describe();
+    ++total;
+    if (std::abs(guessed.energy - cold.energy) > 1e-4 * cold.energy) {
+      EXPECT_LT(guessed.energy, cold.energy) << m.describe() << ": only a lower optimum may differ";
+      continue;
+    }
+    ++agree;
+    cold_iterations += cold.solver["iterations"].get<int>();
+    guess_iterations += guessed.solver["iterations"].get<int>();
+  }
+  EXPECT_GE(agree, total * 9 / 10);
+  EXPECT_LT(guess_iterations, cold_iterations);
+  std::printf("[ measured ] %d 2-opt neighbours, %d agree: Ipopt iterations cold %d, surrogate guess %d\n", total, agree,
+              cold_iterations, guess_iterations);
+}
+
 TEST(LocalSearch, OptionsAreValidated) {
   const Instance in = random_instance(5, 5);
   auto rejects = [&](const LocalSearchOptions& o, const std::string& name) {
@@ -290,7 +354,21 @@ TEST(LocalSearch, OptionsAreValidated) {
   o = {};
   o.surrogate_pool = -1;
   rejects(o, "ls-surrogate-pool");
+  o = {};
+  o.surrogate_searches = -1;
+  rejects(o, "ls-surrogate-searches");
+  o = {};
+  o.surrogate_budget = -5;
+  rejects(o, "ls-surrogate-budget");
+  o = {};
+  o.kick_candidates = 0;
+  rejects(o, "ls-kick-candidates");
+  o = {};
+  o.batch = 0;
+  rejects(o, "ls-batch");
   EXPECT_THROW(neighbour_ranking_from_string("best"), InputError);
+  EXPECT_THROW(initial_guess_from_string("hot"), InputError);
+  EXPECT_EQ(initial_guess_from_string("warm"), InitialGuess::Warm);
   EXPECT_EQ(neighbour_ranking_from_string("length"), NeighbourRanking::Length);
 }
 
@@ -348,6 +426,7 @@ TEST_F(LocalSearchCli, BadOptionsExitTwoNamingTheOption) {
       {"--improve-share 1", "improve-share"},
       {"--improve-time -1", "improve-time"},
       {"--ls-surrogate-pool -1", "ls-surrogate-pool"},
+      {"--ls-guess hot", "ls-guess"},
   };
   for (const auto& [args, name] : cases) {
     SCOPED_TRACE(args);

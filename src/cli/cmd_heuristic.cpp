@@ -20,6 +20,7 @@ struct HeuristicArgs {
   double improve_share = 0.5;
   std::string neighbourhoods = "2opt,oropt,swap";
   std::string ranking = "surrogate";
+  std::string guess = "surrogate";
   bool primal_warm_start = false;
   bool quiet = false;
 };
@@ -60,6 +61,8 @@ Action register_heuristic(CLI::App& root) {
   cmd->add_option("--time-limit", o.time_limit_s, "Wall-clock limit for the whole run [s] (0: none)")
       ->capture_default_str();
   cmd->add_option("--segments", o.solve.segments, "Collocation segments per phase")->capture_default_str();
+  cmd->add_flag("--surrogate-guess", o.surrogate_guess,
+                "Start the multi-start's NLPs from the surrogate's durations (beyond the paper; fewer iterations)");
   cmd->add_flag("--improve,!--paper-only", args->improve_on,
                 "Improve the multi-start's orders by local search (default), or stop after the paper's steps 1-6");
   cmd->add_option("--improve-time", ls.time_limit_s, "Wall-clock limit for the local search [s] (0: none)")
@@ -88,10 +91,19 @@ Action register_heuristic(CLI::App& root) {
   cmd->add_option("--ls-surrogate-pool", ls.surrogate_pool,
                   "Neighbours per step estimated by the surrogate, shortest paths first (0: 1100 / N within [20, 60])")
       ->capture_default_str();
+  cmd->add_option("--ls-surrogate-searches", ls.surrogate_searches,
+                  "Surrogate-only iterated local searches before the NLP perturbations (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--ls-surrogate-budget", ls.surrogate_budget,
+                  "Surrogate evaluations per such search (0: 360000 / N^2 within [100, 2000])")
+      ->capture_default_str();
   cmd->add_option("--ls-min-improvement", ls.min_improvement, "Relative energy decrease that counts as better")
       ->capture_default_str();
+  cmd->add_option("--ls-guess", args->guess,
+                  "Initial guess of each NLP: surrogate (its durations), warm (the current solution), spline")
+      ->capture_default_str();
   cmd->add_flag("--ls-primal-warm-start", args->primal_warm_start,
-                "Warm-start neighbours from the primal point only (default: primal and dual)");
+                "With --ls-guess warm: the primal point only (default: primal and dual)");
   cmd->add_option("--out", args->out, "Write the result JSON here");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr and no summary on stdout");
 
@@ -103,6 +115,7 @@ Action register_heuristic(CLI::App& root) {
     if (args->improve_on) {
       parse_neighbourhoods(args->neighbourhoods, ls.neighbourhoods);
       ls.ranking = neighbour_ranking_from_string(args->ranking);
+      ls.guess = initial_guess_from_string(args->guess);
       ls.dual_warm_start = !args->primal_warm_start;
       ls.seed = ms.candidates.seed;
       ls.jobs = ms.jobs;
