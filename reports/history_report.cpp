@@ -6,6 +6,8 @@
 #include <sstream>
 #include <tuple>
 
+#include <nlohmann/json.hpp>
+
 #include "instance.hpp"
 
 namespace multigoal {
@@ -22,10 +24,21 @@ std::string format(const char* fmt, double v) {
 
 std::string seed_text(const std::optional<std::uint64_t>& seed) { return seed ? std::to_string(*seed) : ""; }
 
+// Whether a stored result says its search stopped at the time limit rather than by
+// its own rule (an unreadable result says nothing).
+bool stopped_by_time_limit(const std::string& result_json) {
+  if (result_json.empty()) return false;
+  const nlohmann::json r = nlohmann::json::parse(result_json, nullptr, false);
+  if (!r.is_object()) return false;
+  if (r.value("termination", "") == "time limit") return true;
+  const auto ls = r.find("local_search");
+  return ls != r.end() && ls->is_object() && ls->value("stop_reason", "") == "time limit";
+}
+
 std::string cell_text(const HistoryCell& c) {
   if (!c.present) return "";
   const std::string time = c.time_s ? format("%.2f s", *c.time_s) : "";
-  if (c.energy) return format("%.6f", *c.energy) + " / " + time;
+  if (c.energy) return format("%.6f", *c.energy) + (c.time_limited ? " (limit)" : "") + " / " + time;
   return c.status + (time.empty() ? "" : " / " + time);
 }
 
@@ -46,7 +59,8 @@ std::vector<Regression> compare(const HistoryCell& previous, const HistoryCell& 
   if (*latest.energy > *previous.energy * (1.0 + t.energy_relative))
     out.push_back({"energy", *previous.energy, *latest.energy,
                    "energy " + format("%+.2f%%", 100.0 * (*latest.energy / *previous.energy - 1.0)) + " (" +
-                       format("%.6f", *previous.energy) + " -> " + format("%.6f", *latest.energy) + ")"});
+                       format("%.6f", *previous.energy) + " -> " + format("%.6f", *latest.energy) + ")" +
+                       (previous.time_limited || latest.time_limited ? ", at the time limit: load-dependent" : "")});
   if (previous.time_s && latest.time_s && *latest.time_s > *previous.time_s * (1.0 + t.time_relative) &&
       *latest.time_s - *previous.time_s > t.time_floor_s)
     out.push_back({"time", *previous.time_s, *latest.time_s,
@@ -91,6 +105,7 @@ HistoryData build_history(const BenchHistory& history, const std::string& suite,
       c.status = t.status;
       c.energy = t.energy;
       c.time_s = t.wall_time_s ? t.wall_time_s : std::optional<double>(t.process_time_s);
+      c.time_limited = stopped_by_time_limit(t.result_json);
     }
   d.latest = d.runs.back().id;
   d.previous = d.runs.size() >= 2 ? d.runs[d.runs.size() - 2].id : 0;
@@ -110,7 +125,8 @@ ReportSection history_section(const HistoryData& d) {
   const HistoryThresholds& t = d.thresholds;
   const std::string rule =
       "Each cell: energy / time of one task (time: the method's wall time, else the process time; a status "
-      "instead of the energy when there is no solution). Flags compare the latest run with the one before it: "
+      "instead of the energy when there is no solution; \"(limit)\": the search stopped at its time limit, so the "
+      "energy depends on the machine's speed and load). Flags compare the latest run with the one before it: "
       "energy worse by more than " + format("%g%%", 100 * t.energy_relative) + ", time slower by more than " +
       format("%g%%", 100 * t.time_relative) + " and by more than " + format("%g s", t.time_floor_s) +
       " (both solved), or solved before and not now. Tasks missing from either run are not compared.";

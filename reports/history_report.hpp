@@ -30,6 +30,9 @@ struct HistoryCell {
   std::string status;
   std::optional<double> energy;
   std::optional<double> time_s;
+  // The method's search ended at its time limit (bnb, bonmin: termination; heuristic:
+  // the local search's stop reason): its energy depends on the machine's speed and load.
+  bool time_limited = false;
 };
 
 struct Regression {

@@ -245,6 +245,55 @@ TEST_F(Bench, RegressionFlagsOnKnownNumbers) {
   EXPECT_EQ(run("report --db " + quote(file) + " --suite t --out " + quote(path("rep-t")) + " --fail-on-regression").code, 0);
 }
 
+// A task whose search stopped at its time limit is marked, and an energy regression on
+// it says it is load-dependent; a result that says nothing, or is unreadable, is not.
+TEST_F(Bench, TimeLimitedTasksAreMarked) {
+  const std::string file = path("limited.db");
+  {
+    BenchHistory db(file, true);
+    RunRecord r;
+    r.suite = "s";
+    r.suite_hash = "h";
+    r.commit = "c0ffee";
+    r.started_at = utc_now();
+    r.state = "complete";
+    const auto r1 = db.begin_run(r), r2 = db.begin_run(r);
+    auto task = [&db](std::int64_t run, const std::string& instance, double energy, const std::string& result) {
+      TaskRecord t;
+      t.run_id = run;
+      t.instance = instance;
+      t.method = "m";
+      t.key = instance + "|m";
+      t.status = "optimal";
+      t.energy = energy;
+      t.wall_time_s = 20.0;
+      t.result_json = result;
+      db.record_task(t);
+    };
+    task(r1, "bnb", 10.0, R"({"termination": "time limit"})");
+    task(r2, "bnb", 11.0, R"({"termination": "time limit"})");
+    task(r1, "ls", 10.0, R"({"local_search": {"stop_reason": "local optimum"}})");
+    task(r2, "ls", 11.0, R"({"local_search": {"stop_reason": "time limit"}})");
+    task(r1, "plain", 10.0, R"({"termination": "exhausted"})");
+    task(r2, "plain", 11.0, "not json");
+  }
+  const HistoryData d = build_history(BenchHistory(file, false), "s");
+  ASSERT_EQ(d.rows.size(), 3u);
+  std::map<std::string, const HistoryRow*> by;
+  for (const auto& row : d.rows) by[row.instance] = &row;
+  EXPECT_TRUE(by["bnb"]->cells[0].time_limited && by["bnb"]->cells[1].time_limited);
+  EXPECT_FALSE(by["ls"]->cells[0].time_limited);
+  EXPECT_TRUE(by["ls"]->cells[1].time_limited);
+  EXPECT_FALSE(by["plain"]->cells[0].time_limited || by["plain"]->cells[1].time_limited);
+  for (const char* name : {"bnb", "ls", "plain"}) {
+    ASSERT_EQ(by[name]->regressions.size(), 1u) << name;
+    EXPECT_EQ(by[name]->regressions[0].kind, "energy") << name;
+    const bool marked = by[name]->regressions[0].text.find("load-dependent") != std::string::npos;
+    EXPECT_EQ(marked, std::string(name) != "plain") << by[name]->regressions[0].text;
+  }
+  EXPECT_NE(history_section(d).markdown.find("11.000000 (limit) / 20.00 s"), std::string::npos);
+}
+
 TEST_F(Bench, HistorySectionJoinsTheResultReport) {
   const std::string file = path("joined.db");
   fill_known_history(file);
