@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job: installs, builds, and runs `multigoal paper` — the multi-start
-# heuristic, the ordering baselines and the paper's own orders on the paper's seven
-# instances, every result verified — into a report in out/paper/ (index.html,
-# index.md, results.csv). Usage: bash .ci/main-job.sh [OUT_DIR]; JOBS=n for workers.
+# heuristic (paper-faithful and improved), the ordering baselines, the paper's own
+# orders, the in-house branch-and-bound and Bonmin on the paper's seven instances, every
+# result verified — into a report in out/paper/ (index.html, index.md, results.csv).
+# Usage: bash .ci/main-job.sh [OUT_DIR]; JOBS=n for workers.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/paper}
