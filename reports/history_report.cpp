@@ -71,6 +71,15 @@ std::vector<Regression> compare(const HistoryCell& previous, const HistoryCell& 
 
 }  // namespace
 
+void HistoryThresholds::validate() const {
+  auto check = [](double v, const char* name) {
+    if (!(v >= 0.0 && v <= 1e6)) throw InputError(std::string(name) + " must be in [0, 1e6], got " + std::to_string(v));
+  };
+  check(energy_relative, "--energy-threshold");
+  check(time_relative, "--time-threshold");
+  check(time_floor_s, "--time-floor");
+}
+
 HistoryData build_history(const BenchHistory& history, const std::string& suite, const HistoryThresholds& thresholds,
                           int max_runs) {
   HistoryData d;

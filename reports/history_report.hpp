@@ -19,10 +19,14 @@
 
 namespace multigoal {
 
+// What counts as a regression of the latest run against the previous one (the
+// defaults are the benchmark issue's; report --energy-threshold, --time-threshold,
+// --time-floor).
 struct HistoryThresholds {
-  double energy_relative = 0.001;
-  double time_relative = 0.25;
-  double time_floor_s = 0.1;
+  double energy_relative = 0.001;  // energy worse by more than this fraction
+  double time_relative = 0.25;     // and time slower by more than this fraction
+  double time_floor_s = 0.1;       // and by more than this many seconds
+  void validate() const;           // throws InputError naming the option
 };
 
 struct HistoryCell {

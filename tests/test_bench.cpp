@@ -245,6 +245,31 @@ TEST_F(Bench, RegressionFlagsOnKnownNumbers) {
   EXPECT_EQ(run("report --db " + quote(file) + " --suite t --out " + quote(path("rep-t")) + " --fail-on-regression").code, 0);
 }
 
+// The thresholds are options: a looser time threshold drops the +30% flag and keeps the
+// others; a bad value exits 2 naming the option, before anything is written.
+TEST_F(Bench, RegressionThresholdsAreOptions) {
+  const std::string file = path("thresholds.db");
+  fill_known_history(file);
+  HistoryThresholds loose;
+  loose.time_relative = 0.5;
+  const HistoryData d = build_history(BenchHistory(file, false), "s", loose);
+  EXPECT_EQ(d.regressions, 2);  // worse (energy), broke (failed)
+  const auto out = run("report --db " + quote(file) + " --suite s --out " + quote(path("rep-loose")) +
+                       " --time-threshold 0.5 --fail-on-regression");
+  EXPECT_EQ(out.code, 3) << out.err;
+  EXPECT_EQ(out.out.find("time +30%"), std::string::npos) << out.out;
+  EXPECT_NE(out.out.find("energy +0.20%"), std::string::npos) << out.out;
+  const auto strict = run("report --db " + quote(file) + " --suite s --out " + quote(path("rep-strict")) +
+                          " --energy-threshold 0.0001 --fail-on-regression");
+  EXPECT_NE(strict.out.find("REGRESSION same m: energy +0.05%"), std::string::npos) << strict.out;
+  for (const char* bad : {"--time-threshold -1", "--time-floor nan", "--energy-threshold -0.1"}) {
+    const auto r = run("report --db " + quote(file) + " --out " + quote(path("rep-bad")) + " " + bad);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_NE(r.err.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(path("rep-bad")));
+  }
+}
+
 // A task whose search stopped at its time limit is marked, and an energy regression on
 // it says it is load-dependent; a result that says nothing, or is unreadable, is not.
 TEST_F(Bench, TimeLimitedTasksAreMarked) {

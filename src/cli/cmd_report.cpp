@@ -17,6 +17,7 @@ struct ReportArgs {
   ReportOptions options;
   std::string db, suite;
   bool fail_on_regression = false;
+  HistoryThresholds thresholds;
 };
 
 void write_csv(const std::string& path, const std::string& text) {
@@ -44,17 +45,27 @@ Action register_report(CLI::App& root) {
   cmd->add_option("--suite", args->suite, "With --db: the suite to report (default: that of the latest run)");
   cmd->add_flag("--fail-on-regression", args->fail_on_regression,
                 "With --db: exit 3 when the latest run regressed against the previous one (the report is written)");
+  cmd->add_option("--energy-threshold", args->thresholds.energy_relative,
+                  "With --db: relative energy increase flagged as a regression")
+      ->capture_default_str();
+  cmd->add_option("--time-threshold", args->thresholds.time_relative,
+                  "With --db: relative time increase flagged as a regression (with --time-floor)")
+      ->capture_default_str();
+  cmd->add_option("--time-floor", args->thresholds.time_floor_s,
+                  "With --db: least time increase flagged as a regression [s]")
+      ->capture_default_str();
 
   return [args]() {
     if (args->inputs.empty() && args->db.empty()) throw InputError("report: give result files or folders, or --db");
     if (args->db.empty() && (!args->suite.empty() || args->fail_on_regression))
       throw InputError(std::string(args->suite.empty() ? "--fail-on-regression" : "--suite") + " needs --db");
     if (args->no_plots) args->options.gnuplot.clear();
+    args->thresholds.validate();
 
     std::optional<HistoryData> history;
     if (!args->db.empty()) {
       const BenchHistory db(args->db, false);
-      history = build_history(db, args->suite);
+      history = build_history(db, args->suite, args->thresholds);
       args->options.sections.push_back(history_section(*history));
     }
     if (args->inputs.empty()) {
