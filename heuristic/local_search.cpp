@@ -274,16 +274,18 @@ class Search {
             {"surrogate_evaluations", surrogate_evaluations_}, {"surrogate_time_s", surrogate_time_s_},
             {"accepted_ranks", accepted_ranks_},
             {"surrogate_search_orders", surrogate_search_orders_},
-            {"surrogate_guesses", surrogate_guesses_},
+            {"surrogate_guesses", surrogate_guesses()},
             {"surrogate_pool", options_.resolved_surrogate_pool(static_cast<int>(instance_.waypoints.size()))},
             {"wall_time_s", monotonic_seconds() - began_}};
   }
   int nlp_solves() const { return nlp_solves_; }
-  int surrogate_evaluations() const { return surrogate_evaluations_ + surrogate_guesses_; }
+  int surrogate_evaluations() const { return surrogate_evaluations_ + surrogate_guesses(); }
   const json& improvements() const { return improvements_; }
 
  private:
   bool out_of_time() const { return deadline_ > 0 && monotonic_seconds() >= deadline_; }
+  // With the surrogate guess every NLP solve starts from one surrogate estimate.
+  int surrogate_guesses() const { return options_.guess == InitialGuess::Surrogate ? nlp_solves_ : 0; }
   bool should_stop() const { return out_of_time() || interrupt_requested().load(); }
 
   // surrogate_searches surrogate-only searches from best's order, in the workers (a fixed
@@ -466,10 +468,7 @@ class Search {
   // The next finished task; NLP solves are counted here, whoever asked for them.
   std::optional<WorkerPool::Outcome> receive() {
     std::optional<WorkerPool::Outcome> o = pool_.wait_any(0.5);
-    if (o && o->ok && o->reply.contains("result")) {
-      ++nlp_solves_;
-      if (options_.guess == InitialGuess::Surrogate) ++surrogate_guesses_;
-    }
+    if (o && o->ok && o->reply.contains("result")) ++nlp_solves_;
     return o;
   }
 
@@ -620,7 +619,6 @@ class Search {
   std::string stage_, last_move_, stop_reason_;
   int nlp_solves_ = 0, steps_ = 0, local_optima_ = 0, perturbations_ = 0, last_rank_ = 0;
   int surrogate_search_orders_ = 0;  // distinct new orders the surrogate searches ended at
-  int surrogate_guesses_ = 0;        // surrogate estimates made for initial guesses
   double last_report_;
 };
 
