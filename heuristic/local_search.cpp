@@ -790,10 +790,27 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
 
   Result result = multistart;
   if (best && (!have_start || best->energy < multistart.energy * (1.0 - options.min_improvement))) {
-    result = result_from_json(best->result);
-    const FixedOrderTranscription problem(fixed_order_setup(instance, best->order, options.solve));
-    result.trajectory = problem.sample(best->point.x.data(), options.solve.samples);
-    result.passage_times = problem.passage_times(best->point.x.data());
+    // The workers sent a few samples only; the full trajectory comes from solving the best
+    // order again, started from its first-pass point, so that mesh refinement runs as it did
+    // in the worker and the trajectory belongs to the energy reported.
+    FixedOrderOptions final_solve = options.solve;
+    final_solve.nlp.warm_start = false;
+    Result again = solve_fixed_order(instance, best->order, final_solve, &best->point, nullptr);
+    if (has_solution(again.status)) {
+      result = std::move(again);
+      result.nlp_solves = 0;  // counted below: the search's solves plus this one
+      ++solves;
+    } else {
+      // Interrupted (or a failure) in the re-solve: the first-pass point is all there is, so
+      // the result is that point, on its uniform mesh, with its own energy.
+      result = result_from_json(best->result);
+      const FixedOrderTranscription problem(fixed_order_setup(instance, best->order, options.solve));
+      const double* x = best->point.x.data();
+      result.trajectory = problem.sample(x, automatic_sample_count(problem, x));
+      result.passage_times = problem.passage_times(x);
+      result.energy = problem.objective(x);
+      if (options.solve.mesh.refine) result.status = Status::Inaccurate;
+    }
     result.solver["options"] = options.solve.to_json();
     result.extra = multistart.extra;
   }

@@ -60,12 +60,14 @@ void BranchAndBoundOptions::validate(const Instance& instance) const {
   FixedOrderOptions fixed;
   fixed.segments = setup.segments;
   fixed.min_phase_duration = setup.min_phase_duration;
+  fixed.mesh = mesh;
   fixed.validate(instance);
   if (incumbent == IncumbentSource::Multistart) multistart.validate(instance);
 }
 
 nlohmann::json BranchAndBoundOptions::to_json() const {
   nlohmann::json j = {{"segments", setup.segments},
+                      {"mesh", mesh.to_json()},
                       {"min_phase_duration", setup.min_phase_duration},
                       {"branching", to_string(branching)},
                       {"node_selection", to_string(node_selection)},
@@ -230,6 +232,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   FixedOrderOptions fixed_options;
   fixed_options.segments = options.setup.segments;
   fixed_options.min_phase_duration = options.setup.min_phase_duration;
+  fixed_options.mesh = options.mesh;
 
   const double t0 = monotonic_seconds();
   const double deadline = options.time_limit_s > 0 ? t0 + options.time_limit_s : 0.0;
@@ -273,6 +276,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     MultistartOptions mo = options.multistart;
     mo.solve.segments = options.setup.segments;
     mo.solve.min_phase_duration = options.setup.min_phase_duration;
+    mo.solve.mesh = options.mesh;
     if (deadline > 0) mo.time_limit_s = mo.time_limit_s > 0 ? std::min(mo.time_limit_s, options.time_limit_s) : options.time_limit_s;
     say("running the multi-start heuristic for a first incumbent");
     Result h = run_multistart(instance, mo, [&](const std::string& line) { say("multistart: " + line); });

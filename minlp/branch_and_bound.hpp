@@ -28,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "assignment_relaxation.hpp"
+#include "fixed_order_solver.hpp"
 #include "instance.hpp"
 #include "multistart.hpp"
 #include "result.hpp"
@@ -40,6 +41,7 @@ struct BranchAndBoundOptions {
   enum class IncumbentSource { None, Multistart };
 
   RelaxationSetup setup;     // S and minimum phase duration, for relaxations and orders
+  MeshOptions mesh;          // refinement of every order's fixed-order solve
   Branching branching = Branching::NextVisit;
   NodeSelection node_selection = NodeSelection::Dive;
   IncumbentSource incumbent = IncumbentSource::None;

@@ -533,6 +533,7 @@ void BonminOptions::validate(const Instance& instance) const {
   FixedOrderOptions fixed;
   fixed.segments = setup.segments;
   fixed.min_phase_duration = setup.min_phase_duration;
+  fixed.mesh = mesh;
   try {
     fixed.validate(instance);
   } catch (const InputError& e) {
@@ -549,6 +550,7 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
   FixedOrderOptions resolve;
   resolve.segments = options.setup.segments;
   resolve.min_phase_duration = options.setup.min_phase_duration;
+  resolve.mesh = options.mesh;
 
   const double began = monotonic_seconds();
   const double deadline = options.time_limit_s > 0 ? began + options.time_limit_s : 0.0;

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "assignment_relaxation.hpp"
+#include "fixed_order_solver.hpp"
 #include "instance.hpp"
 #include "result.hpp"
 
@@ -36,6 +37,7 @@ struct BonminOptions {
   double time_limit_s = 0.0;  // wall clock for Bonmin's search; 0 = none. bonmin.time_limit too.
   long node_limit = 0;        // bonmin.node_limit; 0 = none
   RelaxationSetup setup;      // S and minimum phase duration, as for the in-house search
+  MeshOptions mesh;           // refinement of the re-solve of Bonmin's best order
   // bonmin.variable_selection. Bonmin's default, strong-branching, spent 373 s at the
   // root of LIN-12A in an independent run (most-fractional: 7 s), so it is not ours.
   std::string variable_selection = "most-fractional";

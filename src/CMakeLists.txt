@@ -9,6 +9,7 @@ add_library(multigoal_core
   transcription.cpp
   nlp_solve.cpp
   fixed_order_solver.cpp
+  mesh_refinement.cpp
   verify.cpp
   worker_pool.cpp
   warm_start.cpp

@@ -2,30 +2,49 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
+#include <memory>
+
+#include "mesh_refinement.hpp"
 #include "transcription.hpp"
 
 namespace multigoal {
 
 void FixedOrderOptions::validate(const Instance& instance) const {
   if (segments < 1 || segments > 64) throw InputError("segments must be in [1, 64], got " + std::to_string(segments));
-  if (samples < 2 || samples > 1000000)
-    throw InputError("samples must be in [2, 1000000], got " + std::to_string(samples));
+  if (samples != 0 && (samples < 2 || samples > 1000000))
+    throw InputError("samples must be 0 (automatic) or in [2, 1000000], got " + std::to_string(samples));
   const int phases = static_cast<int>(instance.waypoints.size()) + 1;
   if (!(min_phase_duration > 0.0) || !(min_phase_duration * phases < instance.t_final))
     throw InputError("min_phase_duration must be > 0 and below t_final / phases = " +
                      std::to_string(instance.t_final / phases) + ", got " + std::to_string(min_phase_duration));
+  mesh.validate();
   nlp.validate();
+}
+
+void MeshOptions::validate() const {
+  if (!(tolerance >= 1e-10 && tolerance <= 0.1))
+    throw InputError("mesh-tol must be in [1e-10, 0.1], got " + std::to_string(tolerance));
+  if (max_passes < 1 || max_passes > 20)
+    throw InputError("mesh-max-passes must be in [1, 20], got " + std::to_string(max_passes));
+  if (max_segments < 1 || max_segments > 256)
+    throw InputError("mesh-max-segments must be in [1, 256], got " + std::to_string(max_segments));
+}
+
+nlohmann::json MeshOptions::to_json() const {
+  return {{"refine", refine}, {"tolerance", tolerance}, {"max_passes", max_passes}, {"max_segments", max_segments}};
 }
 
 nlohmann::json FixedOrderOptions::to_json() const {
   return {{"segments", segments},
           {"min_phase_duration", min_phase_duration},
           {"samples", samples},
+          {"mesh", mesh.to_json()},
           {"tolerance", nlp.tolerance},
           {"acceptable_tolerance", nlp.acceptable_tolerance},
           {"max_iterations", nlp.max_iterations},
@@ -64,39 +83,171 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   return solve_fixed_order(instance, order, options, nullptr, nullptr);
 }
 
+std::string describe_mesh(const nlohmann::json& mesh) {
+  const std::string outcome = mesh.value("outcome", "");
+  if (outcome == "off") return "uniform (refinement off), no accuracy check";
+  const int passes = static_cast<int>(mesh.value("passes", nlohmann::json::array()).size());
+  char line[256];
+  const double ratio = mesh.contains("worst_ratio") && mesh["worst_ratio"].is_number() ? mesh["worst_ratio"].get<double>()
+                                                                                       : std::nan("");
+  std::snprintf(line, sizeof line, "tolerance %.3g %s after %d pass%s, segments %s per phase (worst phase at %.2g of tolerance)",
+                mesh.value("tolerance", 0.0), outcome == "met" ? "met" : ("NOT met: " + outcome).c_str(), passes,
+                passes == 1 ? "" : "es", mesh.value("segments_range", std::string("?")).c_str(), ratio);
+  return line;
+}
+
+int automatic_sample_count(const FixedOrderTranscription& problem, const double* x) {
+  double shortest = problem.setup().t_final;
+  for (int p = 0; p < problem.num_phases(); ++p)
+    shortest = std::min(shortest, x[problem.duration_index(p)] / problem.segments_in(p));
+  const double wanted = 16.0 * problem.setup().t_final / std::max(shortest, 1e-9) + 1.0;
+  return static_cast<int>(std::clamp(wanted, 4001.0, 200001.0));
+}
+
+namespace {
+
+// An estimate this far over tolerance (for the default 1e-5: a drift of 2 cm, or an energy
+// gap of 1% of a phase's share) marks a coarse solution that is no start for a finer mesh.
+constexpr double kColdRestartRatio = 1000.0;
+
+std::string mesh_summary(const std::vector<int>& segments) {
+  const auto [lo, hi] = std::minmax_element(segments.begin(), segments.end());
+  return *lo == *hi ? std::to_string(*lo) : std::to_string(*lo) + "-" + std::to_string(*hi);
+}
+
+}  // namespace
+
 Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
                          const NlpPoint* start, NlpPoint* solution) {
   const auto began = std::chrono::steady_clock::now();
   check_visit_order(instance, order);
   options.validate(instance);
-  const FixedOrderTranscription problem(fixed_order_setup(instance, order, options));
-  if (start != nullptr && static_cast<int>(start->x.size()) != problem.num_variables())
+  TranscriptionSetup setup = fixed_order_setup(instance, order, options);
+  auto problem = std::make_unique<FixedOrderTranscription>(setup);
+  if (start != nullptr && static_cast<int>(start->x.size()) != problem->num_variables())
     throw std::invalid_argument("solve_fixed_order: the start point has " + std::to_string(start->x.size()) +
-                                " variables, the transcription " + std::to_string(problem.num_variables()));
+                                " variables, the transcription " + std::to_string(problem->num_variables()));
+  // One wall-clock budget for all passes.
+  const double deadline = options.nlp.time_limit_s > 0 ? monotonic_seconds() + options.nlp.time_limit_s : 0.0;
 
-  const NlpSummary summary = solve_nlp(problem, options.nlp, start);
+  NlpSummary summary = solve_nlp(*problem, options.nlp, start);
   if (solution != nullptr) *solution = summary.solution;
+  int solves = 1, iterations = summary.iterations, cold_restarts = 0;
+  double solve_time = summary.wall_time_s;
+
+  // Refinement passes: each records the mesh it solved on and that solution's estimate.
+  nlohmann::json passes = nlohmann::json::array();
+  std::string mesh_outcome = options.mesh.refine ? "not_solved" : "off";
+  double worst_ratio = std::numeric_limits<double>::quiet_NaN();
+  const double reach = instance.robot.l1 + instance.robot.l2;
+  while (options.mesh.refine && has_solution(summary.status)) {
+    const double* x = summary.solution.x.data();
+    const auto errors = estimate_phase_errors(*problem, x);
+    const auto ratios = tolerance_ratios(errors, options.mesh.tolerance, reach);
+    double max_drift = 0.0, gap = 0.0, energy = 0.0;
+    for (const auto& e : errors) {
+      max_drift = std::max(max_drift, e.drift_m);
+      gap += e.energy_gap;
+      energy += e.energy;
+    }
+    worst_ratio = *std::max_element(ratios.begin(), ratios.end(), [](double a, double b) { return !(a >= b); });
+    const std::vector<int> segments = setup.phase_segments.empty()
+                                          ? std::vector<int>(problem->num_phases(), options.segments)
+                                          : setup.phase_segments;
+    passes.push_back({{"segments", segments},
+                      {"energy", summary.objective},
+                      {"iterations", summary.iterations},
+                      {"max_drift_m", max_drift},
+                      {"energy_gap_relative", energy > 0 ? gap / energy : gap},
+                      {"worst_ratio", worst_ratio},
+                      {"phases_over", std::count_if(ratios.begin(), ratios.end(), [](double r) { return !(r <= 1.0); })}});
+    if (worst_ratio <= 1.0) {
+      mesh_outcome = "met";
+      break;
+    }
+    const std::vector<int> next = refined_segment_counts(segments, ratios, std::max(options.mesh.max_segments, options.segments));
+    if (next == segments) {
+      mesh_outcome = "segment_cap";
+      break;
+    }
+    if (solves >= options.mesh.max_passes) {
+      mesh_outcome = "pass_cap";
+      break;
+    }
+    FixedOrderOptions pass_options = options;
+    if (!limit_to_deadline(pass_options, deadline)) {
+      mesh_outcome = "time_limit";
+      break;
+    }
+    if (interrupt_requested()) {
+      mesh_outcome = "interrupted";
+      break;
+    }
+    setup.phase_segments = next;
+    auto refined = std::make_unique<FixedOrderTranscription>(setup);
+    NlpPoint guess;
+    guess.x = transfer_solution(*problem, x, *refined);
+    pass_options.nlp.warm_start = false;  // the primal point only: the duals do not carry over
+    NlpSummary next_summary = solve_nlp(*refined, pass_options.nlp, &guess);
+    ++solves;
+    iterations += next_summary.iterations;
+    solve_time += next_summary.wall_time_s;
+    if (worst_ratio > kColdRestartRatio && solves < options.mesh.max_passes && limit_to_deadline(pass_options, deadline)) {
+      // So far over tolerance, the coarse solution is no motion of the arm: it exploits the
+      // gaps between collocation points (a joint spinning where the cost does not look), and
+      // a fine mesh started from it stays in that basin. A cold start on the refined mesh
+      // does not (README, "Mesh refinement"); the better of the two goes on.
+      NlpSummary cold = solve_nlp(*refined, pass_options.nlp, nullptr);
+      ++solves;
+      iterations += cold.iterations;
+      solve_time += cold.wall_time_s;
+      ++cold_restarts;
+      if (has_solution(cold.status) && (!has_solution(next_summary.status) || cold.objective < next_summary.objective))
+        next_summary = std::move(cold);
+    }
+    if (!has_solution(next_summary.status)) {
+      // Keep the last converged pass; its estimate is over tolerance.
+      mesh_outcome = std::string("refined_solve_") + to_string(next_summary.status);
+      break;
+    }
+    problem = std::move(refined);
+    summary = std::move(next_summary);
+  }
+  Status status = summary.status;
+  if (options.mesh.refine && has_solution(status) && mesh_outcome != "met") status = Status::Inaccurate;
 
   Result r;
   r.instance = instance;
   r.method = "fixed-order";
-  r.status = summary.status;
+  r.status = status;
   r.order = order;
-  r.nlp_solves = 1;
+  r.nlp_solves = solves;
+  const std::vector<int> final_segments = setup.phase_segments.empty()
+                                              ? std::vector<int>(problem->num_phases(), options.segments)
+                                              : setup.phase_segments;
   r.solver = {{"name", "ipopt"},
               {"ipopt_status", summary.ipopt_status},
-              {"iterations", summary.iterations},
+              {"iterations", iterations},
               {"objective", summary.objective},
               {"constraint_violation", summary.constraint_violation},
-              {"variables", problem.num_variables()},
-              {"constraints", problem.num_constraints()},
-              {"solve_time_s", summary.wall_time_s},
-              {"options", options.to_json()}};
+              {"variables", problem->num_variables()},
+              {"constraints", problem->num_constraints()},
+              {"solve_time_s", solve_time},
+              {"options", options.to_json()},
+              {"mesh",
+               {{"outcome", mesh_outcome},
+                {"tolerance", options.mesh.tolerance},
+                {"worst_ratio", worst_ratio},
+                {"segments", final_segments},
+                {"segments_range", mesh_summary(final_segments)},
+                {"cold_restarts", cold_restarts},
+                {"passes", passes}}}};
   if (has_solution(summary.status)) {
     const double* x = summary.solution.x.data();
     r.energy = summary.objective;
-    r.passage_times = problem.passage_times(x);
-    r.trajectory = problem.sample(x, options.samples);
+    r.passage_times = problem->passage_times(x);
+    r.trajectory =
+        problem->sample(x, options.samples > 0 ? options.samples : automatic_sample_count(*problem, x));
   } else {
     // No trajectory and no energy for an unsolved order: a number here would be read
     // as an answer.

@@ -2,6 +2,7 @@
 // The fixed-order trajectory optimiser: given an instance and a visit order, the
 // energy-optimal motion through the waypoints in that order, with free passage times.
 
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -13,14 +14,30 @@
 
 namespace multigoal {
 
+// Mesh refinement (README, "Mesh refinement"): after the first solve, phases whose error
+// estimate (mesh_refinement.hpp) is over `tolerance` get more segments and the problem is
+// solved again from the previous solution, until every phase meets it (status optimal or
+// acceptable) or a cap stops it (status inaccurate).
+struct MeshOptions {
+  bool refine = true;
+  double tolerance = 1e-5;  // relative: drift / (l1 + l2) per phase, energy gap / energy
+  int max_passes = 5;       // solves in all, the first included
+  int max_segments = 48;    // per phase (a first pass on more keeps its count)
+
+  // Throws InputError naming the option.
+  void validate() const;
+  nlohmann::json to_json() const;
+};
+
 struct FixedOrderOptions {
-  int segments = 3;                 // S, collocation segments per phase (README: convergence study)
+  int segments = 3;                 // S, collocation segments per phase of the first pass
   double min_phase_duration = 0.02; // [s], lower bound on the time between two visits
-  // 4001 rather than the contract's minimum of 2001: verify replays torques linearly
-  // interpolated between samples, and on fast motions (random orders on LAT-18) 2001
-  // samples alone made the replay miss by 1.3 mm.
-  int samples = 4001;               // trajectory samples written to the result
-  NlpOptions nlp;                   // tolerance, iteration and wall-clock limits
+  // Trajectory samples written to the result; 0 = chosen from the mesh: at least 4001 and
+  // at least 16 per segment of the shortest segment, so that verify's linear interpolation
+  // of the torque between samples stays far below its tolerances on any length of motion.
+  int samples = 0;
+  MeshOptions mesh;                 // refinement after the first solve
+  NlpOptions nlp;                   // tolerance, iteration and wall-clock limits (all passes)
 
   // Throws InputError naming the option when a value is out of range for `instance`.
   void validate(const Instance& instance) const;
@@ -40,9 +57,18 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
 
 // The same solve from `start` instead of the spline guess (its duals too when
 // options.nlp.warm_start is set; start = nullptr: the spline guess). When `solution` is
-// given it receives Ipopt's last primal-dual point, also when the solve did not converge.
+// given it receives Ipopt's last primal-dual point of the first pass (on the uniform mesh
+// of options.segments, which warm starts of other orders build on), also when the solve
+// did not converge. The result's energy and trajectory are those of the last pass.
 Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
                          const NlpPoint* start, NlpPoint* solution);
+
+// One line for people about a result's solver.mesh record, e.g. "tolerance 1e-05 met after
+// 2 passes, segments 3-6 per phase (worst phase at 0.41 of tolerance)".
+std::string describe_mesh(const nlohmann::json& mesh);
+
+// The number of trajectory samples for options.samples = 0 on a solved mesh.
+int automatic_sample_count(const FixedOrderTranscription& problem, const double* x);
 
 // The transcription setup solve_fixed_order uses for `order` (no checks).
 TranscriptionSetup fixed_order_setup(const Instance& instance, const std::vector<int>& order,

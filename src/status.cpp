@@ -12,6 +12,7 @@ struct Name {
 constexpr Name kNames[] = {
     {Status::Optimal, "optimal"},
     {Status::Acceptable, "acceptable"},
+    {Status::Inaccurate, "inaccurate"},
     {Status::Infeasible, "infeasible"},
     {Status::IterationLimit, "iteration_limit"},
     {Status::TimeLimit, "time_limit"},

@@ -7,8 +7,11 @@
 namespace multigoal {
 
 enum class Status {
-  Optimal,           // converged to the requested tolerance
-  Acceptable,        // converged to Ipopt's looser "acceptable" tolerance
+  Optimal,           // converged to the requested tolerance, on a mesh that meets its tolerance
+  Acceptable,        // converged to Ipopt's looser "acceptable" tolerance, mesh within tolerance
+  Inaccurate,        // converged, but the mesh error estimate is still over its tolerance
+                     // (refinement stopped by its pass or segment cap, a time limit, or a
+                     // refined solve that failed): a trajectory, not a trustworthy energy
   Infeasible,        // the solver reports the constraints locally infeasible
   IterationLimit,    // stopped at the iteration limit without convergence
   TimeLimit,         // stopped by the wall-clock limit without convergence
@@ -22,7 +25,9 @@ const char* to_string(Status status);
 Status status_from_string(const std::string& name);
 
 // Whether the reported point satisfies the constraints to the solver's tolerance and
-// so can be used as a trajectory.
-inline bool has_solution(Status s) { return s == Status::Optimal || s == Status::Acceptable; }
+// so can be used as a trajectory (for Inaccurate: on its own, too coarse, mesh).
+inline bool has_solution(Status s) {
+  return s == Status::Optimal || s == Status::Acceptable || s == Status::Inaccurate;
+}
 
 }  // namespace multigoal

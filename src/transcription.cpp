@@ -26,9 +26,20 @@ FixedOrderTranscription::FixedOrderTranscription(const TranscriptionSetup& setup
   num_phases_ = static_cast<int>(setup_.visit_points.size()) + 1;
   if (setup_.min_phase_duration * num_phases_ >= setup_.t_final)
     throw std::invalid_argument("transcription: min_phase_duration * phases must be < t_final");
-  num_nodes_ = num_phases_ * 2 * setup_.segments + 1;
+  if (setup_.phase_segments.empty()) setup_.phase_segments.assign(num_phases_, setup_.segments);
+  if (static_cast<int>(setup_.phase_segments.size()) != num_phases_)
+    throw std::invalid_argument("transcription: phase_segments needs one count per phase");
+  segments_ = setup_.phase_segments;
+  first_segment_ = {0};
+  first_point_ = {0};
+  for (int S : segments_) {
+    if (S < 1) throw std::invalid_argument("transcription: segments must be >= 1");
+    first_segment_.push_back(first_segment_.back() + S);
+    first_point_.push_back(first_point_.back() + 4 * S + 1);
+  }
+  num_nodes_ = 2 * first_segment_.back() + 1;
   controls_begin_ = num_phases_ + 4 * num_nodes_;
-  num_variables_ = controls_begin_ + num_phases_ * (4 * setup_.segments + 1) * 2;
+  num_variables_ = controls_begin_ + first_point_.back() * 2;
   build_defects();
   build_cost_points();
   build_point_constraints();
@@ -36,11 +47,16 @@ FixedOrderTranscription::FixedOrderTranscription(const TranscriptionSetup& setup
   build_initial_guess();
 }
 
+bool FixedOrderTranscription::uniform_mesh() const {
+  return std::all_of(segments_.begin(), segments_.end(), [&](int S) { return S == setup_.segments; });
+}
+
 void FixedOrderTranscription::build_defects() {
-  const int S = setup_.segments;
   for (int p = 0; p < num_phases_; ++p) {
+    const int S = segments_[p];
     for (int s = 0; s < S; ++s) {
-      const int node[3] = {p * 2 * S + 2 * s, p * 2 * S + 2 * s + 1, p * 2 * S + 2 * s + 2};
+      const int n0 = first_node(p) + 2 * s;
+      const int node[3] = {n0, n0 + 1, n0 + 2};
       const int point[3] = {4 * s, 4 * s + 2, 4 * s + 4};  // controls at the nodes
       for (int d = 0; d < 2; ++d) {
         const auto& C = gl5::kDefect[d].C;
@@ -86,10 +102,11 @@ void FixedOrderTranscription::build_defects() {
 }
 
 void FixedOrderTranscription::build_cost_points() {
-  const int S = setup_.segments;
   for (int p = 0; p < num_phases_; ++p) {
+    const int S = segments_[p];
     for (int s = 0; s < S; ++s) {
-      const int node[3] = {p * 2 * S + 2 * s, p * 2 * S + 2 * s + 1, p * 2 * S + 2 * s + 2};
+      const int n0 = first_node(p) + 2 * s;
+      const int node[3] = {n0, n0 + 1, n0 + 2};
       const int point[3] = {4 * s, 4 * s + 2, 4 * s + 4};
       for (int m = 0; m < 5; ++m) {
         // Each y component is a list of (var, c0, c1): y = sum (c0 + c1 H) z_var.
@@ -143,9 +160,8 @@ void FixedOrderTranscription::build_cost_points() {
 
 void FixedOrderTranscription::build_point_constraints() {
   waypoint_rows_begin_ = static_cast<int>(defects_.size());
-  const int S = setup_.segments;
   for (int k = 0; k < num_phases_; ++k) {
-    const int node = (k + 1) * 2 * S;  // end of phase k
+    const int node = first_node(k + 1);  // end of phase k
     const Vec2 target = k + 1 < num_phases_ ? setup_.visit_points[k] : setup_.goal;
     point_constraints_.push_back({node, target, {-1, -1, -1}});
   }
@@ -273,9 +289,9 @@ double FixedOrderTranscription::objective(const double* x) const {
 
 void FixedOrderTranscription::objective_gradient(const double* x, double* gradient) const {
   std::fill(gradient, gradient + num_variables_, 0.0);
-  const int S = setup_.segments;
   Eigen::VectorXd z;
   for (const auto& cp : cost_points_) {
+    const int S = segments_[cp.phase];
     const double H = segment_length(x, cp.phase);
     local_values(cp.vars, x, z);
     const Eigen::Matrix<double, 5, Eigen::Dynamic> P = cp.P0 + H * cp.P1;
@@ -306,9 +322,9 @@ void FixedOrderTranscription::constraints(const double* x, double* g) const {
 }
 
 void FixedOrderTranscription::jacobian_values(const double* x, double* values) const {
-  const int S = setup_.segments;
   int k = 0;
   for (const auto& d : defects_) {
+    const int S = segments_[d.phase];
     const double H = segment_length(x, d.phase);
     double dh = 0.0;
     for (const auto& t : d.terms) dh += (t.c1 + 2.0 * H * t.c2) * x[t.var];
@@ -325,11 +341,11 @@ void FixedOrderTranscription::jacobian_values(const double* x, double* values) c
 void FixedOrderTranscription::hessian_values(const double* x, double objective_factor, const double* lambda,
                                              double* values) const {
   std::fill(values, values + hessian_pattern_.nonzeros(), 0.0);
-  const int S = setup_.segments;
   const double l1 = setup_.robot.l1, l2 = setup_.robot.l2;
 
   int row = 0;
   for (const auto& d : defects_) {
+    const int S = segments_[d.phase];
     const double H = segment_length(x, d.phase);
     const double mult = lambda[row++];
     double hh = 0.0;
@@ -355,6 +371,7 @@ void FixedOrderTranscription::hessian_values(const double* x, double objective_f
 
   Eigen::VectorXd z;
   for (const auto& cp : cost_points_) {
+    const int S = segments_[cp.phase];
     const double H = segment_length(x, cp.phase);
     local_values(cp.vars, x, z);
     const int n = static_cast<int>(z.size());
@@ -395,9 +412,40 @@ std::vector<double> FixedOrderTranscription::passage_times(const double* x) cons
   return t;
 }
 
+FixedOrderTranscription::InterpolantPoint FixedOrderTranscription::interpolate_segment(const double* x, int p, int s,
+                                                                                       double tau) const {
+  const double H = segment_length(x, p);
+  const int node0 = first_node(p) + 2 * s;
+  InterpolantPoint out;
+  for (int j = 0; j < 2; ++j) {
+    std::array<double, 3> pos, vel, vel_slope, acc_slope;
+    for (int i = 0; i < 3; ++i) {
+      pos[i] = x[state_index(node0 + i, j)];
+      vel[i] = x[state_index(node0 + i, 2 + j)];
+      vel_slope[i] = 0.5 * H * vel[i];
+      acc_slope[i] = 0.5 * H * x[control_index(p, 4 * s + 2 * i, j)];
+    }
+    const auto q = gl5::hermite_quintic(pos, vel_slope, tau);
+    const auto v = gl5::hermite_quintic(vel, acc_slope, tau);
+    out.q[j] = q.value;
+    out.q_rate[j] = q.slope * 2.0 / H;
+    out.qd[j] = v.value;
+    out.qdd[j] = v.slope * 2.0 / H;
+  }
+  return out;
+}
+
+FixedOrderTranscription::InterpolantPoint FixedOrderTranscription::interpolate(const double* x, int p,
+                                                                               double local_time) const {
+  const int S = segments_[p];
+  const double H = segment_length(x, p);
+  const int s = std::clamp(static_cast<int>(local_time / H), 0, S - 1);
+  const double tau = std::clamp(2.0 * (local_time - s * H) / H - 1.0, -1.0, 1.0);
+  return interpolate_segment(x, p, s, tau);
+}
+
 SampledTrajectory FixedOrderTranscription::sample(const double* x, int samples) const {
   SampledTrajectory tr;
-  const int S = setup_.segments;
   const std::vector<double> h = phase_durations(x);
   double total = 0.0;
   for (double v : h) total += v;
@@ -409,32 +457,15 @@ SampledTrajectory FixedOrderTranscription::sample(const double* x, int samples) 
     int p = 0;
     double begin = 0.0;
     while (p + 1 < num_phases_ && t_scaled >= begin + h[p]) begin += h[p++];
-    const double H = h[p] / S;
-    const int s = std::min(S - 1, static_cast<int>((t_scaled - begin) / H));
-    const double tau = std::clamp(2.0 * (t_scaled - begin - s * H) / H - 1.0, -1.0, 1.0);
-    const int node0 = p * 2 * S + 2 * s;
-    Vec2 q, qd, qdd;
-    for (int j = 0; j < 2; ++j) {
-      std::array<double, 3> pos, vel, vel_slope, acc_slope;
-      for (int i = 0; i < 3; ++i) {
-        pos[i] = x[state_index(node0 + i, j)];
-        vel[i] = x[state_index(node0 + i, 2 + j)];
-        vel_slope[i] = 0.5 * H * vel[i];
-        acc_slope[i] = 0.5 * H * x[control_index(p, 4 * s + 2 * i, j)];
-      }
-      q[j] = gl5::hermite_quintic(pos, vel_slope, tau).value;
-      const auto v = gl5::hermite_quintic(vel, acc_slope, tau);
-      qd[j] = v.value;
-      qdd[j] = v.slope * 2.0 / H;
-    }
-    const Vec2 torque = robot_.inverse_dynamics(q, qd, qdd);
+    const InterpolantPoint point = interpolate(x, p, t_scaled - begin);
+    const Vec2 tau = torque(point);
     tr.t.push_back(t);
-    tr.q1.push_back(q[0]);
-    tr.q2.push_back(q[1]);
-    tr.dq1.push_back(qd[0]);
-    tr.dq2.push_back(qd[1]);
-    tr.tau1.push_back(torque[0]);
-    tr.tau2.push_back(torque[1]);
+    tr.q1.push_back(point.q[0]);
+    tr.q2.push_back(point.q[1]);
+    tr.dq1.push_back(point.qd[0]);
+    tr.dq2.push_back(point.qd[1]);
+    tr.tau1.push_back(tau[0]);
+    tr.tau2.push_back(tau[1]);
   }
   return tr;
 }
@@ -466,7 +497,6 @@ double inverse_min_jerk(double s) {
 // velocities and accelerations. A smooth guess matters: a polyline's corners cost
 // Ipopt dozens of iterations.
 void FixedOrderTranscription::build_initial_guess() {
-  const int S = setup_.segments;
   const double T = setup_.t_final;
   std::vector<Vec2> path = {robot_.forward_kinematics(setup_.start_q)};
   path.insert(path.end(), setup_.visit_points.begin(), setup_.visit_points.end());
@@ -513,6 +543,7 @@ void FixedOrderTranscription::build_initial_guess() {
   initial_guess_.assign(num_variables_, 0.0);
   for (int p = 0; p < num_phases_; ++p) {
     initial_guess_[duration_index(p)] = h[p];
+    const int S = segments_[p];
     const double H = h[p] / S;
     for (int point = 0; point <= 4 * S; ++point) {
       const int s = std::min(point / 4, S - 1);
@@ -523,7 +554,7 @@ void FixedOrderTranscription::build_initial_guess() {
         const auto sample = spline[j](t);
         initial_guess_[control_index(p, point, j)] = sample.curvature;
         if (point % 2 == 0) {
-          const int node = p * 2 * S + point / 2;
+          const int node = first_node(p) + point / 2;
           initial_guess_[state_index(node, j)] = sample.value;
           initial_guess_[state_index(node, 2 + j)] = sample.slope;
         }

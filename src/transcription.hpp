@@ -7,7 +7,9 @@
 //   so the dynamics qdot = qd, qddot = u are linear and the only nonlinearity in the
 //   defects is the product with the free phase duration.
 // - Phase k (k = 0..N) runs from the k-th to the (k+1)-th visit (start and goal count as
-//   visits), has a free duration h_k >= min_phase_duration and S equal segments.
+//   visits), has a free duration h_k >= min_phase_duration and S_k equal segments (S_k =
+//   `segments` unless `phase_segments` says otherwise: mesh refinement gives each phase
+//   its own count).
 // - The state (q1, q2, qd1, qd2) lives on the nodes tau = -1, 0, 1 of every segment;
 //   neighbouring segments and phases share their end node, so position and velocity are
 //   continuous. Controls live on the five points of every segment; segments of one phase
@@ -33,6 +35,7 @@ struct TranscriptionSetup {
   Vec2 goal{};
   double t_final = 0.0;
   int segments = 4;                // S, per phase
+  std::vector<int> phase_segments; // S_k for each phase; empty: `segments` for every phase
   double min_phase_duration = 0.02;
   // Phase durations for the initial guess, e.g. the energy surrogate's; used when there is
   // one per phase, each finite and positive, summing to t_final (1e-9 relative); otherwise
@@ -68,13 +71,18 @@ class FixedOrderTranscription : public NlpProblem {
   int state_index(int node, int component) const { return num_phases_ + 4 * node + component; }
   // point 0..4S of the phase; component 0, 1: qdd1, qdd2
   int control_index(int phase, int point, int component) const {
-    return controls_begin_ + (phase * (4 * setup_.segments + 1) + point) * 2 + component;
+    return controls_begin_ + (first_point_[phase] + point) * 2 + component;
   }
+  int segments_in(int phase) const { return segments_[phase]; }
+  // Node index of the start of `phase`; the phase's nodes run to first_node(phase + 1).
+  int first_node(int phase) const { return 2 * first_segment_[phase]; }
+  // Whether every phase has the same number of segments (setup().segments).
+  bool uniform_mesh() const;
   // Constraint row of the defect at collocation point `collocation` (0, 1) of segment
   // `segment` of `phase`, component 0, 1 (q1, q2) or 2, 3 (qd1, qd2): rows run phase by
   // phase, segment by segment, as build_defects adds them.
   int defect_row(int phase, int segment, int collocation, int component) const {
-    return ((phase * setup_.segments + segment) * 2 + collocation) * 4 + component;
+    return ((first_segment_[phase] + segment) * 2 + collocation) * 4 + component;
   }
   // Constraint rows of the waypoint of visit k (x then y); the goal's rows follow the last visit.
   int waypoint_row(int visit) const { return waypoint_rows_begin_ + 2 * visit; }
@@ -84,6 +92,20 @@ class FixedOrderTranscription : public NlpProblem {
   std::vector<double> passage_times(const double* x) const;  // one per visit
   // Samples of the collocation interpolant, uniform over [0, t_final], both ends included.
   SampledTrajectory sample(const double* x, int samples) const;
+
+  // The collocation interpolant of `phase` at `local_time` in [0, h_phase]: quintic Hermite
+  // positions and velocities, qdd the derivative of the velocity interpolant (which equals
+  // the quartic through the five controls of the segment), q_rate the derivative of the
+  // position interpolant (equal to qd only at the five points: the difference is the
+  // transcription's defect between them).
+  struct InterpolantPoint {
+    Vec2 q, qd, qdd, q_rate;
+  };
+  InterpolantPoint interpolate(const double* x, int phase, double local_time) const;
+  // The same at local time tau in [-1, 1] of segment `segment` of `phase`.
+  InterpolantPoint interpolate_segment(const double* x, int phase, int segment, double tau) const;
+  // Torque of the inverse dynamics at an interpolant point.
+  Vec2 torque(const InterpolantPoint& point) const { return robot_.inverse_dynamics(point.q, point.qd, point.qdd); }
 
  private:
   struct DefectTerm {
@@ -114,12 +136,15 @@ class FixedOrderTranscription : public NlpProblem {
   void build_point_constraints();
   void build_patterns();
   void build_initial_guess();
-  double segment_length(const double* x, int phase) const { return x[duration_index(phase)] / setup_.segments; }
+  double segment_length(const double* x, int phase) const { return x[duration_index(phase)] / segments_[phase]; }
 
   TranscriptionSetup setup_;
   RobotModel robot_;
   int num_phases_ = 0, num_nodes_ = 0, controls_begin_ = 0, num_variables_ = 0;
   int num_constraints_ = 0, waypoint_rows_begin_ = 0;
+  std::vector<int> segments_;       // S_k per phase
+  std::vector<int> first_segment_;  // per phase and one past the last: segments before it
+  std::vector<int> first_point_;    // per phase: control points before it
   std::vector<DefectRow> defects_;
   std::vector<CostPoint> cost_points_;
   std::vector<PointConstraint> point_constraints_;  // visits, then the goal

@@ -52,6 +52,8 @@ void check_layout(const FixedOrderTranscription& layout, std::size_t visits, std
   if (static_cast<std::size_t>(layout.num_phases()) != visits + 1)
     throw std::invalid_argument("warm start: the layout has " + std::to_string(layout.num_phases()) +
                                 " phases, the orders " + std::to_string(visits + 1));
+  if (!layout.uniform_mesh())
+    throw std::invalid_argument("warm start: the layout must have the same segment count in every phase");
   if (variables != static_cast<std::size_t>(layout.num_variables()))
     throw std::invalid_argument("warm start: the old point has " + std::to_string(variables) +
                                 " variables, the layout " + std::to_string(layout.num_variables()));

@@ -357,7 +357,7 @@ TEST(Baselines, ExhaustiveIsTheBestOfEveryOrderSolvedOneByOne) {
   EXPECT_EQ(r.method, "baseline:exhaustive");
   EXPECT_EQ(r.order, solved[0].second);
   EXPECT_EQ(r.energy, solved[0].first);  // exactly: the same solve in another process
-  EXPECT_EQ(r.trajectory.size(), static_cast<std::size_t>(FixedOrderOptions().samples));
+  EXPECT_GE(r.trajectory.size(), 4001u);  // samples chosen from the mesh
   EXPECT_EQ(r.extra["total"], 24);
   EXPECT_EQ(r.extra["evaluated"], 24);
   EXPECT_EQ(r.extra["failed"], failed);

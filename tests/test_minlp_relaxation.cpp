@@ -61,6 +61,7 @@ double fixed_order_energy(const Instance& in, const std::vector<int>& order, int
   FixedOrderOptions o;
   o.segments = segments;
   o.samples = 2;
+  o.mesh.refine = false;  // the relaxation's own uniform mesh
   const Result r = solve_fixed_order(in, order, o);
   return has_solution(r.status) ? r.energy : std::numeric_limits<double>::infinity();
 }

@@ -359,7 +359,7 @@ TEST(Multistart, ResultJsonFollowsTheContract) {
   EXPECT_EQ(best["order"], j["order"]);
   // The winner's trajectory comes with it.
   EXPECT_EQ(j["passage_times"].size(), six_waypoints().waypoints.size());
-  EXPECT_EQ(j["trajectory"]["t"].size(), static_cast<std::size_t>(options.solve.samples));
+  EXPECT_GE(j["trajectory"]["t"].size(), 4001u);  // samples chosen from the mesh
   EXPECT_EQ(j["instance"]["name"], six_waypoints().name);
 
   // It reads back as a Result with the extra fields intact.

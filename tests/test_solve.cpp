@@ -54,7 +54,9 @@ TEST_P(PaperInstance, SolvesVerifiesAndMatchesTheReferenceEnergy) {
   ASSERT_TRUE(has_solution(r.status)) << to_string(r.status) << " (" << r.solver.dump() << ")";
   EXPECT_EQ(r.order, order);
   EXPECT_EQ(r.passage_times.size(), order.size());
-  EXPECT_EQ(r.trajectory.size(), static_cast<std::size_t>(options.samples));
+  // Samples chosen from the mesh: at least 4001, at least 16 per shortest segment.
+  EXPECT_GE(r.trajectory.size(), 4001u);
+  EXPECT_EQ(r.solver["mesh"]["outcome"], "met") << r.solver["mesh"].dump();
 
   const VerifyReport rep = verify_result(r, VerifyOptions{});
   for (const auto& f : rep.failures) ADD_FAILURE() << "verify: " << f;
@@ -95,10 +97,11 @@ Result solve(const Instance& in, int segments = 4, int samples = 2001) {
   FixedOrderOptions options;
   options.segments = segments;
   options.samples = samples;
+  options.mesh.refine = false;  // the uniform mesh itself is under study
   return solve_fixed_order(in, identity_order(in), options);
 }
 
-TEST(FixedOrderSolve, OneWaypointConvergesUnderMeshRefinement) {
+TEST(FixedOrderSolve, OneWaypointConvergesOnFinerUniformMeshes) {
   // Measured (replay with 20001 torque samples):
   //   S =  1: energy 30.4773073961, replay miss 9.4e-3 m
   //   S =  2: energy 30.8250656728, replay miss 2.0e-4 m

@@ -60,6 +60,7 @@ Action register_baseline(CLI::App& root) {
   cmd->add_option("--time-limit", o.time_limit_s, "Wall-clock limit for the whole run [s] (0: none)")
       ->capture_default_str();
   cmd->add_option("--segments", o.solve.segments, "Collocation segments per phase")->capture_default_str();
+  add_mesh_options(cmd, o.solve.mesh);
   cmd->add_option("--memory-limit", args->memory_limit_mib, "Memory for the min-turn table [MiB]")
       ->capture_default_str();
   cmd->add_option("--progress-interval", o.progress_interval_s, "Seconds between progress lines (exhaustive)")

@@ -56,6 +56,7 @@ Action register_bnb(CLI::App& root) {
   cmd->add_option("--node-limit", o.node_limit, "Nodes processed (0: none)")->capture_default_str();
   cmd->add_option("--jobs", o.jobs, "Worker processes solving relaxations and orders")->capture_default_str();
   cmd->add_option("--segments", o.setup.segments, "Collocation segments per phase")->capture_default_str();
+  add_mesh_options(cmd, o.mesh);
   cmd->add_option("--log-interval", o.log_interval_s, "Seconds between progress lines")->capture_default_str();
   cmd->add_option("--seed", o.multistart.candidates.seed, "Seed of the multi-start incumbent")->capture_default_str();
   cmd->add_option("--out", args->out, "Write the result JSON here (also on a time limit or SIGINT)");

@@ -71,6 +71,7 @@ Action register_bonmin(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--node-limit", o.node_limit, "Bonmin's node limit (0: none)")->capture_default_str();
   cmd->add_option("--segments", o.setup.segments, "Collocation segments per phase")->capture_default_str();
+  add_mesh_options(cmd, o.mesh);
   cmd->add_option("--start-order", args->start_order,
                   "Order (e.g. 3,1,2 or reference:NAME) whose spline guess starts the root NLP (default: ascending ids)");
   cmd->add_option("--out", args->out, "Write the result JSON here (also on a time limit or SIGINT)");

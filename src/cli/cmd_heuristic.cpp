@@ -61,6 +61,7 @@ Action register_heuristic(CLI::App& root) {
   cmd->add_option("--time-limit", o.time_limit_s, "Wall-clock limit for the whole run [s] (0: none)")
       ->capture_default_str();
   cmd->add_option("--segments", o.solve.segments, "Collocation segments per phase")->capture_default_str();
+  add_mesh_options(cmd, o.solve.mesh);
   cmd->add_flag("--surrogate-guess", o.surrogate_guess,
                 "Start the multi-start's NLPs from the surrogate's durations (beyond the paper; fewer iterations)");
   cmd->add_flag("--improve,!--paper-only", args->improve_on,

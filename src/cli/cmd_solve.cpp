@@ -24,7 +24,9 @@ void print_summary(const Result& r) {
   std::printf("passage times:");
   for (double t : r.passage_times) std::printf(" %.4f", t);
   std::printf("%s\n", r.passage_times.empty() ? " none" : "");
-  std::printf("iterations:    %d\n", r.solver.value("iterations", 0));
+  std::printf("iterations:    %d (%d NLP solve%s)\n", r.solver.value("iterations", 0), r.nlp_solves,
+              r.nlp_solves == 1 ? "" : "s");
+  if (r.solver.contains("mesh")) std::printf("mesh:          %s\n", describe_mesh(r.solver["mesh"]).c_str());
   std::printf("wall time:     %.3f s\n", r.wall_time_s);
 }
 }  // namespace
@@ -39,7 +41,9 @@ Action register_solve(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--time-limit", args->options.nlp.time_limit_s, "Wall-clock limit in seconds (0: none)")
       ->capture_default_str();
-  cmd->add_option("--samples", args->options.samples, "Trajectory samples in the result")->capture_default_str();
+  cmd->add_option("--samples", args->options.samples, "Trajectory samples in the result (0: from the mesh)")
+      ->capture_default_str();
+  add_mesh_options(cmd, args->options.mesh);
   cmd->add_option("--min-phase", args->options.min_phase_duration, "Shortest time between two visits [s]")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Write the result JSON here");
