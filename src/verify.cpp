@@ -31,8 +31,9 @@ bool all_finite(const std::vector<double>& values) {
 void check_options(const VerifyOptions& options) {
   if (options.substeps < 1)
     throw InputError("verify: substeps must be at least 1, got " + std::to_string(options.substeps));
-  const double tolerances[] = {options.waypoint_tolerance, options.goal_tolerance,
-                               options.final_speed_tolerance, options.energy_relative_tolerance};
+  const double tolerances[] = {options.waypoint_tolerance,        options.goal_tolerance,
+                               options.final_speed_tolerance,     options.energy_relative_tolerance,
+                               options.junction_angle_tolerance,  options.junction_speed_tolerance};
   for (double tol : tolerances)
     if (!(tol >= 0.0)) throw InputError("verify: tolerances must be non-negative numbers");
 }
@@ -100,38 +101,30 @@ const Waypoint& waypoint_with_id(const Instance& instance, int id) {
   throw InputError("verify: unknown waypoint id " + std::to_string(id));  // checked before
 }
 
-// Replays the torque samples from rest at the start configuration. Within one sample
-// interval the torque is linear in time, so RK4 sees a smooth right-hand side as long as
-// no step crosses a sample time; steps are also cut at every passage time, so the state
-// there is integrated, not interpolated.
+// Integrates the state under the torque samples. Within one sample interval the torque is
+// linear in time, so RK4 sees a smooth right-hand side as long as no step crosses a sample
+// time: every stretch is cut at the sample times, and each piece of a sample interval gets
+// `substeps` steps. Stretches end at passage times, so the state there is integrated, not
+// interpolated.
 class Replay {
  public:
   Replay(const RobotModel& model, const SampledTrajectory& traj, int substeps)
       : model_(model), traj_(traj), substeps_(substeps) {}
 
-  // Returns the state at every time in `stop_times` (non-decreasing, inside the sample
-  // range) and, as the last element, the state at the final sample.
-  std::vector<State> run(const State& start, const std::vector<double>& stop_times) const {
-    std::vector<State> states;
-    states.reserve(stop_times.size() + 1);
-    State x = start;
-    std::size_t next_stop = 0;
-    for (std::size_t i = 0; i + 1 < traj_.size(); ++i) {
-      double piece_start = traj_.t[i];
-      const double interval_end = traj_.t[i + 1];
-      while (next_stop < stop_times.size() && stop_times[next_stop] <= interval_end) {
-        const double stop = stop_times[next_stop];
-        if (stop > piece_start) {
-          x = integrate(x, i, piece_start, stop);
-          piece_start = stop;
-        }
-        states.push_back(x);
-        ++next_stop;
-      }
-      if (interval_end > piece_start) x = integrate(x, i, piece_start, interval_end);
+  // The state at time `to` of the motion that is in state `x` at time `from`; both inside
+  // the sample range, from <= to.
+  State advance(State x, double from, double to) const {
+    if (!(to > from)) return x;
+    const std::size_t n = traj_.size();
+    // The interval with t[i] <= from < t[i + 1] (the last one when from is at its end).
+    std::size_t i = static_cast<std::size_t>(std::upper_bound(traj_.t.begin(), traj_.t.end(), from) - traj_.t.begin());
+    i = std::clamp<std::size_t>(i, 1, n - 1) - 1;
+    for (; from < to && i + 1 < n; ++i) {
+      const double piece_end = std::min(traj_.t[i + 1], to);
+      if (piece_end > from) x = integrate(x, i, from, piece_end);
+      from = std::max(from, piece_end);
     }
-    states.push_back(x);
-    return states;
+    return x;
   }
 
  private:
@@ -173,6 +166,64 @@ class Replay {
   int substeps_;
 };
 
+// The replayed states one replay yields: at every passage time, and at t_final.
+struct ReplayedStates {
+  std::vector<State> at_visits;
+  State at_final{};
+  // Per-phase replay only: the result's own state at every passage time, where the next
+  // phase starts.
+  std::vector<State> phase_starts;
+};
+
+// One replay from the start at rest over the whole horizon.
+ReplayedStates replay_open_loop(const Replay& replay, const State& rest, double t_begin,
+                                const std::vector<double>& stop_times, double t_end) {
+  ReplayedStates out;
+  State x = rest;
+  double t = t_begin;
+  for (double stop : stop_times) {
+    x = replay.advance(x, t, stop);
+    out.at_visits.push_back(x);
+    t = stop;
+  }
+  out.at_final = replay.advance(x, t, t_end);
+  return out;
+}
+
+// Multiple shooting: phase k starts from the result's own state at t_{k-1} (the first from
+// the start at rest), so what a phase misses is that phase's doing, not drift carried in
+// from the phases before.
+ReplayedStates replay_per_phase(const Replay& replay, const SampledTrajectory& traj, const RobotModel& model,
+                                const State& rest, double t_begin, const std::vector<double>& stop_times,
+                                double t_end) {
+  ReplayedStates out;
+  State x = rest;
+  double t = t_begin;
+  for (double stop : stop_times) {
+    out.at_visits.push_back(replay.advance(x, t, stop));
+    x = sampled_state_at(traj, model, stop);
+    out.phase_starts.push_back(x);
+    t = stop;
+  }
+  out.at_final = replay.advance(x, t, t_end);
+  return out;
+}
+
+// What one replay says about the visits, the goal and the final speed.
+struct Figures {
+  std::vector<double> waypoint_miss;
+  double max_waypoint_miss = 0.0;
+  int worst_waypoint_id = -1;
+  std::size_t worst_visit = 0;  // index into the order
+  double goal_miss = 0.0;
+  double final_speed = 0.0;
+  // Per-phase replay only: how far the end of each phase's replay lands from the state
+  // the next phase starts from (the result's own), largest over the passage times.
+  double angle_defect = 0.0;  // max |q_j| difference [rad]
+  double speed_defect = 0.0;  // max |qd_j| difference [rad/s]
+  std::size_t angle_defect_visit = 0, speed_defect_visit = 0;  // indices into the order
+};
+
 double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 
 double trapezoid_energy(const SampledTrajectory& traj) {
@@ -188,7 +239,85 @@ double trapezoid_energy(const SampledTrajectory& traj) {
 // Written as !(value <= tolerance) so that a NaN from a diverged replay also fails.
 bool exceeds(double value, double tolerance) { return !(value <= tolerance); }
 
+Figures judge(const RobotModel& model, const Result& result, const ReplayedStates& states) {
+  Figures f;
+  for (std::size_t k = 0; k < result.order.size(); ++k) {
+    const Vec2 p = model.forward_kinematics({states.at_visits[k][0], states.at_visits[k][1]});
+    const double miss = distance(p, waypoint_with_id(result.instance, result.order[k]).p);
+    f.waypoint_miss.push_back(miss);
+    // Also taken when the miss is NaN, so a diverged replay names a waypoint.
+    if (f.worst_waypoint_id < 0 || !(miss <= f.max_waypoint_miss)) {
+      f.max_waypoint_miss = miss;
+      f.worst_waypoint_id = result.order[k];
+      f.worst_visit = k;
+    }
+  }
+  for (std::size_t k = 0; k < states.phase_starts.size(); ++k) {
+    const State& end = states.at_visits[k];
+    const State& next = states.phase_starts[k];
+    const double angle = std::max(std::abs(end[0] - next[0]), std::abs(end[1] - next[1]));
+    const double speed = std::max(std::abs(end[2] - next[2]), std::abs(end[3] - next[3]));
+    if (k == 0 || !(angle <= f.angle_defect)) {
+      f.angle_defect = angle;
+      f.angle_defect_visit = k;
+    }
+    if (k == 0 || !(speed <= f.speed_defect)) {
+      f.speed_defect = speed;
+      f.speed_defect_visit = k;
+    }
+  }
+  const State& x = states.at_final;
+  f.goal_miss = distance(model.forward_kinematics({x[0], x[1]}), result.instance.goal);
+  f.final_speed = std::max(std::abs(x[2]), std::abs(x[3]));
+  return f;
+}
+
 }  // namespace
+
+const char* to_string(ReplayMode mode) {
+  switch (mode) {
+    case ReplayMode::PerPhase: return "per-phase";
+    case ReplayMode::OpenLoop: return "open-loop";
+  }
+  return "?";
+}
+
+ReplayMode replay_mode_from_string(const std::string& name) {
+  if (name == "per-phase") return ReplayMode::PerPhase;
+  if (name == "open-loop") return ReplayMode::OpenLoop;
+  throw InputError("the replay must be 'per-phase' or 'open-loop', got '" + name + "'");
+}
+
+std::array<double, 4> sampled_state_at(const SampledTrajectory& traj, const RobotModel& model, double t) {
+  const std::size_t n = traj.size();
+  if (n < 2) throw InputError("verify: interpolating a state needs at least 2 samples");
+  t = std::clamp(t, traj.t.front(), traj.t.back());
+  std::size_t i = static_cast<std::size_t>(std::upper_bound(traj.t.begin(), traj.t.end(), t) - traj.t.begin());
+  i = std::clamp<std::size_t>(i, 1, n - 1) - 1;  // t[i] <= t <= t[i + 1]
+  const double h = traj.t[i + 1] - traj.t[i];
+  const double s = (t - traj.t[i]) / h;
+  // Cubic Hermite basis on [0, 1]: values at both ends (h00, h01) and slopes (h10, h11).
+  const double h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s);
+  const double h10 = s * (1.0 - s) * (1.0 - s);
+  const double h01 = s * s * (3.0 - 2.0 * s);
+  const double h11 = s * s * (s - 1.0);
+  // The samples carry no acceleration; the torque sample gives it through the model, so
+  // the slope of dq comes from the same dynamics the replay integrates. Where the torque
+  // jumps (at a passage time between two samples) the two ends' accelerations belong to
+  // different phases and dq has a kink; the error is then O(dt * jump), no worse than the
+  // replay's own linear torque interpolation across that interval.
+  const Vec2 a0 = model.forward_dynamics({traj.q1[i], traj.q2[i]}, {traj.dq1[i], traj.dq2[i]},
+                                         {traj.tau1[i], traj.tau2[i]});
+  const Vec2 a1 = model.forward_dynamics({traj.q1[i + 1], traj.q2[i + 1]}, {traj.dq1[i + 1], traj.dq2[i + 1]},
+                                         {traj.tau1[i + 1], traj.tau2[i + 1]});
+  const auto hermite = [&](double v0, double slope0, double v1, double slope1) {
+    return h00 * v0 + h * h10 * slope0 + h01 * v1 + h * h11 * slope1;
+  };
+  return {hermite(traj.q1[i], traj.dq1[i], traj.q1[i + 1], traj.dq1[i + 1]),
+          hermite(traj.q2[i], traj.dq2[i], traj.q2[i + 1], traj.dq2[i + 1]),
+          hermite(traj.dq1[i], a0[0], traj.dq1[i + 1], a1[0]),
+          hermite(traj.dq2[i], a0[1], traj.dq2[i + 1], a1[1])};
+}
 
 VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
   check_options(options);
@@ -201,29 +330,46 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
   if (!q0)
     throw InputError(format("verify: start point (%.12g, %.12g) is out of the arm's reach",
                             instance.start[0], instance.start[1]));
+  const State rest{(*q0)[0], (*q0)[1], 0.0, 0.0};
 
   // Passage times within the 1e-9 slack of the ends are moved onto the sampled range.
   std::vector<double> stop_times = result.passage_times;
   for (double& tk : stop_times) tk = std::clamp(tk, traj.t.front(), traj.t.back());
 
+  // The open-loop replay runs in either mode (it costs about as much as the per-phase one,
+  // a few 1e5 model evaluations): judged or not, its drift is worth reading.
   const Replay replay(model, traj, options.substeps);
-  const std::vector<State> states = replay.run({(*q0)[0], (*q0)[1], 0.0, 0.0}, stop_times);
+  const Figures open_loop =
+      judge(model, result, replay_open_loop(replay, rest, traj.t.front(), stop_times, traj.t.back()));
+  const Figures judged =
+      options.replay == ReplayMode::PerPhase
+          ? judge(model, result, replay_per_phase(replay, traj, model, rest, traj.t.front(), stop_times, traj.t.back()))
+          : open_loop;
 
   VerifyReport report;
   report.options = options;
-  for (std::size_t k = 0; k < result.order.size(); ++k) {
-    const Vec2 p = model.forward_kinematics({states[k][0], states[k][1]});
-    const double miss = distance(p, waypoint_with_id(instance, result.order[k]).p);
-    report.waypoint_miss.push_back(miss);
-    // Also taken when the miss is NaN, so a diverged replay names a waypoint.
-    if (report.worst_waypoint_id < 0 || !(miss <= report.max_waypoint_miss)) {
-      report.max_waypoint_miss = miss;
-      report.worst_waypoint_id = result.order[k];
-    }
+  report.replay = options.replay;
+  const bool any_visit = !result.order.empty();
+  report.max_waypoint_miss = judged.max_waypoint_miss;
+  report.worst_waypoint_id = judged.worst_waypoint_id;
+  report.worst_waypoint_visit = any_visit ? static_cast<int>(judged.worst_visit) + 1 : 0;
+  report.worst_waypoint_time = any_visit ? result.passage_times[judged.worst_visit] : 0.0;
+  report.waypoint_miss = judged.waypoint_miss;
+  report.goal_miss = judged.goal_miss;
+  report.final_speed = judged.final_speed;
+  if (options.replay == ReplayMode::PerPhase && any_visit) {
+    report.junction_angle_defect = judged.angle_defect;
+    report.junction_angle_defect_visit = static_cast<int>(judged.angle_defect_visit) + 1;
+    report.junction_speed_defect = judged.speed_defect;
+    report.junction_speed_defect_visit = static_cast<int>(judged.speed_defect_visit) + 1;
   }
-  const State& final_state = states.back();
-  report.goal_miss = distance(model.forward_kinematics({final_state[0], final_state[1]}), instance.goal);
-  report.final_speed = std::max(std::abs(final_state[2]), std::abs(final_state[3]));
+  report.open_loop_max_waypoint_miss = open_loop.max_waypoint_miss;
+  report.open_loop_worst_waypoint_id = open_loop.worst_waypoint_id;
+  report.open_loop_worst_waypoint_visit = any_visit ? static_cast<int>(open_loop.worst_visit) + 1 : 0;
+  report.open_loop_worst_waypoint_time = any_visit ? result.passage_times[open_loop.worst_visit] : 0.0;
+  report.open_loop_waypoint_miss = open_loop.waypoint_miss;
+  report.open_loop_goal_miss = open_loop.goal_miss;
+  report.open_loop_final_speed = open_loop.final_speed;
 
   report.energy_reported = result.energy;
   report.energy_recomputed = trapezoid_energy(traj);
@@ -233,26 +379,44 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
   report.energy_relative_error =
       report.energy_reported != 0.0 ? energy_error / std::abs(report.energy_reported) : energy_error;
 
+  // Says which replay a judged figure comes from, so a failure reads right in either mode.
+  const char* replay_words = options.replay == ReplayMode::PerPhase
+                                 ? "per-phase replay, from the result's state at the phase start"
+                                 : "open-loop replay, from the start at rest";
   if (exceeds(report.max_waypoint_miss, options.waypoint_tolerance)) {
     std::size_t over = 0;
-    std::size_t worst_visit = 0;
-    for (std::size_t k = 0; k < report.waypoint_miss.size(); ++k) {
-      if (exceeds(report.waypoint_miss[k], options.waypoint_tolerance)) ++over;
-      if (result.order[k] == report.worst_waypoint_id) worst_visit = k;
-    }
+    for (double miss : report.waypoint_miss)
+      if (exceeds(miss, options.waypoint_tolerance)) ++over;
     report.failures.push_back(format(
-        "Waypoint %d (visit %zu) is missed by %.3g m at t = %.6g s, above the tolerance %.3g m "
+        "Waypoint %d (visit %d) is missed by %.3g m at t = %.6g s (%s), above the tolerance %.3g m "
         "(%zu of %zu visits over tolerance).",
-        report.worst_waypoint_id, worst_visit + 1, report.max_waypoint_miss,
-        result.passage_times[worst_visit], options.waypoint_tolerance, over,
-        report.waypoint_miss.size()));
+        report.worst_waypoint_id, report.worst_waypoint_visit, report.max_waypoint_miss,
+        report.worst_waypoint_time, replay_words, options.waypoint_tolerance, over, report.waypoint_miss.size()));
   }
   if (exceeds(report.goal_miss, options.goal_tolerance))
-    report.failures.push_back(format("The goal is missed by %.3g m at t_final, above the tolerance %.3g m.",
-                                     report.goal_miss, options.goal_tolerance));
+    report.failures.push_back(format("The goal is missed by %.3g m at t_final (%s), above the tolerance %.3g m.",
+                                     report.goal_miss, replay_words, options.goal_tolerance));
   if (exceeds(report.final_speed, options.final_speed_tolerance))
-    report.failures.push_back(format("The final joint speed is %.3g rad/s, above the tolerance %.3g rad/s.",
-                                     report.final_speed, options.final_speed_tolerance));
+    report.failures.push_back(format("The final joint speed is %.3g rad/s (%s), above the tolerance %.3g rad/s.",
+                                     report.final_speed, replay_words, options.final_speed_tolerance));
+  // Small per-phase misses alone do not make one motion: a result whose state jumps at a
+  // waypoint would pass them, so the gaps where the phases join are judged as well.
+  if (exceeds(report.junction_angle_defect, options.junction_angle_tolerance)) {
+    const std::size_t k = static_cast<std::size_t>(report.junction_angle_defect_visit - 1);
+    report.failures.push_back(format(
+        "At waypoint %d (visit %d, t = %.6g s) the replay of the phase ending there is %.3g rad from the "
+        "result's own joint angles, where the next phase starts, above the tolerance %.3g rad.",
+        result.order[k], report.junction_angle_defect_visit, result.passage_times[k],
+        report.junction_angle_defect, options.junction_angle_tolerance));
+  }
+  if (exceeds(report.junction_speed_defect, options.junction_speed_tolerance)) {
+    const std::size_t k = static_cast<std::size_t>(report.junction_speed_defect_visit - 1);
+    report.failures.push_back(format(
+        "At waypoint %d (visit %d, t = %.6g s) the replay of the phase ending there is %.3g rad/s from the "
+        "result's own joint speeds, where the next phase starts, above the tolerance %.3g rad/s.",
+        result.order[k], report.junction_speed_defect_visit, result.passage_times[k],
+        report.junction_speed_defect, options.junction_speed_tolerance));
+  }
   if (exceeds(report.energy_relative_error, options.energy_relative_tolerance))
     report.failures.push_back(format(
         "The energy recomputed from the torque samples, %.9g, differs from the reported %.9g "
@@ -268,11 +432,25 @@ nlohmann::json verify_report_to_json(const VerifyReport& report) {
   return {
       {"passed", report.passed},
       {"failures", report.failures},
+      {"replay", to_string(report.replay)},
       {"max_waypoint_miss", report.max_waypoint_miss},
       {"worst_waypoint_id", report.worst_waypoint_id},
+      {"worst_waypoint_visit", report.worst_waypoint_visit},
+      {"worst_waypoint_time", report.worst_waypoint_time},
       {"waypoint_miss", report.waypoint_miss},
       {"goal_miss", report.goal_miss},
       {"final_speed", report.final_speed},
+      {"junction_angle_defect", report.junction_angle_defect},
+      {"junction_angle_defect_visit", report.junction_angle_defect_visit},
+      {"junction_speed_defect", report.junction_speed_defect},
+      {"junction_speed_defect_visit", report.junction_speed_defect_visit},
+      {"open_loop_max_waypoint_miss", report.open_loop_max_waypoint_miss},
+      {"open_loop_worst_waypoint_id", report.open_loop_worst_waypoint_id},
+      {"open_loop_worst_waypoint_visit", report.open_loop_worst_waypoint_visit},
+      {"open_loop_worst_waypoint_time", report.open_loop_worst_waypoint_time},
+      {"open_loop_waypoint_miss", report.open_loop_waypoint_miss},
+      {"open_loop_goal_miss", report.open_loop_goal_miss},
+      {"open_loop_final_speed", report.open_loop_final_speed},
       {"energy_reported", report.energy_reported},
       {"energy_recomputed", report.energy_recomputed},
       {"energy_relative_error", report.energy_relative_error},
@@ -281,6 +459,8 @@ nlohmann::json verify_report_to_json(const VerifyReport& report) {
         {"goal_tolerance", report.options.goal_tolerance},
         {"final_speed_tolerance", report.options.final_speed_tolerance},
         {"energy_relative_tolerance", report.options.energy_relative_tolerance},
+        {"junction_angle_tolerance", report.options.junction_angle_tolerance},
+        {"junction_speed_tolerance", report.options.junction_speed_tolerance},
         {"substeps", report.options.substeps}}},
   };
 }

@@ -1,31 +1,79 @@
 #pragma once
 // An independent check of a result: the reported torque samples are replayed through the
-// forward dynamics with a classical Runge-Kutta integrator from the start state. Shares
-// nothing with the collocation code (only the robot model and the result reader).
+// forward dynamics with a classical Runge-Kutta integrator. Shares nothing with the
+// collocation code (only the robot model and the result reader).
+//
+// Two replays are run. The judged one (by default) is per phase, as in multiple shooting:
+// phase k runs from passage time t_{k-1} to t_k, the first from the start at rest, every
+// other from the result's own state at t_{k-1}. The open-loop replay runs the whole
+// horizon from the start at rest; a free arm carries every small error (torque
+// interpolation, integration) on and lets it grow, so on long horizons it drifts far from
+// a trajectory each phase reproduces well (100 random waypoints, t_final 33.5 s, 4001
+// samples: 1.9 cm open loop, 0.16 mm per phase). It is reported as information.
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "result.hpp"
+#include "robot_model.hpp"
 
 namespace multigoal {
+
+enum class ReplayMode {
+  PerPhase,  // each phase from the result's own state at its start (default)
+  OpenLoop,  // one replay from the start at rest over the whole horizon
+};
+
+const char* to_string(ReplayMode mode);  // "per-phase", "open-loop"
+// Throws InputError for anything but the two names above.
+ReplayMode replay_mode_from_string(const std::string& name);
 
 struct VerifyOptions {
   double waypoint_tolerance = 1e-3;       // [m], largest miss at the passage times
   double goal_tolerance = 1e-3;           // [m], end-effector miss at t_final
   double final_speed_tolerance = 1e-2;    // [rad/s], largest |qd| at t_final
   double energy_relative_tolerance = 1e-2;  // |E_replayed - E_reported| / E_reported
+  // Per-phase replay only: the largest gap, at a passage time, between the end of that
+  // phase's replay and the result's own state the next phase starts from.
+  double junction_angle_tolerance = 1e-3;  // [rad], max_j |q_j gap|
+  double junction_speed_tolerance = 1e-2;  // [rad/s], max_j |qd_j gap|
   int substeps = 4;                       // RK4 steps per torque sample interval
+  // The replay the waypoint, goal and final-speed tolerances judge.
+  ReplayMode replay = ReplayMode::PerPhase;
 };
 
 struct VerifyReport {
+  ReplayMode replay = ReplayMode::PerPhase;  // the replay the figures below come from
   double max_waypoint_miss = 0.0;   // [m]
-  int worst_waypoint_id = -1;
+  int worst_waypoint_id = -1;       // -1 when there are no waypoints
+  int worst_waypoint_visit = 0;     // 1-based position of that waypoint in the order; 0: none
+  double worst_waypoint_time = 0.0;  // its passage time [s]
   std::vector<double> waypoint_miss;  // per visit, in visit order [m]
   double goal_miss = 0.0;           // [m]
   double final_speed = 0.0;         // max(|qd1|, |qd2|) at t_final [rad/s]
+
+  // Per-phase replay only (0 in open-loop mode): at each passage time, the gap between the
+  // end of that phase's replay and the result's own state the next phase starts from.
+  // Small misses say each phase's torques take the arm where the result says it goes;
+  // small gaps say the phases join into one motion (without them a result whose state
+  // jumps at a waypoint would pass).
+  double junction_angle_defect = 0.0;   // largest max_j |q_j gap| [rad]
+  int junction_angle_defect_visit = 0;  // 1-based visit at whose passage time; 0: none
+  double junction_speed_defect = 0.0;   // largest max_j |qd_j gap| [rad/s]
+  int junction_speed_defect_visit = 0;
+
+  // The open-loop replay's figures, whatever `replay` is; not judged in per-phase mode.
+  double open_loop_max_waypoint_miss = 0.0;
+  int open_loop_worst_waypoint_id = -1;
+  int open_loop_worst_waypoint_visit = 0;
+  double open_loop_worst_waypoint_time = 0.0;
+  std::vector<double> open_loop_waypoint_miss;
+  double open_loop_goal_miss = 0.0;
+  double open_loop_final_speed = 0.0;
+
   double energy_reported = 0.0;
   double energy_recomputed = 0.0;   // trapezoidal integral of the torque samples
   double energy_relative_error = 0.0;
@@ -37,5 +85,13 @@ struct VerifyReport {
 // Throws InputError when the result has no trajectory or an inconsistent one.
 VerifyReport verify_result(const Result& result, const VerifyOptions& options);
 nlohmann::json verify_report_to_json(const VerifyReport& report);
+
+// The result's own state (q1, q2, qd1, qd2) at time t (clamped to the sample range), where
+// a per-phase replay starts. Cubic Hermite between the two neighbouring samples: dq is the
+// slope of q, and the acceleration from the forward dynamics of each sample's (q, dq, tau)
+// is the slope of dq. On a smooth motion that errs by O(dt^4), where linear interpolation
+// errs by O(dt^2) (dt^2/8 times the curvature).
+// Expects a trajectory verify_result would accept (at least 2 samples, t increasing).
+std::array<double, 4> sampled_state_at(const SampledTrajectory& traj, const RobotModel& model, double t);
 
 }  // namespace multigoal
