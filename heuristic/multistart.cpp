@@ -141,11 +141,18 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
       c["status"] = to_string(Status::TimeLimit);
       c["failure"] = o.reply["skipped"];
     } else {
-      ++solves;
       Result r = result_from_json(o.reply);
+      solves += r.nlp_solves;
       c["status"] = to_string(r.status);
       c["energy"] = has_solution(r.status) ? nlohmann::json(r.energy) : nlohmann::json(nullptr);
       c["iterations"] = r.solver.value("iterations", 0);
+      // The energy on the first (uniform) mesh, before refinement: how the candidates would
+      // have ranked without it (README, "Mesh refinement").
+      const nlohmann::json passes = r.solver.value("mesh", nlohmann::json::object()).value("passes", nlohmann::json::array());
+      if (!passes.empty()) {
+        c["first_pass_energy"] = passes[0]["energy"];
+        c["mesh_passes"] = passes.size();
+      }
       c["solve_time_s"] = r.wall_time_s;
       if (has_solution(r.status) && (best_rank < 0 || r.energy < best.energy)) {
         best = std::move(r);

@@ -79,7 +79,7 @@ std::vector<int> refined_segment_counts(const std::vector<int>& segments, const 
   if (segments.size() != ratios.size()) throw std::invalid_argument("refined_segment_counts: one ratio per phase");
   std::vector<int> next = segments;
   for (std::size_t p = 0; p < segments.size(); ++p) {
-    if (!(ratios[p] > 1.0)) continue;  // a NaN ratio refines too: it is not a met tolerance
+    if (ratios[p] <= 1.0) continue;  // a NaN ratio refines too: it is not a met tolerance
     const double factor = std::isfinite(ratios[p]) ? std::pow(kSafety * ratios[p], 1.0 / kEstimateOrder) : 4.0;
     const int wanted = static_cast<int>(std::ceil(segments[p] * std::min(factor, 4.0)));
     next[p] = std::min(max_segments, std::max(segments[p] + 1, wanted));
