@@ -168,8 +168,11 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
           if (has_solution(r.status)) {
             r.energy = o->reply["energy"].get<double>();
             r.evaluated = true;
-            const bool better = b.best < 0 || r.energy < b.records[b.best].energy ||
-                                (r.energy == b.records[b.best].energy && index < b.best);
+            // Accurate before inaccurate (mesh not refined to tolerance), then energy, then index.
+            const auto& held = b.best < 0 ? r : b.records[b.best];
+            const bool better = b.best < 0 || (is_accurate(r.status) && !is_accurate(held.status)) ||
+                                (is_accurate(r.status) == is_accurate(held.status) &&
+                                 (r.energy < held.energy || (r.energy == held.energy && index < b.best)));
             if (better) {
               b.best = index;
               b.best_result.reset();

@@ -550,7 +550,9 @@ class Search {
     const json& r = o.reply.at("result");
     const Status status = status_from_string(r.value("status", "not_run"));
     if (status == Status::TimeLimit || status == Status::Interrupted) return std::nullopt;
-    if (!has_solution(status) || !o.reply.contains("point")) {
+    // An order whose mesh could not be refined to tolerance has no trustworthy energy to
+    // compare: it is not taken, like a failed solve.
+    if (!is_accurate(status) || !o.reply.contains("point")) {
       cache_[order] = std::numeric_limits<double>::quiet_NaN();
       return std::nullopt;
     }

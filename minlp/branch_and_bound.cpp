@@ -260,7 +260,8 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   Stop stop = Stop::None;
 
   auto offer = [&](Result&& r, const std::vector<int>& ids, const std::string& source) {
-    if (!has_solution(r.status) || r.energy >= incumbent_energy) return;
+    // Only an energy on a mesh that met its tolerance may become the incumbent.
+    if (!is_accurate(r.status) || r.energy >= incumbent_energy) return;
     incumbent_energy = r.energy;
     incumbent = std::move(r);
     have_incumbent = true;

@@ -231,10 +231,10 @@ ReportData build_report_data(const std::vector<std::string>& files, const Verify
         data.notes.push_back(name + " / " + label + ": " + e.verify_note + " (" + e.file + ")");
       inst.entries.push_back(std::move(e));
     }
-    // best known energy: lowest among the verified solutions
+    // best known energy: lowest among the verified solutions whose mesh met its tolerance
     for (int i = 0; i < static_cast<int>(inst.entries.size()); ++i) {
       const auto& e = inst.entries[i];
-      if (!e.verified) continue;
+      if (!e.verified || !is_accurate(e.result.status)) continue;
       if (inst.best_entry < 0 || e.result.energy < inst.entries[inst.best_entry].result.energy) inst.best_entry = i;
     }
     if (inst.best_entry >= 0) {

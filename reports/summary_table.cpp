@@ -13,7 +13,7 @@ namespace {
 std::map<std::string, double> best_energy_by_instance(const std::vector<SummaryRow>& rows) {
   std::map<std::string, double> best;
   for (const auto& row : rows) {
-    if (!has_solution(row.result.status) || !row.verified) continue;
+    if (!is_accurate(row.result.status) || !row.verified) continue;
     auto [it, fresh] = best.try_emplace(row.result.instance.name, row.result.energy);
     if (!fresh) it->second = std::min(it->second, row.result.energy);
   }

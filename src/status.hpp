@@ -29,5 +29,9 @@ Status status_from_string(const std::string& name);
 inline bool has_solution(Status s) {
   return s == Status::Optimal || s == Status::Acceptable || s == Status::Inaccurate;
 }
+// Whether the energy can be trusted too: a solution on a mesh that met its tolerance (or
+// one solved with refinement off, which says so in solver.mesh). Best-known energies and
+// gaps are taken over these only.
+inline bool is_accurate(Status s) { return s == Status::Optimal || s == Status::Acceptable; }
 
 }  // namespace multigoal

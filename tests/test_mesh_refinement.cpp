@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -173,4 +176,26 @@ TEST(MeshRefinement, PaperOrdersNeedAtMostOneExtraSolve) {
     EXPECT_EQ(r.status, Status::Optimal) << name;
     EXPECT_LE(r.nlp_solves, 2) << name << ": " << r.solver["mesh"].dump();
   }
+}
+
+TEST(MeshRefinement, CommandLineAndSummarySayInaccurate) {
+  const auto dir = std::filesystem::temp_directory_path() / ("mg-mesh-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string in = test_support::quote(fixture("fast-5.json"));
+  const std::string capped = (dir / "capped.json").string(), refined = (dir / "refined.json").string();
+  const auto a = test_support::run_multigoal(
+      dir, "solve " + in + " --order 2,3,1,4,5 --mesh-max-passes 1 --out " + test_support::quote(capped));
+  EXPECT_EQ(a.code, 0) << a.err;  // a trajectory, with a warning
+  EXPECT_NE(a.out.find("inaccurate"), std::string::npos) << a.out;
+  EXPECT_NE(a.err.find("NOT met"), std::string::npos) << a.err;
+  EXPECT_EQ(nlohmann::json::parse(test_support::read_text(capped))["status"], "inaccurate");
+  const auto b = test_support::run_multigoal(
+      dir, "solve " + in + " --order 2,3,1,4,5 --out " + test_support::quote(refined));
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.out.find("status:        optimal"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("met after"), std::string::npos) << b.out;
+  const auto s = test_support::run_multigoal(
+      dir, "summary " + test_support::quote(capped) + " " + test_support::quote(refined));
+  EXPECT_NE(s.out.find("| inaccurate |"), std::string::npos) << s.out;
+  std::filesystem::remove_all(dir);
 }

@@ -60,6 +60,9 @@ Action register_solve(CLI::App& root) {
     if (!args->quiet) print_summary(r);
     if (!has_solution(r.status))
       std::cerr << "multigoal solve: no solution: " << to_string(r.status) << '\n';
+    else if (r.status == Status::Inaccurate)
+      std::cerr << "multigoal solve: inaccurate: the energy is not to be trusted, mesh "
+                << describe_mesh(r.solver["mesh"]) << '\n';
     return exit_code(r.status);
   };
 }
