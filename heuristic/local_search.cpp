@@ -44,12 +44,14 @@ NlpPoint point_from_json(const json& j) {
   return p;
 }
 
-// A solved order: its energy, Ipopt's primal-dual point and the worker's result (with
-// kWorkerSamples samples).
+// A solved order: its energy, Ipopt's primal-dual point of the first (uniform) pass, the
+// primal point of the last pass (on the refined mesh of result.solver.mesh.segments) and the
+// worker's result (with kWorkerSamples samples).
 struct Solution {
   Order order;
   double energy = 0.0;
   NlpPoint point;
+  std::vector<double> final_x;
   json result;
 };
 
@@ -201,9 +203,13 @@ WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOpti
       have_start = true;
     }
     NlpPoint solution;
-    const Result r = solve_fixed_order(instance, order, o, have_start ? &start : nullptr, &solution);
+    std::vector<double> final_x;
+    const Result r = solve_fixed_order(instance, order, o, have_start ? &start : nullptr, &solution, &final_x);
     json reply = {{"result", result_to_json(r)}};
-    if (has_solution(r.status)) reply["point"] = point_to_json(solution);
+    if (has_solution(r.status)) {
+      reply["point"] = point_to_json(solution);
+      if (r.nlp_solves > 1) reply["final_x"] = final_x;  // refined: another mesh than the point's
+    }
     return reply;
   };
 }
@@ -560,6 +566,7 @@ class Search {
     s.order = order;
     s.energy = r.at("energy").get<double>();
     s.point = point_from_json(o.reply.at("point"));
+    s.final_x = o.reply.contains("final_x") ? o.reply["final_x"].get<std::vector<double>>() : s.point.x;
     s.result = r;
     cache_[order] = s.energy;
     return s;
@@ -792,27 +799,17 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
 
   Result result = multistart;
   if (best && (!have_start || best->energy < multistart.energy * (1.0 - options.min_improvement))) {
-    // The workers sent a few samples only; the full trajectory comes from solving the best
-    // order again, started from its first-pass point, so that mesh refinement runs as it did
-    // in the worker and the trajectory belongs to the energy reported.
-    FixedOrderOptions final_solve = options.solve;
-    final_solve.nlp.warm_start = false;
-    Result again = solve_fixed_order(instance, best->order, final_solve, &best->point, nullptr);
-    if (has_solution(again.status)) {
-      result = std::move(again);
-      result.nlp_solves = 0;  // counted below: the search's solves plus this one
-      ++solves;
-    } else {
-      // Interrupted (or a failure) in the re-solve: the first-pass point is all there is, so
-      // the result is that point, on its uniform mesh, with its own energy.
-      result = result_from_json(best->result);
-      const FixedOrderTranscription problem(fixed_order_setup(instance, best->order, options.solve));
-      const double* x = best->point.x.data();
-      result.trajectory = problem.sample(x, automatic_sample_count(problem, x));
-      result.passage_times = problem.passage_times(x);
-      result.energy = problem.objective(x);
-      if (options.solve.mesh.refine) result.status = Status::Inaccurate;
-    }
+    // The workers sent a few samples only: the full trajectory is sampled here from the
+    // best order's last-pass point, on the mesh that pass solved on.
+    result = result_from_json(best->result);
+    TranscriptionSetup setup = fixed_order_setup(instance, best->order, options.solve);
+    const nlohmann::json mesh = result.solver.value("mesh", json::object());
+    if (mesh.contains("segments")) setup.phase_segments = mesh["segments"].get<std::vector<int>>();
+    const FixedOrderTranscription problem(setup);
+    const double* x = best->final_x.data();
+    result.trajectory = problem.sample(x, options.solve.samples > 0 ? options.solve.samples
+                                                                    : automatic_sample_count(problem, x));
+    result.passage_times = problem.passage_times(x);
     result.solver["options"] = options.solve.to_json();
     result.extra = multistart.extra;
   }

@@ -146,6 +146,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
       c["status"] = to_string(r.status);
       c["energy"] = has_solution(r.status) ? nlohmann::json(r.energy) : nlohmann::json(nullptr);
       c["iterations"] = r.solver.value("iterations", 0);
+      c["nlp_solves"] = r.nlp_solves;
       // The energy on the first (uniform) mesh, before refinement: how the candidates would
       // have ranked without it (README, "Mesh refinement").
       const nlohmann::json passes = r.solver.value("mesh", nlohmann::json::object()).value("passes", nlohmann::json::array());

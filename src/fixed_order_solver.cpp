@@ -118,7 +118,7 @@ std::string mesh_summary(const std::vector<int>& segments) {
 }  // namespace
 
 Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
-                         const NlpPoint* start, NlpPoint* solution) {
+                         const NlpPoint* start, NlpPoint* solution, std::vector<double>* final_x) {
   const auto began = std::chrono::steady_clock::now();
   check_visit_order(instance, order);
   options.validate(instance);
@@ -244,6 +244,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
                 {"passes", passes}}}};
   if (has_solution(summary.status)) {
     const double* x = summary.solution.x.data();
+    if (final_x != nullptr) *final_x = summary.solution.x;
     r.energy = summary.objective;
     r.passage_times = problem->passage_times(x);
     r.trajectory =

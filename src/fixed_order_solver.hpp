@@ -59,9 +59,10 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
 // options.nlp.warm_start is set; start = nullptr: the spline guess). When `solution` is
 // given it receives Ipopt's last primal-dual point of the first pass (on the uniform mesh
 // of options.segments, which warm starts of other orders build on), also when the solve
-// did not converge. The result's energy and trajectory are those of the last pass.
+// did not converge. The result's energy and trajectory are those of the last pass, whose
+// primal point `final_x` receives when given (on the mesh of solver.mesh.segments).
 Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
-                         const NlpPoint* start, NlpPoint* solution);
+                         const NlpPoint* start, NlpPoint* solution, std::vector<double>* final_x = nullptr);
 
 // One line for people about a result's solver.mesh record, e.g. "tolerance 1e-05 met after
 // 2 passes, segments 3-6 per phase (worst phase at 0.41 of tolerance)".

@@ -351,7 +351,11 @@ TEST(Multistart, ResultJsonFollowsTheContract) {
     }
   }
   EXPECT_EQ(distinct.size(), cands.size()) << "an order was solved twice";
-  EXPECT_EQ(j["nlp_solves"], solved);
+  // Every solve counts, the refinement passes of each candidate included.
+  int solves = 0;
+  for (const json& c : cands) solves += c.value("nlp_solves", 0);
+  EXPECT_GE(solves, solved);
+  EXPECT_EQ(j["nlp_solves"], solves);
   EXPECT_EQ(j["best_rank"], lowest_rank);
   ASSERT_GE(lowest_rank, 1);
   const json& best = cands[lowest_rank - 1];
