@@ -38,7 +38,10 @@ bool stopped_by_time_limit(const std::string& result_json) {
 std::string cell_text(const HistoryCell& c) {
   if (!c.present) return "";
   const std::string time = c.time_s ? format("%.2f s", *c.time_s) : "";
-  if (c.energy) return format("%.6f", *c.energy) + (c.time_limited ? " (limit)" : "") + " / " + time;
+  // An energy whose mesh was not refined to tolerance says so: it is not to be compared.
+  if (c.energy)
+    return format("%.6f", *c.energy) + (c.status == "inaccurate" ? " (inaccurate)" : "") +
+           (c.time_limited ? " (limit)" : "") + " / " + time;
   return c.status + (time.empty() ? "" : " / " + time);
 }
 

@@ -319,6 +319,37 @@ TEST_F(Bench, TimeLimitedTasksAreMarked) {
   EXPECT_NE(history_section(d).markdown.find("11.000000 (limit) / 20.00 s"), std::string::npos);
 }
 
+// An energy whose mesh was not refined to tolerance is marked in the history.
+TEST_F(Bench, InaccurateEnergiesAreMarked) {
+  const std::string file = path("inaccurate.db");
+  {
+    BenchHistory db(file, true);
+    RunRecord r;
+    r.suite = "s";
+    r.suite_hash = "h";
+    r.commit = "c0ffee";
+    r.started_at = utc_now();
+    r.state = "complete";
+    const auto run = db.begin_run(r);
+    for (const char* status : {"optimal", "inaccurate"}) {
+      TaskRecord t;
+      t.run_id = run;
+      t.instance = status;
+      t.method = "m";
+      t.key = std::string(status) + "|m";
+      t.status = status;
+      t.energy = 5.0;
+      t.wall_time_s = 1.0;
+      t.result_json = "{}";
+      db.record_task(t);
+    }
+  }
+  const std::string md = history_section(build_history(BenchHistory(file, false), "s")).markdown;
+  EXPECT_NE(md.find("5.000000 (inaccurate) / 1.00 s"), std::string::npos) << md;
+  EXPECT_EQ(md.find("5.000000 (inaccurate) / 1.00 s"), md.rfind("5.000000 (inaccurate) / 1.00 s")) << md;
+  EXPECT_NE(md.find("5.000000 / 1.00 s"), std::string::npos) << md;
+}
+
 TEST_F(Bench, HistorySectionJoinsTheResultReport) {
   const std::string file = path("joined.db");
   fill_known_history(file);
