@@ -82,6 +82,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
     json reply = {{"status", to_string(r.status)},
                   {"energy", has_solution(r.status) ? json(r.energy) : json(nullptr)},
                   {"iterations", r.solver.value("iterations", 0)},
+                  {"nlp_solves", r.nlp_solves},  // refinement passes included
                   {"solve_time_s", r.wall_time_s}};
     const json& threshold = task["ship_if_at_most"];
     if (has_solution(r.status) && (threshold.is_null() || r.energy <= threshold.get<double>()))
@@ -161,7 +162,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
           r.status = Status::TimeLimit;
           r.failure = o->reply["skipped"].get<std::string>();
         } else {
-          ++b.solves_run;
+          b.solves_run += o->reply.value("nlp_solves", 1);
           r.status = status_from_string(o->reply.value("status", "not_run"));
           r.iterations = o->reply.value("iterations", 0);
           r.solve_time_s = o->reply.value("solve_time_s", 0.0);
@@ -239,7 +240,7 @@ Result batch_result(const Instance& instance, const std::vector<std::vector<int>
     // pool is gone.
     if (progress) progress("re-solving the best order to obtain its trajectory");
     const Result again = solve_fixed_order(instance, orders[b.best], options.solve);
-    ++b.solves_run;
+    b.solves_run += again.nlp_solves;
     if (has_solution(again.status)) b.best_result = result_to_json(again);
   }
   if (complete && b.best >= 0 && b.best_result) {

@@ -343,9 +343,10 @@ TEST(Baselines, ExhaustiveIsTheBestOfEveryOrderSolvedOneByOne) {
   // The same 24 solves, one by one in this process (after the pool is gone).
   std::vector<int> order = {1, 2, 3, 4};
   std::vector<std::pair<double, std::vector<int>>> solved;
-  int failed = 0;
+  int failed = 0, solves = 0;
   do {
     const Result s = solve_fixed_order(in, order, FixedOrderOptions{});
+    solves += s.nlp_solves;  // refinement passes included
     if (has_solution(s.status)) solved.push_back({s.energy, order});
     else ++failed;
   } while (std::next_permutation(order.begin(), order.end()));
@@ -362,7 +363,8 @@ TEST(Baselines, ExhaustiveIsTheBestOfEveryOrderSolvedOneByOne) {
   EXPECT_EQ(r.extra["evaluated"], 24);
   EXPECT_EQ(r.extra["failed"], failed);
   EXPECT_EQ(r.extra["not_evaluated"], 0);
-  EXPECT_EQ(r.nlp_solves, 24);
+  EXPECT_EQ(r.nlp_solves, solves);
+  EXPECT_GE(r.nlp_solves, 24);
   const json& best = r.extra["best_orders"];
   ASSERT_EQ(best.size(), std::min<std::size_t>(10, solved.size()));
   for (std::size_t k = 0; k < best.size(); ++k) {
