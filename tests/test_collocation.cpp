@@ -373,7 +373,7 @@ std::vector<double> random_point(const FixedOrderTranscription& tr, std::mt19937
   for (int n = 0; n < tr.num_nodes(); ++n)
     for (int c = 0; c < 4; ++c) x[tr.state_index(n, c)] = c < 2 ? angle(rng) : speed(rng);
   for (int p = 0; p < tr.num_phases(); ++p)
-    for (int point = 0; point <= 4 * tr.setup().segments; ++point)
+    for (int point = 0; point <= 4 * tr.segments_in(p); ++point)
       for (int c = 0; c < 2; ++c) x[tr.control_index(p, point, c)] = acc(rng);
   return x;
 }
@@ -408,7 +408,14 @@ std::vector<double> lagrangian_gradient(const FixedOrderTranscription& tr, const
 struct DerivativeCase {
   int visits, segments;
   RobotParams robot;
+  std::vector<int> phase_segments = {};  // a refined mesh: one count per phase
 };
+
+TranscriptionSetup derivative_setup(const DerivativeCase& dc) {
+  TranscriptionSetup s = make_setup(dc.visits, dc.segments, dc.robot);
+  s.phase_segments = dc.phase_segments;
+  return s;
+}
 
 std::vector<DerivativeCase> derivative_cases() {
   RobotParams asymmetric;
@@ -420,12 +427,14 @@ std::vector<DerivativeCase> derivative_cases() {
   asymmetric.r2 = 0.5;
   asymmetric.I1 = 0.2;
   asymmetric.I2 = 0.03;
-  return {{1, 1, RobotParams{}}, {2, 2, RobotParams{}}, {3, 2, asymmetric}, {1, 3, asymmetric}};
+  // The last two have other segment counts in each phase, as mesh refinement makes them.
+  return {{1, 1, RobotParams{}},      {2, 2, RobotParams{}},        {3, 2, asymmetric}, {1, 3, asymmetric},
+          {3, 2, asymmetric, {1, 3, 2, 2}}, {2, 1, RobotParams{}, {2, 1, 3}}};
 }
 
 TEST(TranscriptionDerivatives, PatternsHaveNoDuplicatesAndTheHessianIsLowerTriangular) {
   for (const auto& dc : derivative_cases()) {
-    const FixedOrderTranscription tr(make_setup(dc.visits, dc.segments, dc.robot));
+    const FixedOrderTranscription tr(derivative_setup(dc));
     const auto& J = tr.jacobian_pattern();
     ASSERT_EQ(J.rows.size(), J.cols.size());
     std::set<std::pair<int, int>> seen;
@@ -454,7 +463,7 @@ TEST(TranscriptionDerivatives, ObjectiveGradientMatchesFiniteDifferences) {
   std::mt19937 rng(2024);
   double worst = 0.0;
   for (const auto& dc : derivative_cases()) {
-    const FixedOrderTranscription tr(make_setup(dc.visits, dc.segments, dc.robot));
+    const FixedOrderTranscription tr(derivative_setup(dc));
     for (int trial = 0; trial < 3; ++trial) {
       auto x = random_point(tr, rng);
       std::vector<double> grad(tr.num_variables());
@@ -479,7 +488,7 @@ TEST(TranscriptionDerivatives, JacobianMatchesFiniteDifferences) {
   std::mt19937 rng(77);
   double worst = 0.0;
   for (const auto& dc : derivative_cases()) {
-    const FixedOrderTranscription tr(make_setup(dc.visits, dc.segments, dc.robot));
+    const FixedOrderTranscription tr(derivative_setup(dc));
     const int n = tr.num_variables(), m = tr.num_constraints();
     for (int trial = 0; trial < 3; ++trial) {
       auto x = random_point(tr, rng);
@@ -510,7 +519,7 @@ TEST(TranscriptionDerivatives, HessianOfTheLagrangianMatchesFiniteDifferences) {
   double worst = 0.0;
   int case_index = 0;
   for (const auto& dc : derivative_cases()) {
-    const FixedOrderTranscription tr(make_setup(dc.visits, dc.segments, dc.robot));
+    const FixedOrderTranscription tr(derivative_setup(dc));
     const int n = tr.num_variables(), m = tr.num_constraints();
     for (int trial = 0; trial < 3; ++trial, ++case_index) {
       auto x = random_point(tr, rng);
