@@ -169,11 +169,10 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
           if (has_solution(r.status)) {
             r.energy = o->reply["energy"].get<double>();
             r.evaluated = true;
-            // Accurate before inaccurate (mesh not refined to tolerance), then energy, then index.
+            // ranks_before, and among equals the earlier order.
             const auto& held = b.best < 0 ? r : b.records[b.best];
-            const bool better = b.best < 0 || (is_accurate(r.status) && !is_accurate(held.status)) ||
-                                (is_accurate(r.status) == is_accurate(held.status) &&
-                                 (r.energy < held.energy || (r.energy == held.energy && index < b.best)));
+            const bool better = b.best < 0 || ranks_before(r.status, r.energy, held.status, held.energy) ||
+                                (!ranks_before(held.status, held.energy, r.status, r.energy) && index < b.best);
             if (better) {
               b.best = index;
               b.best_result.reset();

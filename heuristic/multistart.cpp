@@ -155,11 +155,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
         c["mesh_passes"] = passes.size();
       }
       c["solve_time_s"] = r.wall_time_s;
-      // An accurate energy beats an inaccurate one (mesh not refined to tolerance) whatever
-      // the numbers say; among equals the lower energy wins.
-      const bool better = best_rank < 0 || (is_accurate(r.status) && !is_accurate(best.status)) ||
-                          (is_accurate(r.status) == is_accurate(best.status) && r.energy < best.energy);
-      if (has_solution(r.status) && better) {
+      if (has_solution(r.status) && (best_rank < 0 || ranks_before(r.status, r.energy, best.status, best.energy))) {
         best = std::move(r);
         best_rank = i + 1;
       } else if (best_rank < 0 && i == 0) {

@@ -150,9 +150,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
       energy += e.energy;
     }
     worst_ratio = *std::max_element(ratios.begin(), ratios.end(), [](double a, double b) { return !(a >= b); });
-    const std::vector<int> segments = setup.phase_segments.empty()
-                                          ? std::vector<int>(problem->num_phases(), options.segments)
-                                          : setup.phase_segments;
+    const std::vector<int> segments = problem->setup().phase_segments;  // the mesh x lives on
     passes.push_back({{"segments", segments},
                       {"energy", summary.objective},
                       {"iterations", summary.iterations},
@@ -221,9 +219,6 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   r.status = status;
   r.order = order;
   r.nlp_solves = solves;
-  const std::vector<int> final_segments = setup.phase_segments.empty()
-                                              ? std::vector<int>(problem->num_phases(), options.segments)
-                                              : setup.phase_segments;
   r.solver = {{"name", "ipopt"},
               {"ipopt_status", summary.ipopt_status},
               {"iterations", iterations},
@@ -237,8 +232,9 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
                {{"outcome", mesh_outcome},
                 {"tolerance", options.mesh.tolerance},
                 {"worst_ratio", worst_ratio},
-                {"segments", final_segments},
-                {"segments_range", mesh_summary(final_segments)},
+                // The mesh of the returned solution (not of a refined solve that failed).
+                {"segments", problem->setup().phase_segments},
+                {"segments_range", mesh_summary(problem->setup().phase_segments)},
                 {"cold_restarts", cold_restarts},
                 {"passes", passes}}}};
   if (has_solution(summary.status)) {

@@ -33,5 +33,11 @@ inline bool has_solution(Status s) {
 // one solved with refinement off, which says so in solver.mesh). Best-known energies and
 // gaps are taken over these only.
 inline bool is_accurate(Status s) { return s == Status::Optimal || s == Status::Acceptable; }
+// Whether a solution (status a, energy ea) ranks before (b, eb) when a search picks its best:
+// an accurate energy before an inaccurate one whatever the numbers say, then the lower energy.
+inline bool ranks_before(Status a, double ea, Status b, double eb) {
+  if (is_accurate(a) != is_accurate(b)) return is_accurate(a);
+  return ea < eb;
+}
 
 }  // namespace multigoal
