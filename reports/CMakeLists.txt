@@ -1,12 +1,11 @@
+add_subdirectory(bench)
+
 add_library(multigoal_reports
   summary_table.cpp
   report_data.cpp
   report_figures.cpp
   report_write.cpp
-  bench_suite.cpp
-  bench_history.cpp
-  bench_runner.cpp
   history_report.cpp
 )
 target_include_directories(multigoal_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(multigoal_reports PUBLIC multigoal_core PRIVATE PkgConfig::SQLITE3)
+target_link_libraries(multigoal_reports PUBLIC multigoal_bench multigoal_core)

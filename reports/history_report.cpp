@@ -24,8 +24,8 @@ std::string format(const char* fmt, double v) {
 
 std::string seed_text(const std::optional<std::uint64_t>& seed) { return seed ? std::to_string(*seed) : ""; }
 
-// Whether a stored result says its search stopped at the time limit rather than by
-// its own rule (an unreadable result says nothing).
+}  // namespace
+
 bool stopped_by_time_limit(const std::string& result_json) {
   if (result_json.empty()) return false;
   const nlohmann::json r = nlohmann::json::parse(result_json, nullptr, false);
@@ -34,6 +34,8 @@ bool stopped_by_time_limit(const std::string& result_json) {
   const auto ls = r.find("local_search");
   return ls != r.end() && ls->is_object() && ls->value("stop_reason", "") == "time limit";
 }
+
+namespace {
 
 std::string cell_text(const HistoryCell& c) {
   if (!c.present) return "";
@@ -50,7 +52,9 @@ std::string run_heading(const RunRecord& r) {
          (r.commit.size() > 40 ? "-dirty" : "") + ")";
 }
 
-std::vector<Regression> compare(const HistoryCell& previous, const HistoryCell& latest, const HistoryThresholds& t) {
+// `note` says why a comparison was not made.
+std::vector<Regression> compare(const HistoryCell& previous, const HistoryCell& latest, std::optional<double> noise,
+                                const HistoryThresholds& t, std::string& note) {
   std::vector<Regression> out;
   if (!previous.present || !latest.present) return out;
   if (previous.energy && !latest.energy) {
@@ -59,17 +63,59 @@ std::vector<Regression> compare(const HistoryCell& previous, const HistoryCell& 
     return out;
   }
   if (!previous.energy || !latest.energy) return out;
-  if (*latest.energy > *previous.energy * (1.0 + t.energy_relative))
+  const bool cpu_known = previous.cpu_s && latest.cpu_s;
+  // A search stopped by its time limit that got markedly less CPU in that time (a loaded
+  // machine) searched less: its energy is not comparable.
+  const bool starved = (previous.time_limited || latest.time_limited) && cpu_known &&
+                       *latest.cpu_s < *previous.cpu_s * (1.0 - t.time_relative);
+  if (starved && *latest.energy > *previous.energy * (1.0 + t.energy_relative))
+    note = "energy not compared: stopped at the time limit with less CPU (" + format("%.2f", *previous.cpu_s) +
+           " s -> " + format("%.2f", *latest.cpu_s) + " s)";
+  else if (*latest.energy > *previous.energy * (1.0 + t.energy_relative))
     out.push_back({"energy", *previous.energy, *latest.energy,
                    "energy " + format("%+.2f%%", 100.0 * (*latest.energy / *previous.energy - 1.0)) + " (" +
                        format("%.6f", *previous.energy) + " -> " + format("%.6f", *latest.energy) + ")" +
                        (previous.time_limited || latest.time_limited ? ", at the time limit: load-dependent" : "")});
-  if (previous.time_s && latest.time_s && *latest.time_s > *previous.time_s * (1.0 + t.time_relative) &&
-      *latest.time_s - *previous.time_s > t.time_floor_s)
+  if (previous.node != latest.node) return out;  // another machine: times are not comparable
+  const double allowed = std::max(t.time_relative, noise ? t.spread_factor * *noise : 0.0);
+  auto slower = [&](double before, double now) { return now > before * (1.0 + allowed) && now - before > t.time_floor_s; };
+  if (previous.time_s && latest.time_s && slower(*previous.time_s, *latest.time_s) &&
+      (!cpu_known || slower(*previous.cpu_s, *latest.cpu_s)))
     out.push_back({"time", *previous.time_s, *latest.time_s,
                    "time " + format("%+.0f%%", 100.0 * (*latest.time_s / *previous.time_s - 1.0)) + " (" +
-                       format("%.2f", *previous.time_s) + " s -> " + format("%.2f", *latest.time_s) + " s)"});
+                       format("%.2f", *previous.time_s) + " s -> " + format("%.2f", *latest.time_s) + " s" +
+                       (cpu_known ? "; CPU " + format("%.2f", *previous.cpu_s) + " s -> " +
+                                        format("%.2f", *latest.cpu_s) + " s"
+                                  : "") +
+                       "; allowed " + format("%.0f%%", 100.0 * allowed) + ")"});
   return out;
+}
+
+// (max - min) / median of `v`, when it has at least `least` values.
+std::optional<double> relative_spread(std::vector<double> v, std::size_t least) {
+  if (v.size() < least || v.size() < 2) return std::nullopt;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  const double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  if (!(median > 0)) return std::nullopt;
+  return (v.back() - v.front()) / median;
+}
+
+// The largest spread the task of `row` has shown: in the repeats of the last two runs,
+// and across the earlier runs on the latest run's node.
+std::optional<double> task_noise(const HistoryRow& row) {
+  std::optional<double> noise;
+  auto take = [&noise](std::optional<double> s) {
+    if (s && (!noise || *s > *noise)) noise = s;
+  };
+  const std::size_t n = row.cells.size();
+  for (std::size_t k = n >= 2 ? n - 2 : 0; k < n; ++k) take(relative_spread(row.cells[k].time_samples, 2));
+  std::vector<double> earlier;
+  for (std::size_t k = 0; k + 1 < n; ++k)
+    if (row.cells[k].present && row.cells[k].time_s && row.cells[k].node == row.cells.back().node)
+      earlier.push_back(*row.cells[k].time_s);
+  take(relative_spread(earlier, 3));
+  return noise;
 }
 
 }  // namespace
@@ -81,6 +127,7 @@ void HistoryThresholds::validate() const {
   check(energy_relative, "--energy-threshold");
   check(time_relative, "--time-threshold");
   check(time_floor_s, "--time-floor");
+  check(spread_factor, "--spread-factor");
 }
 
 HistoryData build_history(const BenchHistory& history, const std::string& suite, const HistoryThresholds& thresholds,
@@ -118,12 +165,23 @@ HistoryData build_history(const BenchHistory& history, const std::string& suite,
       c.energy = t.energy;
       c.time_s = t.wall_time_s ? t.wall_time_s : std::optional<double>(t.process_time_s);
       c.time_limited = stopped_by_time_limit(t.result_json);
+      c.node = t.node;
+      c.cpu_s = t.cpu_time_s;
+      c.time_samples = t.time_samples;
     }
   d.latest = d.runs.back().id;
   d.previous = d.runs.size() >= 2 ? d.runs[d.runs.size() - 2].id : 0;
   for (auto& [key, row] : rows) {
     (void)key;
-    if (d.previous) row.regressions = compare(row.cells[row.cells.size() - 2], row.cells.back(), thresholds);
+    row.noise = task_noise(row);
+    if (d.previous) {
+      const HistoryCell& previous = row.cells[row.cells.size() - 2];
+      const HistoryCell& latest = row.cells.back();
+      row.regressions = compare(previous, latest, row.noise, thresholds, row.note);
+      if (previous.present && latest.present && previous.node != latest.node)
+        row.note += (row.note.empty() ? "" : "; ") + ("time not compared: ran on " + previous.node + ", now on " +
+                                                      latest.node);
+    }
     d.regressions += static_cast<int>(row.regressions.size());
     d.rows.push_back(std::move(row));
   }
@@ -140,8 +198,11 @@ ReportSection history_section(const HistoryData& d) {
       "instead of the energy when there is no solution; \"(limit)\": the search stopped at its time limit, so the "
       "energy depends on the machine's speed and load). Flags compare the latest run with the one before it: "
       "energy worse by more than " + format("%g%%", 100 * t.energy_relative) + ", time slower by more than " +
-      format("%g%%", 100 * t.time_relative) + " and by more than " + format("%g s", t.time_floor_s) +
-      " (both solved), or solved before and not now. Tasks missing from either run are not compared.";
+      format("%g%%", 100 * t.time_relative) + " (or " + format("%g", t.spread_factor) +
+      " times the task's noise, when larger: the relative spread of its timing repeats, or of its times over three "
+      "or more earlier runs on the same node) and by more than " + format("%g s", t.time_floor_s) +
+      " (both solved, same node; and CPU time by as much, when both runs measured it), or solved before and not now. "
+      "An energy of a search stopped at its time limit is not compared when it got less CPU by that fraction. Tasks missing from either run are not compared.";
   const std::string verdict =
       d.previous == 0 ? "Only one run of this suite: nothing to compare yet."
       : d.regressions == 0
@@ -185,6 +246,7 @@ ReportSection history_section(const HistoryData& d) {
   for (const auto& row : d.rows) {
     std::string flags;
     for (const auto& r : row.regressions) flags += (flags.empty() ? "" : "; ") + r.text;
+    const std::string note = row.note;
     h << "<tr><td>" << html_escape(row.instance) << "</td><td>" << html_escape(row.method) << "</td><td class=\"num\">"
       << seed_text(row.seed) << "</td>";
     m << "| " << md_escape(row.instance) << " | " << md_escape(row.method) << " | " << seed_text(row.seed) << " |";
@@ -193,8 +255,10 @@ ReportSection history_section(const HistoryData& d) {
       h << "<td class=\"num" << (bad ? " bad" : "") << "\">" << html_escape(cell_text(c)) << "</td>";
       m << ' ' << md_escape(cell_text(c)) << " |";
     }
-    h << "<td" << (flags.empty() ? "" : " class=\"bad\"") << ">" << html_escape(flags) << "</td></tr>\n";
-    m << ' ' << md_escape(flags.empty() ? "" : "**" + flags + "**") << " |\n";
+    h << "<td" << (flags.empty() ? "" : " class=\"bad\"") << ">" << html_escape(flags)
+      << (note.empty() ? "" : (flags.empty() ? "" : "; ") + html_escape(note)) << "</td></tr>\n";
+    m << ' ' << md_escape(flags.empty() ? "" : "**" + flags + "**") << md_escape(note.empty() ? "" : (flags.empty() ? "" : "; ") + note)
+      << " |\n";
   }
   h << "</tbody>\n</table>\n";
   s.html = h.str();

@@ -3,11 +3,22 @@
 // method and seed, energy and time across the stored runs of one suite, and regression
 // flags of the latest run against the run before it (same suite):
 //   - energy: both solved and E_latest > E_previous (1 + energy_relative)        (0.1%)
-//   - time:   both solved, t_latest > t_previous (1 + time_relative)             (25%)
-//             and t_latest - t_previous > time_floor_s (timer noise on short tasks)
+//   - time:   both solved, on the same node, t_latest > t_previous (1 + r) with
+//             r = max(time_relative (25%), spread_factor (3) x the task's noise),
+//             and t_latest - t_previous > time_floor_s (timer noise on short tasks),
+//             and, when both runs measured it, CPU time grew by as much: a task that
+//             only waited longer for a loaded machine did not get slower itself.
+//             The noise is the largest relative spread (max - min) / median the task
+//             has shown: among the timing repeats of either run (bench --time-repeats),
+//             and across the earlier runs shown that ran it on the same node (three or
+//             more). A task whose node differs is not compared on time: another
+//             machine is another clock.
+//             Not flagged, with a note: a search stopped at its time limit whose CPU
+//             time fell by more than time_relative (it searched less, on a loaded machine).
 //   - failed: solved in the previous run, recorded without a solution in the latest.
-// Time is the method's own wall time (result file), else the child's process time.
-// Tasks missing from either run are not compared (a run still going, a changed suite).
+// Time is the method's own wall time (result file; the median of the repeats), else the
+// child's process time. Tasks missing from either run are not compared (a run still
+// going, a changed suite).
 
 #include <cstdint>
 #include <optional>
@@ -26,6 +37,7 @@ struct HistoryThresholds {
   double energy_relative = 0.001;  // energy worse by more than this fraction
   double time_relative = 0.25;     // and time slower by more than this fraction
   double time_floor_s = 0.1;       // and by more than this many seconds
+  double spread_factor = 3.0;      // or, when larger, this many times the task's noise
   void validate() const;           // throws InputError naming the option
 };
 
@@ -37,6 +49,9 @@ struct HistoryCell {
   // The method's search ended at its time limit (bnb, bonmin: termination; heuristic:
   // the local search's stop reason): its energy depends on the machine's speed and load.
   bool time_limited = false;
+  std::optional<double> cpu_s;       // user + system time of the task
+  std::string node;                  // where it ran
+  std::vector<double> time_samples;  // its timing repeats, if any
 };
 
 struct Regression {
@@ -50,6 +65,8 @@ struct HistoryRow {
   std::optional<std::uint64_t> seed;
   std::vector<HistoryCell> cells;        // one per HistoryData::runs
   std::vector<Regression> regressions;   // latest against previous
+  std::optional<double> noise;           // relative time spread the task has shown, if measured
+  std::string note;                      // why a comparison was not made (e.g. another node)
 };
 
 struct HistoryData {
@@ -61,6 +78,10 @@ struct HistoryData {
   int regressions = 0;
   HistoryThresholds thresholds;
 };
+
+// Whether a stored result (TaskRecord::result_json) says its search stopped at the time
+// limit rather than by its own rule; an unreadable result says nothing (false).
+bool stopped_by_time_limit(const std::string& result_json);
 
 // `suite` empty: the suite of the latest run. Throws InputError when the history has no
 // runs or no run of `suite` (the message lists the suites it has).

@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include "file_write.hpp"
 #include "report.hpp"
 #include "report_common.hpp"
 #include "report_figures.hpp"
@@ -389,19 +390,6 @@ std::string html_head(const std::string& title) {
          "</h1>\n";
 }
 
-void write_text_file(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError("cannot write to '" + path + "'");
-    out << text;
-    if (!out.flush()) throw InputError("writing '" + path + "' failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError("cannot write to '" + path + "'");
-  }
-}
 
 }  // namespace
 
@@ -524,9 +512,9 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
   summary.html_path = out_dir + "/index.html";
   summary.markdown_path = out_dir + "/index.md";
   summary.csv_path = out_dir + "/results.csv";
-  write_text_file(summary.html_path, h.str());
-  write_text_file(summary.markdown_path, m.str());
-  write_text_file(summary.csv_path, report_csv(d));
+  write_file_atomically(summary.html_path, h.str());
+  write_file_atomically(summary.markdown_path, m.str());
+  write_file_atomically(summary.csv_path, report_csv(d));
   return summary;
 }
 
@@ -548,8 +536,8 @@ ReportSummary write_sections_report(const std::string& out_dir, const ReportOpti
   ReportSummary summary;
   summary.html_path = out_dir + "/index.html";
   summary.markdown_path = out_dir + "/index.md";
-  write_text_file(summary.html_path, h.str());
-  write_text_file(summary.markdown_path, m.str());
+  write_file_atomically(summary.html_path, h.str());
+  write_file_atomically(summary.markdown_path, m.str());
   return summary;
 }
 

@@ -3,6 +3,7 @@ add_library(multigoal_core
   status.cpp
   instance.cpp
   result.cpp
+  file_write.cpp
   clamped_spline.cpp
   gauss_lobatto.cpp
   torque_effort.cpp

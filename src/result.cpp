@@ -1,5 +1,7 @@
 #include "result.hpp"
 
+#include "file_write.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -111,18 +113,6 @@ void check_writable(const std::string& path) {
   std::remove(probe.c_str());
 }
 
-void write_json_file(const std::string& path, const json& j) {
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp);
-    if (!out) throw InputError("cannot write to '" + path + "'");
-    out << j.dump(1) << '\n';
-    if (!out.flush()) throw InputError("writing '" + path + "' failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError("cannot rename the result into '" + path + "'");
-  }
-}
+void write_json_file(const std::string& path, const json& j) { write_file_atomically(path, j.dump(1) + "\n"); }
 
 }  // namespace multigoal

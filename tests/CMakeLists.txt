@@ -10,3 +10,5 @@ foreach(source ${test_sources})
     MULTIGOAL_BINARY="$<TARGET_FILE:multigoal>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# test_bench writes a version-1 history with SQLite itself, to test the upgrade.
+target_link_libraries(test_bench PRIVATE PkgConfig::SQLITE3)

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 
 #include "bench_history.hpp"
 #include "bench_runner.hpp"
@@ -317,6 +318,134 @@ TEST_F(Bench, TimeLimitedTasksAreMarked) {
     EXPECT_EQ(marked, std::string(name) != "plain") << by[name]->regressions[0].text;
   }
   EXPECT_NE(history_section(d).markdown.find("11.000000 (limit) / 20.00 s"), std::string::npos);
+}
+
+// Time flags on a noisy machine (numbers as measured here: a second run of the smoke suite
+// beside two busy loops doubled wall times, CPU times stayed within 10%, and bnb at its
+// 10-s limit got half the CPU): wall time alone flags nothing that CPU time does not
+// confirm, a task's own measured spread widens its threshold, another node is not
+// compared, and a time-limited search that got less CPU is not compared on energy.
+TEST_F(Bench, TimeFlagsHoldOnANoisyMachine) {
+  const std::string file = path("noisy.db");
+  {
+    BenchHistory db(file, true);
+    RunRecord r;
+    r.suite = "s";
+    r.suite_hash = "h";
+    r.commit = "c0ffee";
+    r.started_at = utc_now();
+    r.state = "complete";
+    const auto r1 = db.begin_run(r), r2 = db.begin_run(r);
+    struct Time {
+      double wall, cpu;
+      std::vector<double> samples = {};
+      std::string node = "n1";
+    };
+    auto task = [&db](std::int64_t run, const std::string& instance, double energy, Time t,
+                      const std::string& result = "{}") {
+      TaskRecord row;
+      row.run_id = run;
+      row.instance = instance;
+      row.method = "m";
+      row.key = instance + "|m";
+      row.status = "optimal";
+      row.energy = energy;
+      row.wall_time_s = t.wall;
+      row.cpu_time_s = t.cpu;
+      row.time_samples = t.samples;
+      row.node = t.node;
+      row.result_json = result;
+      db.record_task(row);
+    };
+    task(r1, "loaded", 1.0, {1.0, 1.0}), task(r2, "loaded", 1.0, {2.0, 1.05});        // waited: no flag
+    task(r1, "slower", 1.0, {1.0, 1.0}), task(r2, "slower", 1.0, {1.6, 1.6});         // worked longer: flag
+    task(r1, "noisy", 1.0, {1.0, 1.0, {0.9, 1.0, 1.1}}),                              // spread 20%: allowed 60%
+        task(r2, "noisy", 1.0, {1.5, 1.5, {1.5, 1.4, 1.6}});                          // +50%: no flag
+    task(r1, "moved", 1.0, {1.0, 1.0}), task(r2, "moved", 1.0, {3.0, 3.0, {}, "n2"});  // another node
+    const std::string limited = R"({"termination": "time limit"})";
+    task(r1, "starved", 5.0, {10.0, 9.5}, limited), task(r2, "starved", 19.4, {10.0, 4.9}, limited);
+    task(r1, "fed", 5.0, {10.0, 9.5}, limited), task(r2, "fed", 6.0, {10.0, 9.4}, limited);
+  }
+  const HistoryData d = build_history(BenchHistory(file, false), "s");
+  std::map<std::string, const HistoryRow*> by;
+  for (const auto& row : d.rows) by[row.instance] = &row;
+  auto kinds = [&](const std::string& name) {
+    std::vector<std::string> k;
+    for (const auto& r : by.at(name)->regressions) k.push_back(r.kind);
+    return k;
+  };
+  EXPECT_TRUE(kinds("loaded").empty());
+  EXPECT_EQ(kinds("slower"), std::vector<std::string>{"time"});
+  EXPECT_NE(by.at("slower")->regressions[0].text.find("CPU 1.00 s -> 1.60 s; allowed 25%"), std::string::npos)
+      << by.at("slower")->regressions[0].text;
+  ASSERT_TRUE(by.at("noisy")->noise);
+  EXPECT_NEAR(*by.at("noisy")->noise, 0.2 / 1.0, 1e-12);  // the wider of (1.1-0.9)/1.0 and (1.6-1.4)/1.5
+  EXPECT_TRUE(kinds("noisy").empty());
+  EXPECT_TRUE(kinds("moved").empty());
+  EXPECT_NE(by.at("moved")->note.find("ran on n1, now on n2"), std::string::npos) << by.at("moved")->note;
+  EXPECT_TRUE(kinds("starved").empty());
+  EXPECT_NE(by.at("starved")->note.find("less CPU (9.50 s -> 4.90 s)"), std::string::npos) << by.at("starved")->note;
+  EXPECT_EQ(kinds("fed"), std::vector<std::string>{"energy"});
+  EXPECT_EQ(d.regressions, 2);
+
+  // With a spread factor of 1 the noisy task's allowance is 25% again: flagged.
+  HistoryThresholds tight;
+  tight.spread_factor = 1.0;
+  const HistoryData t = build_history(BenchHistory(file, false), "s", tight);
+  for (const auto& row : t.rows)
+    if (row.instance == "noisy") {
+      EXPECT_EQ(row.regressions.size(), 1u);
+    }
+}
+
+// A history written by an older multigoal (schema version 1) is upgraded when opened:
+// its runs are whole-suite runs, its tasks ran on their run's machine.
+TEST_F(Bench, VersionOneHistoriesAreUpgradedInPlace) {
+  const std::string file = path("v1.db");
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+    const char* v1 = R"(
+      CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+      CREATE TABLE runs(id INTEGER PRIMARY KEY, suite TEXT NOT NULL, suite_file TEXT NOT NULL,
+        suite_hash TEXT NOT NULL, commit_id TEXT NOT NULL, binary TEXT NOT NULL, machine TEXT NOT NULL,
+        cpu TEXT NOT NULL, cores INTEGER NOT NULL, jobs INTEGER NOT NULL, started_at TEXT NOT NULL, ended_at TEXT,
+        state TEXT NOT NULL CHECK(state IN ('running', 'interrupted', 'complete')), tasks_total INTEGER NOT NULL);
+      CREATE TABLE tasks(id INTEGER PRIMARY KEY, run_id INTEGER NOT NULL REFERENCES runs(id),
+        task_key TEXT NOT NULL, instance TEXT NOT NULL, method TEXT NOT NULL, seed INTEGER, command TEXT NOT NULL,
+        status TEXT NOT NULL, energy REAL, visit_order TEXT NOT NULL, wall_time_s REAL, process_time_s REAL NOT NULL,
+        nlp_solves INTEGER NOT NULL, exit_code INTEGER NOT NULL, started_at TEXT NOT NULL, ended_at TEXT NOT NULL,
+        error TEXT NOT NULL, result_json TEXT, UNIQUE(run_id, task_key));
+      INSERT INTO meta VALUES('schema_version', '1');
+      INSERT INTO runs VALUES(1, 's', 's.json', 'h', 'c0ffee', 'mg', 'oldbox', 'cpu', 2, 2,
+        '2026-11-01T00:00:00Z', '2026-11-01T01:00:00Z', 'complete', 1);
+      INSERT INTO tasks VALUES(1, 1, 'k', 'i', 'm', NULL, '[]', 'optimal', 1.5, '1 2', 0.5, 0.6, 3, 0,
+        '2026-11-01T00:00:00Z', '2026-11-01T00:00:01Z', '', NULL);)";
+    ASSERT_EQ(sqlite3_exec(db, v1, nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  {
+    const BenchHistory h(file, false);
+    const auto runs = h.runs();
+    ASSERT_EQ(runs.size(), 1u);
+    EXPECT_EQ(runs[0].shard_index, 0);
+    EXPECT_EQ(runs[0].shard_count, 1);
+    EXPECT_EQ(runs[0].merged_shards, 0);
+    const auto tasks = h.tasks(1);
+    ASSERT_EQ(tasks.size(), 1u);
+    EXPECT_EQ(tasks[0].node, "oldbox");
+    EXPECT_EQ(tasks[0].energy, std::optional<double>(1.5));
+    EXPECT_FALSE(tasks[0].cpu_time_s);
+  }
+  BenchHistory again(file, true);  // opens as version 2 now; new rows carry the new columns
+  TaskRecord t;
+  t.run_id = 1;
+  t.key = "k2";
+  t.status = "optimal";
+  t.node = "newbox";
+  t.cpu_time_s = 0.25;
+  again.record_task(t);
+  EXPECT_EQ(again.tasks(1).back().cpu_time_s, std::optional<double>(0.25));
 }
 
 // An energy whose mesh was not refined to tolerance is marked in the history.

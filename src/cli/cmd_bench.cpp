@@ -5,17 +5,25 @@
 #include <iostream>
 #include <memory>
 
+#include "bench_merge.hpp"
 #include "bench_runner.hpp"
 #include "commands.hpp"
+#include "slurm_array.hpp"
 
 namespace multigoal::cli {
 
 namespace {
 
 struct BenchArgs {
-  std::string suite, suite_dir = "instances/suites";
+  std::string suite, suite_dir = "instances/suites", shard;
   BenchOptions options;
   bool list = false;
+  // bench merge
+  std::vector<std::string> shard_files;
+  std::string merged_db;
+  // bench slurm
+  std::string slurm_suite;
+  SlurmArrayOptions slurm;
 };
 
 // This very executable, so that the tasks run the build being measured.
@@ -24,6 +32,37 @@ std::string own_executable() {
   const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
   if (n <= 0) throw std::runtime_error("bench: cannot find the multigoal executable (/proc/self/exe)");
   return std::string(buf, static_cast<std::size_t>(n));
+}
+
+std::string listed(const std::vector<int>& v) {
+  std::string s;
+  for (int i : v) s += (s.empty() ? "" : ",") + std::to_string(i);
+  return s;
+}
+
+int run_merge(const BenchArgs& a) {
+  const MergeOutcome m = merge_shards(a.shard_files, a.merged_db);
+  for (const std::string& r : m.refused) std::cerr << "[bench merge] refused " << r << '\n';
+  std::printf("run %lld of suite %s%s in %s: %d tasks from %zu of %d shards%s%s%s; %s\n",
+              static_cast<long long>(m.run_id), m.suite.c_str(),
+              m.batch.empty() ? "" : (" (batch " + m.batch + ")").c_str(), a.merged_db.c_str(), m.tasks,
+              m.shards_merged.size(), m.shard_count,
+              m.shards_missing.empty() ? "" : ("; missing shards " + listed(m.shards_missing)).c_str(),
+              m.shards_unfinished.empty() ? "" : ("; unfinished shards " + listed(m.shards_unfinished)).c_str(),
+              m.replaced ? "; replaced the earlier merge of the batch" : "",
+              m.complete() ? "complete" : "incomplete (rerun the missing or unfinished shards, then merge again)");
+  return m.complete() ? kExitSolved : kExitNoSolution;
+}
+
+void add_run_options(CLI::App* cmd, BenchOptions& o) {
+  cmd->add_option("--kill-grace", o.kill_grace_s,
+                  "Seconds past a task's time limit before SIGTERM, and again before SIGKILL")
+      ->capture_default_str();
+  cmd->add_option("--time-repeats", o.time_repeats,
+                  "Runs in all of a task whose first run took less than --short-task; its time is their median")
+      ->capture_default_str();
+  cmd->add_option("--short-task", o.short_task_s, "Seconds below which a task counts as short (see --time-repeats)")
+      ->capture_default_str();
 }
 
 }  // namespace
@@ -35,23 +74,70 @@ Action register_bench(CLI::App& root) {
       "bench",
       "Run a benchmark suite, one child process per task, each finished task one row in a SQLite history. "
       "Exit 0: every task recorded (failed tasks are rows too); 3: interrupted, --resume continues");
-  cmd->add_option("--suite", args->suite, "Suite name (SUITE_DIR/NAME.json) or suite file")->required();
+  cmd->add_option("--suite", args->suite, "Suite name (SUITE_DIR/NAME.json) or suite file");
   cmd->add_option("--db", o.db_path, "SQLite history file (created if needed)");
   cmd->add_option("--suite-dir", args->suite_dir, "Where suite names are looked up")->capture_default_str();
   cmd->add_option("--jobs", o.jobs, "Tasks run at once")->capture_default_str();
-  cmd->add_flag("--resume", o.resume, "Continue the latest unfinished run of the suite: only its missing tasks");
+  cmd->add_flag("--resume", o.resume, "Continue the latest unfinished run of the suite (and shard): only its missing tasks");
   cmd->add_option("--results-dir", o.results_dir, "Keep every result file in DIR/run-ID/ (default: none kept)");
-  cmd->add_option("--kill-grace", o.kill_grace_s,
-                  "Seconds past a task's time limit before SIGTERM, and again before SIGKILL")
-      ->capture_default_str();
-  cmd->add_flag("--list", args->list, "Print the suite's tasks and exit (no --db needed)");
+  cmd->add_option("--shard", args->shard, "Run only shard I of N (I/N, 0 <= I < N): a fixed part of the tasks");
+  cmd->add_option("--batch", o.batch,
+                  "Name of the sweep the shards belong to (bench slurm sets it); with --resume, a finished shard "
+                  "of the batch runs nothing");
+  add_run_options(cmd, o);
+  cmd->add_flag("--list", args->list, "Print the suite's tasks (of --shard, if given) and exit (no --db needed)");
 
-  return [args]() {
+  CLI::App* merge = cmd->add_subcommand(
+      "merge", "Merge the shard histories of one sweep into one run in --db. Exit 0: every shard complete; 3: some "
+               "shards or files missing or unfinished (merged all the same); 2: shards of different sweeps");
+  merge->add_option("shards", args->shard_files, "Shard history files")->required();
+  merge->add_option("--db", args->merged_db, "History to merge into (created if needed)")->required();
+
+  CLI::App* slurm = cmd->add_subcommand(
+      "slurm", "Write a Slurm job array for a suite (one array task per shard, the merge as a dependent job) "
+               "into --out; --submit runs sbatch, --wait returns when the merge has ended, with its exit code");
+  SlurmArrayOptions& s = args->slurm;
+  slurm->add_option("--suite", args->slurm_suite, "Suite name (SUITE_DIR/NAME.json) or suite file")->required();
+  slurm->add_option("--suite-dir", args->suite_dir, "Where suite names are looked up")->capture_default_str();
+  slurm->add_option("--out", s.out_dir, "Folder for the scripts, shard histories, logs and history.db")->required();
+  slurm->add_option("--shards", s.shards, "Array tasks (0: one per task, at most 64)")->capture_default_str();
+  slurm->add_option("--array-limit", s.array_limit, "Array tasks running at once (0: no limit)")->capture_default_str();
+  slurm->add_option("--partition", s.partition, "Slurm partition (default: the cluster's)");
+  slurm->add_flag("--exclusive", s.exclusive, "A whole node per array task (times comparable across tasks)");
+  slurm->add_option("--jobs", s.jobs, "Tasks run at once in each array task (its --cpus-per-task)")
+      ->capture_default_str();
+  slurm->add_option("--kill-grace", s.kill_grace_s, "As bench --kill-grace")->capture_default_str();
+  slurm->add_option("--time-repeats", s.time_repeats, "As bench --time-repeats")->capture_default_str();
+  slurm->add_option("--short-task", s.short_task_s, "As bench --short-task")->capture_default_str();
+  slurm->add_option("--time-margin", s.time_margin, "Factor on the derived time per array task")->capture_default_str();
+  slurm->add_option("--startup", s.startup_s, "Seconds added to the time per array task")->capture_default_str();
+  slurm->add_option("--mem-per-task", s.mem_per_task_mb, "MiB per task run at once (--mem = jobs x this)")
+      ->capture_default_str();
+  slurm->add_flag("--submit", s.submit, "Submit the array and the merge with sbatch");
+  slurm->add_flag("--wait", s.wait, "With --submit: wait until the merge job has ended; exit with its exit code");
+
+  return [args, merge, slurm]() -> int {
+    if (merge->parsed()) return run_merge(*args);
+    if (slurm->parsed()) {
+      const BenchSuite suite = load_suite(resolve_suite_path(args->slurm_suite, args->suite_dir));
+      args->slurm.binary = own_executable();
+      const SlurmArrayOutcome out = write_slurm_array(suite, args->slurm, [](const std::string& line) {
+        std::cerr << "[bench slurm] " << line << std::endl;
+      });
+      std::printf("%s\n", out.dir.c_str());
+      return out.merge_exit_code >= 0 ? out.merge_exit_code : kExitSolved;
+    }
+    if (args->suite.empty()) throw InputError("bench: --suite is required");
+    if (!args->shard.empty()) args->options.shard = parse_shard(args->shard);
     const BenchSuite suite = load_suite(resolve_suite_path(args->suite, args->suite_dir));
     if (args->list) {
-      for (const auto& t : suite.tasks) std::printf("%s\n", t.key.c_str());
-      std::printf("suite %s (hash %s): %zu instances, %zu methods, %zu tasks\n", suite.name.c_str(),
-                  suite.hash.c_str(), suite.instances.size(), suite.methods.size(), suite.tasks.size());
+      const std::vector<int> tasks = shard_tasks(suite, args->options.shard);
+      for (int t : tasks) std::printf("%s\n", suite.tasks[t].key.c_str());
+      std::printf("suite %s (hash %s): %zu instances, %zu methods, %zu tasks%s\n", suite.name.c_str(),
+                  suite.hash.c_str(), suite.instances.size(), suite.methods.size(), suite.tasks.size(),
+                  args->options.shard.whole()
+                      ? ""
+                      : ("; shard " + args->options.shard.text() + ": " + std::to_string(tasks.size())).c_str());
       return kExitSolved;
     }
     if (args->options.db_path.empty()) throw InputError("--db is required (unless --list)");
@@ -59,9 +145,11 @@ Action register_bench(CLI::App& root) {
     const BenchOutcome out = run_bench(suite, args->options, [](const std::string& line) {
       std::cerr << "[bench] " << line << std::endl;
     });
-    std::printf("run %lld of suite %s: %d of %d tasks recorded (%d before, %d now, %d failed) in %.0f s; %s%s\n",
-                static_cast<long long>(out.run_id), suite.name.c_str(), out.recorded_before + out.recorded, out.total,
-                out.recorded_before, out.recorded, out.failed, out.elapsed_s, args->options.db_path.c_str(),
+    std::printf("run %lld of suite %s%s: %d of %d tasks recorded (%d before, %d now, %d failed) in %.0f s; %s%s\n",
+                static_cast<long long>(out.run_id), suite.name.c_str(),
+                args->options.shard.whole() ? "" : (" shard " + args->options.shard.text()).c_str(),
+                out.recorded_before + out.recorded, out.total, out.recorded_before, out.recorded, out.failed,
+                out.elapsed_s, args->options.db_path.c_str(),
                 out.interrupted ? " (interrupted: run again with --resume)" : "");
     return out.interrupted ? kExitNoSolution : kExitSolved;
   };

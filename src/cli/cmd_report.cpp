@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "file_write.hpp"
 #include "history_report.hpp"
 #include "report.hpp"
 
@@ -20,14 +21,6 @@ struct ReportArgs {
   HistoryThresholds thresholds;
 };
 
-void write_csv(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!(out << text)) throw InputError("cannot write to '" + path + "'");
-  }
-  std::filesystem::rename(tmp, path);
-}
 }  // namespace
 
 Action register_report(CLI::App& root) {
@@ -53,6 +46,9 @@ Action register_report(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--time-floor", args->thresholds.time_floor_s,
                   "With --db: least time increase flagged as a regression [s]")
+      ->capture_default_str();
+  cmd->add_option("--spread-factor", args->thresholds.spread_factor,
+                  "With --db: a task's time threshold is at least this many times its measured relative spread")
       ->capture_default_str();
 
   return [args]() {
@@ -83,7 +79,7 @@ Action register_report(CLI::App& root) {
     if (!history) return kExitSolved;
 
     const std::string csv = args->out + "/history.csv";
-    write_csv(csv, history_csv(*history));
+    write_file_atomically(csv, history_csv(*history));
     std::cout << "history: suite " << history->suite << ", " << history->runs.size() << " runs shown, " << csv << '\n';
     if (history->previous == 0) {
       std::cout << "history: one run only, nothing to compare\n";

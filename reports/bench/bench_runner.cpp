@@ -2,11 +2,13 @@
 
 #include <fcntl.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -94,6 +96,10 @@ struct RunningTask {
   double budget_s = 0.0;      // time limit + grace: then SIGTERM
   bool term_sent = false, kill_sent = false;
   double term_sent_at = 0.0;  // seconds since began
+  // Repeats of a short task: the first run's row, waiting for the time samples.
+  std::optional<TaskRecord> first;
+  std::vector<double> cpu_samples;
+  int repeats_left = 0;
 };
 
 pid_t spawn(const std::vector<std::string>& argv, const std::string& stderr_path) {
@@ -140,6 +146,7 @@ TaskRecord task_record(const BenchSuite& suite, const RunningTask& r, std::int64
   t.exit_code = exit_code;
   t.started_at = r.started_at;
   t.ended_at = utc_now();
+  t.node = host_name();
   if (r.kill_sent) t.error = "still running after its time limit and SIGTERM: killed (SIGKILL)";
   else if (r.term_sent) t.error = "still running " + std::to_string(static_cast<int>(r.budget_s)) +
                                   " s after it began (time limit + grace): stopped with SIGTERM";
@@ -184,16 +191,22 @@ std::string duration_text(double s) {
 // when the suite changed since); otherwise, or without one, a new run.
 RunRecord find_or_begin_run(BenchHistory& history, const BenchSuite& suite, const BenchOptions& options,
                             const std::function<void(const std::string&)>& say) {
+  const ShardSpec& shard = options.shard;
+  const std::string which = "suite '" + suite.name + "'" + (shard.whole() ? "" : " shard " + shard.text()) +
+                            (options.batch.empty() ? "" : " batch '" + options.batch + "'");
   if (options.resume) {
-    if (std::optional<RunRecord> run = history.last_unfinished_run(suite.name)) {
+    const std::optional<RunRecord> run =
+        options.batch.empty() ? history.last_unfinished_run(suite.name, shard.index, shard.count)
+                              : history.latest_batch_run(suite.name, shard.index, shard.count, options.batch);
+    if (run) {
       if (run->suite_hash != suite.hash)
-        throw InputError("--resume: suite '" + suite.name + "' changed since run " + std::to_string(run->id) +
-                         " began (hash " + run->suite_hash + ", now " + suite.hash +
-                         "): run without --resume to start a new run");
+        throw InputError("--resume: " + which + " changed since run " + std::to_string(run->id) + " began (hash " +
+                         run->suite_hash + ", now " + suite.hash + "): run without --resume to start a new run");
+      if (run->state == "complete") return *run;  // a batch run that had finished: nothing to do
       history.set_run_state(run->id, "running", "");
       return *run;
     }
-    say("no unfinished run of suite '" + suite.name + "' in " + options.db_path + ": starting a new one");
+    say("no unfinished run of " + which + " in " + options.db_path + ": starting a new one");
   }
   RunRecord r;
   r.suite = suite.name;
@@ -207,7 +220,10 @@ RunRecord find_or_begin_run(BenchHistory& history, const BenchSuite& suite, cons
   r.jobs = options.jobs;
   r.started_at = utc_now();
   r.state = "running";
-  r.tasks_total = static_cast<int>(suite.tasks.size());
+  r.tasks_total = static_cast<int>(shard_tasks(suite, shard).size());
+  r.shard_index = shard.index;
+  r.shard_count = shard.count;
+  r.batch = options.batch;
   r.id = history.begin_run(r);
   return r;
 }
@@ -266,12 +282,78 @@ void enforce_budget(RunningTask& r, double grace_s) {
   }
 }
 
+// User and system time of a child and of every descendant it waited for (Linux's wait4
+// counts those in), so a method's worker processes count too.
+double cpu_seconds(const struct rusage& u) {
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// The time a repeat is judged by: the method's own, else the child's.
+double method_time(const TaskRecord& t) { return t.wall_time_s ? *t.wall_time_s : t.process_time_s; }
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// `t` is the row of the run of `r` that just ended. true: run the task again (the row is
+// kept in `r` until the last repeat); false: `t` is the row to record, with the samples.
+bool repeat_or_finish(RunningTask& r, TaskRecord& t, const BenchOptions& options) {
+  if (!r.first) {
+    if (t.status == "failed" || options.time_repeats < 2 || !(method_time(t) < options.short_task_s)) return false;
+    t.time_samples = {method_time(t)};
+    r.cpu_samples = {t.cpu_time_s.value_or(0.0)};
+    r.first = t;
+    r.repeats_left = options.time_repeats - 1;
+    return true;
+  }
+  TaskRecord first = *r.first;
+  if (t.status == "failed") {
+    first.error += (first.error.empty() ? "" : "; ") + ("repeat " + std::to_string(first.time_samples.size() + 1) +
+                                                        " for timing failed: " + t.error.substr(0, 300));
+  } else {
+    first.time_samples.push_back(method_time(t));
+    r.cpu_samples.push_back(t.cpu_time_s.value_or(0.0));
+    const bool same = t.status == first.status && t.order == first.order &&
+                      t.energy.has_value() == first.energy.has_value() &&
+                      (!t.energy || std::abs(*t.energy - *first.energy) <= 1e-9 * std::max(1.0, std::abs(*first.energy)));
+    if (!same)
+      first.error += (first.error.empty() ? "" : "; ") + ("repeat " + std::to_string(first.time_samples.size()) +
+                                                          " for timing gave another result: " + t.status +
+                                                          (t.energy ? " " + std::to_string(*t.energy) : ""));
+    if (--r.repeats_left > 0 && t.status == first.status) {
+      r.first = first;
+      return true;
+    }
+  }
+  const double m = median_of(first.time_samples);
+  if (first.wall_time_s) first.wall_time_s = m;
+  else first.process_time_s = m;
+  if (first.cpu_time_s) first.cpu_time_s = median_of(r.cpu_samples);
+  t = first;
+  return false;
+}
+
+// The same child command again, for a repeat.
+RunningTask restart_task(RunningTask r) {
+  std::error_code ec;
+  fs::remove(r.result_path, ec);
+  r.term_sent = r.kill_sent = false;
+  r.term_sent_at = 0.0;
+  r.began = std::chrono::steady_clock::now();
+  r.pid = spawn(r.argv, r.stderr_path);
+  return r;
+}
+
 std::string done_line(const TaskRecord& t, int recorded, int total, double elapsed_s, double left_s) {
   char energy[32] = "";
   if (t.energy) std::snprintf(energy, sizeof energy, " %.6f", *t.energy);
   return std::to_string(recorded) + "/" + std::to_string(total) + " " + t.instance + " " + t.method +
          (t.seed ? " seed=" + std::to_string(*t.seed) : "") + ": " + t.status + energy + " in " +
-         duration_text(t.process_time_s) + " | elapsed " + duration_text(elapsed_s) +
+         duration_text(t.process_time_s) +
+         (t.time_samples.size() > 1 ? " (method time: median of " + std::to_string(t.time_samples.size()) + ")" : "") +
+         " | elapsed " + duration_text(elapsed_s) +
          (recorded < total ? ", about " + duration_text(left_s) + " left" : "") +
          (t.status == "failed" ? " | " + t.error.substr(0, 200) : "");
 }
@@ -284,7 +366,13 @@ void BenchOptions::validate() const {
   if (jobs < 1 || jobs > 256) throw InputError("--jobs must be in [1, 256], got " + std::to_string(jobs));
   if (binary.empty() || ::access(binary.c_str(), X_OK) != 0)
     throw InputError("bench: cannot execute the multigoal binary '" + binary + "'");
-  if (!(kill_grace_s > 0)) throw InputError("bench: kill grace must be > 0 s");
+  if (!(kill_grace_s > 0)) throw InputError("--kill-grace must be > 0 s");
+  if (time_repeats < 1 || time_repeats > 20)
+    throw InputError("--time-repeats must be in [1, 20], got " + std::to_string(time_repeats));
+  if (!(short_task_s >= 0)) throw InputError("--short-task must be >= 0 s");
+  if (batch.size() > 100 || batch.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-") !=
+                                std::string::npos)
+    throw InputError("--batch: '" + batch + "' is not a name of at most 100 letters, digits, '.', '_' or '-'");
 }
 
 std::string describe_commit(const std::string& dir) {
@@ -318,12 +406,19 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
 
   BenchOutcome outcome;
   outcome.run_id = run.id;
-  outcome.total = static_cast<int>(suite.tasks.size());
+  const std::vector<int> mine = shard_tasks(suite, options.shard);
+  outcome.total = static_cast<int>(mine.size());
   const std::set<std::string> done = history.task_keys(run.id);
   std::vector<const BenchTask*> pending;
-  for (const auto& t : suite.tasks)
-    if (!done.count(t.key)) pending.push_back(&t);
+  for (int t : mine)
+    if (!done.count(suite.tasks[t].key)) pending.push_back(&suite.tasks[t]);
   outcome.recorded_before = outcome.total - static_cast<int>(pending.size());
+  if (run.state == "complete") {
+    outcome.already_complete = true;
+    say("run " + std::to_string(run.id) + " (" + options.batch + ", shard " + options.shard.text() +
+        ") is complete already: nothing to run");
+    return outcome;
+  }
 
   // Work folder: generated instances, stderr of the children, results unless kept.
   std::string work = (fs::temp_directory_path() / "multigoal-bench-XXXXXX").string();
@@ -344,7 +439,8 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
   const std::vector<std::string> files = instance_files(suite, work);
 
   const auto began = std::chrono::steady_clock::now();
-  say("run " + std::to_string(run.id) + " of suite '" + suite.name + "' (hash " + suite.hash + "): " +
+  say("run " + std::to_string(run.id) + " of suite '" + suite.name + "' (hash " + suite.hash + ")" +
+      (options.shard.whole() ? "" : ", shard " + options.shard.text()) + ": " +
       std::to_string(outcome.total) + " tasks, " + std::to_string(outcome.recorded_before) + " recorded before, " +
       std::to_string(pending.size()) + " to run, " + std::to_string(options.jobs) + " at a time");
 
@@ -385,7 +481,8 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
     for (auto it = running.begin(); it != running.end();) {
       RunningTask& r = *it;
       int status = 0;
-      const pid_t got = ::waitpid(r.pid, &status, WNOHANG);
+      struct rusage usage {};
+      const pid_t got = ::wait4(r.pid, &status, WNOHANG, &usage);
       if (got == 0) {
         enforce_budget(r, options.kill_grace_s);
         ++it;
@@ -394,7 +491,13 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
       const int exit_code = got < 0 ? 127 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       // After an interrupt every result is cut short: record none of them.
       if (!forwarded && !interrupt_requested().load()) {
-        const TaskRecord t = task_record(suite, r, run.id, exit_code);
+        TaskRecord t = task_record(suite, r, run.id, exit_code);
+        t.cpu_time_s = cpu_seconds(usage);
+        if (repeat_or_finish(r, t, options)) {
+          r = restart_task(std::move(r));
+          ++it;
+          continue;
+        }
         history.record_task(t);
         ++outcome.recorded;
         if (t.status == "failed") ++outcome.failed;

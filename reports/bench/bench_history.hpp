@@ -1,5 +1,7 @@
 #pragma once
 // The benchmark history: one SQLite file holding every bench run and every finished task.
+// Schema version 2 (version 1, without shards, batches, nodes, CPU times and time samples, is
+// upgraded in place when opened).
 //
 // A task row is inserted in its own transaction when the task ends, so a bench killed at
 // any moment (SIGKILL included) keeps every finished task and nothing half-done;
@@ -32,7 +34,11 @@ struct RunRecord {
   std::string started_at;  // ISO 8601 UTC
   std::string ended_at;    // empty until every task was recorded
   std::string state;       // "running", "interrupted" (resumable), "complete"
-  int tasks_total = 0;
+  int tasks_total = 0;     // of this run: the suite's, or its shard's
+  int shard_index = 0;     // bench --shard I/N: I and N; 0/1 for a whole suite
+  int shard_count = 1;
+  std::string batch;       // bench --batch: names the shards of one sweep; empty: none
+  int merged_shards = 0;   // a run made by `bench merge` from this many shards; 0: ran here
   int tasks_recorded = 0;  // filled in by runs(); ignored by begin_run
 };
 
@@ -46,11 +52,18 @@ struct TaskRecord {
   std::vector<int> order;
   std::optional<double> wall_time_s;  // the method's own wall time (result file)
   double process_time_s = 0.0;        // the child process, start to exit
+  // User + system time of the child and its waited-for descendants (the median over
+  // repeats): unlike wall time, hardly moved by other load on the machine.
+  std::optional<double> cpu_time_s;
   int nlp_solves = 0;
   int exit_code = 0;                  // the child's; 128 + N when killed by signal N
   std::string started_at, ended_at;   // ISO 8601 UTC
   std::string error;                  // why there is no result, or what the runner did (timeout)
   std::string result_json;            // the result without its trajectory samples; empty: none
+  std::string node;                   // host the task ran on (a merged run has several)
+  // The method's time of every repeat of a short task (bench --time-repeats), first run
+  // first; wall_time_s is their median. Empty: run once.
+  std::vector<double> time_samples;
 };
 
 // The moment as "2026-11-01T12:34:56Z".
@@ -71,15 +84,27 @@ class BenchHistory {
   // One transaction. Throws std::runtime_error when the task is already recorded.
   void record_task(const TaskRecord& task);
 
-  // The latest run of `suite` that is not complete.
-  std::optional<RunRecord> last_unfinished_run(const std::string& suite) const;
+  // The latest run of `suite` that is not complete; with a shard given, of that shard.
+  std::optional<RunRecord> last_unfinished_run(const std::string& suite, int shard_index = 0,
+                                               int shard_count = 1) const;
+  // The latest run of `suite`, shard and batch, in any state (batch must not be empty).
+  std::optional<RunRecord> latest_batch_run(const std::string& suite, int shard_index, int shard_count,
+                                            const std::string& batch) const;
   // Runs oldest first; every suite when `suite` is empty.
   std::vector<RunRecord> runs(const std::string& suite = {}) const;
   std::vector<TaskRecord> tasks(std::int64_t run_id) const;
   std::set<std::string> task_keys(std::int64_t run_id) const;
 
+  // The run `bench merge` made of `batch` (not empty) of `suite`, if any.
+  std::optional<RunRecord> merged_batch_run(const std::string& suite, const std::string& batch) const;
+  // For `bench merge`: one transaction that replaces the tasks of run `run_id` by `tasks`
+  // and sets its state, or adds a new run when run_id is 0. Returns the run's id.
+  std::int64_t store_merged_run(RunRecord run, const std::vector<TaskRecord>& tasks);
+  const std::string& path() const { return path_; }
+
  private:
   void exec(const char* sql) const;
+  void insert_task(const TaskRecord& task);  // inside a transaction
   sqlite3* db_ = nullptr;
   std::string path_;
 };

@@ -15,15 +15,22 @@
 //   and --resume runs them again. The run stays "interrupted".
 // - Children get SIGTERM when the runner dies (PR_SET_PDEATHSIG), so a runner killed
 //   with SIGKILL leaves no orphan solving on.
-// - resume: continue the latest run of the suite that is not complete, running only the
-//   task keys it does not have; refused when the suite (or one of its instances)
-//   changed since (its hash differs). Without such a run a new one starts.
+// - resume: continue the latest run of the suite (and shard) that is not complete,
+//   running only the task keys it does not have; refused when the suite (or one of its
+//   instances) changed since (its hash differs). Without such a run a new one starts.
+//   With a batch, the run to continue is the latest of that batch and shard; when it is
+//   complete there is nothing to do (a resubmitted array task that had finished).
+// - shard: only the tasks of that shard (bench_shard.hpp), in a run marked with it.
+// - A task whose first run took less than short_task_s is run time_repeats times in
+//   all; the row keeps the first run's result, the median time and every sample, so a
+//   comparison of two runs can tell a slower build from a noisy machine.
 
 #include <cstdint>
 #include <functional>
 #include <string>
 
 #include "bench_history.hpp"
+#include "bench_shard.hpp"
 #include "bench_suite.hpp"
 
 namespace multigoal {
@@ -35,17 +42,22 @@ struct BenchOptions {
   bool resume = false;
   std::string results_dir;      // keep each result as DIR/run-ID/TASK.json; empty: keep none
   double kill_grace_s = 10.0;
+  ShardSpec shard;              // default: the whole suite
+  std::string batch;            // names the shards of one sweep (bench slurm sets it)
+  int time_repeats = 3;         // runs of a short task in all, for its median time
+  double short_task_s = 2.0;    // a task is short when its first run took less
 
   void validate() const;        // throws InputError naming the option
 };
 
 struct BenchOutcome {
   std::int64_t run_id = 0;
-  int total = 0;                // tasks of the suite
+  int total = 0;                // tasks of the suite (of the shard)
   int recorded_before = 0;      // already in the run when this call began (resume)
   int recorded = 0;             // recorded by this call
   int failed = 0;               // of those, rows with status "failed"
   bool interrupted = false;
+  bool already_complete = false;  // resume with a batch found its run complete: nothing ran
   double elapsed_s = 0.0;
 };
 

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
 #include <sqlite3.h>
 
 #include "instance.hpp"
@@ -12,7 +13,7 @@ namespace multigoal {
 
 namespace {
 
-constexpr int kSchemaVersion = 1;
+constexpr int kSchemaVersion = 2;
 
 const char* const kSchema = R"(
 CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -23,7 +24,9 @@ CREATE TABLE IF NOT EXISTS runs(
   machine TEXT NOT NULL, cpu TEXT NOT NULL, cores INTEGER NOT NULL, jobs INTEGER NOT NULL,
   started_at TEXT NOT NULL, ended_at TEXT,
   state TEXT NOT NULL CHECK(state IN ('running', 'interrupted', 'complete')),
-  tasks_total INTEGER NOT NULL);
+  tasks_total INTEGER NOT NULL,
+  shard_index INTEGER NOT NULL DEFAULT 0, shard_count INTEGER NOT NULL DEFAULT 1,
+  batch TEXT NOT NULL DEFAULT '', merged_shards INTEGER NOT NULL DEFAULT 0);
 CREATE TABLE IF NOT EXISTS tasks(
   id INTEGER PRIMARY KEY,
   run_id INTEGER NOT NULL REFERENCES runs(id),
@@ -35,8 +38,23 @@ CREATE TABLE IF NOT EXISTS tasks(
   nlp_solves INTEGER NOT NULL, exit_code INTEGER NOT NULL,
   started_at TEXT NOT NULL, ended_at TEXT NOT NULL,
   error TEXT NOT NULL, result_json TEXT,
+  node TEXT NOT NULL DEFAULT '', time_samples TEXT NOT NULL DEFAULT '', cpu_time_s REAL,
   UNIQUE(run_id, task_key));
 CREATE INDEX IF NOT EXISTS runs_by_suite ON runs(suite, id);
+)";
+
+// Version 1 to 2: shards, batches and merges on runs; node and time samples on tasks.
+// A version-1 task ran on its run's machine.
+const char* const kUpgradeFrom1 = R"(
+ALTER TABLE runs ADD COLUMN shard_index INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE runs ADD COLUMN shard_count INTEGER NOT NULL DEFAULT 1;
+ALTER TABLE runs ADD COLUMN batch TEXT NOT NULL DEFAULT '';
+ALTER TABLE runs ADD COLUMN merged_shards INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE tasks ADD COLUMN node TEXT NOT NULL DEFAULT '';
+ALTER TABLE tasks ADD COLUMN time_samples TEXT NOT NULL DEFAULT '';
+ALTER TABLE tasks ADD COLUMN cpu_time_s REAL;
+UPDATE tasks SET node = (SELECT machine FROM runs WHERE runs.id = tasks.run_id);
+UPDATE meta SET value = '2' WHERE key = 'schema_version';
 )";
 
 class Statement {
@@ -94,6 +112,19 @@ std::string order_text(const std::vector<int>& order) {
   return s;
 }
 
+std::string samples_text(const std::vector<double>& samples) {
+  return samples.empty() ? std::string() : nlohmann::json(samples).dump();
+}
+
+std::vector<double> samples_from_text(const std::string& text) {
+  if (text.empty()) return {};
+  try {
+    return nlohmann::json::parse(text).get<std::vector<double>>();
+  } catch (const std::exception&) {
+    return {};  // an unreadable list loses only the spread, not the row
+  }
+}
+
 std::vector<int> order_from_text(const std::string& text) {
   std::vector<int> order;
   std::istringstream in(text);
@@ -103,7 +134,8 @@ std::vector<int> order_from_text(const std::string& text) {
 
 const char* const kRunColumns =
     "id, suite, suite_file, suite_hash, commit_id, binary, machine, cpu, cores, jobs, started_at, ended_at, state, "
-    "tasks_total, (SELECT COUNT(*) FROM tasks WHERE tasks.run_id = runs.id)";
+    "tasks_total, (SELECT COUNT(*) FROM tasks WHERE tasks.run_id = runs.id), shard_index, shard_count, batch, "
+    "merged_shards";
 
 RunRecord read_run(const Statement& s) {
   RunRecord r;
@@ -122,6 +154,10 @@ RunRecord read_run(const Statement& s) {
   r.state = s.text(12);
   r.tasks_total = static_cast<int>(s.integer(13));
   r.tasks_recorded = static_cast<int>(s.integer(14));
+  r.shard_index = static_cast<int>(s.integer(15));
+  r.shard_count = static_cast<int>(s.integer(16));
+  r.batch = s.text(17);
+  r.merged_shards = static_cast<int>(s.integer(18));
   return r;
 }
 
@@ -159,10 +195,25 @@ BenchHistory::BenchHistory(const std::string& path, bool create) : path_(path) {
             "')").c_str());
       exec("COMMIT");
     }
-    Statement version(db_, "SELECT value FROM meta WHERE key = 'schema_version'");
-    if (!version.step()) refuse("not a multigoal bench history (no schema version)");
-    if (version.text(0) != std::to_string(kSchemaVersion))
-      refuse("schema version " + version.text(0) + ", this multigoal reads version " + std::to_string(kSchemaVersion));
+    std::string version;
+    {
+      Statement v(db_, "SELECT value FROM meta WHERE key = 'schema_version'");
+      if (!v.step()) refuse("not a multigoal bench history (no schema version)");
+      version = v.text(0);
+    }
+    if (version == "1") {
+      exec("BEGIN IMMEDIATE");
+      try {
+        exec(kUpgradeFrom1);
+        exec("COMMIT");
+      } catch (const std::runtime_error& e) {
+        exec("ROLLBACK");
+        refuse(std::string("schema version 1 could not be upgraded to 2: ") + e.what());
+      }
+      version = "2";
+    }
+    if (version != std::to_string(kSchemaVersion))
+      refuse("schema version " + version + ", this multigoal reads version " + std::to_string(kSchemaVersion));
   } catch (const std::runtime_error& e) {
     if (dynamic_cast<const InputError*>(&e)) throw;
     refuse(create ? std::string("cannot be written as a bench history: ") + e.what()
@@ -184,10 +235,12 @@ void BenchHistory::exec(const char* sql) const {
 std::int64_t BenchHistory::begin_run(const RunRecord& r) {
   Statement s(db_,
               "INSERT INTO runs(suite, suite_file, suite_hash, commit_id, binary, machine, cpu, cores, jobs, "
-              "started_at, ended_at, state, tasks_total) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, NULL, ?, ?)");
+              "started_at, ended_at, state, tasks_total, shard_index, shard_count, batch, merged_shards) "
+              "VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.bind(1, r.suite).bind(2, r.suite_file).bind(3, r.suite_hash).bind(4, r.commit).bind(5, r.binary);
   s.bind(6, r.machine).bind(7, r.cpu).bind(8, r.cores).bind(9, r.jobs).bind(10, r.started_at);
-  s.bind(11, r.state.empty() ? std::string("running") : r.state).bind(12, r.tasks_total);
+  s.bind_or_null(11, r.ended_at).bind(12, r.state.empty() ? std::string("running") : r.state).bind(13, r.tasks_total);
+  s.bind(14, r.shard_index).bind(15, r.shard_count).bind(16, r.batch).bind(17, r.merged_shards);
   s.step();
   return sqlite3_last_insert_rowid(db_);
 }
@@ -198,19 +251,24 @@ void BenchHistory::set_run_state(std::int64_t run_id, const std::string& state, 
   s.step();
 }
 
+void BenchHistory::insert_task(const TaskRecord& t) {
+  Statement s(db_,
+              "INSERT INTO tasks(run_id, task_key, instance, method, seed, command, status, energy, visit_order, "
+              "wall_time_s, process_time_s, nlp_solves, exit_code, started_at, ended_at, error, result_json, node, "
+              "time_samples, cpu_time_s) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  s.bind(1, t.run_id).bind(2, t.key).bind(3, t.instance).bind(4, t.method);
+  if (t.seed) s.bind(5, static_cast<std::int64_t>(*t.seed));
+  s.bind(6, t.command).bind(7, t.status).bind(8, t.energy).bind(9, order_text(t.order));
+  s.bind(10, t.wall_time_s).bind(11, t.process_time_s).bind(12, t.nlp_solves).bind(13, t.exit_code);
+  s.bind(14, t.started_at).bind(15, t.ended_at).bind(16, t.error).bind_or_null(17, t.result_json);
+  s.bind(18, t.node).bind(19, samples_text(t.time_samples)).bind(20, t.cpu_time_s);
+  s.step();
+}
+
 void BenchHistory::record_task(const TaskRecord& t) {
   exec("BEGIN IMMEDIATE");
   try {
-    Statement s(db_,
-                "INSERT INTO tasks(run_id, task_key, instance, method, seed, command, status, energy, visit_order, "
-                "wall_time_s, process_time_s, nlp_solves, exit_code, started_at, ended_at, error, result_json) "
-                "VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    s.bind(1, t.run_id).bind(2, t.key).bind(3, t.instance).bind(4, t.method);
-    if (t.seed) s.bind(5, static_cast<std::int64_t>(*t.seed));
-    s.bind(6, t.command).bind(7, t.status).bind(8, t.energy).bind(9, order_text(t.order));
-    s.bind(10, t.wall_time_s).bind(11, t.process_time_s).bind(12, t.nlp_solves).bind(13, t.exit_code);
-    s.bind(14, t.started_at).bind(15, t.ended_at).bind(16, t.error).bind_or_null(17, t.result_json);
-    s.step();
+    insert_task(t);
     exec("COMMIT");
   } catch (...) {
     exec("ROLLBACK");
@@ -218,13 +276,64 @@ void BenchHistory::record_task(const TaskRecord& t) {
   }
 }
 
-std::optional<RunRecord> BenchHistory::last_unfinished_run(const std::string& suite) const {
+std::optional<RunRecord> BenchHistory::last_unfinished_run(const std::string& suite, int shard_index,
+                                                            int shard_count) const {
   Statement s(db_, (std::string("SELECT ") + kRunColumns +
-                    " FROM runs WHERE suite = ? AND state != 'complete' ORDER BY id DESC LIMIT 1")
+                    " FROM runs WHERE suite = ? AND state != 'complete' AND shard_index = ? AND shard_count = ? "
+                    "AND merged_shards = 0 ORDER BY id DESC LIMIT 1")
                        .c_str());
-  s.bind(1, suite);
+  s.bind(1, suite).bind(2, shard_index).bind(3, shard_count);
   if (!s.step()) return std::nullopt;
   return read_run(s);
+}
+
+std::optional<RunRecord> BenchHistory::latest_batch_run(const std::string& suite, int shard_index, int shard_count,
+                                                        const std::string& batch) const {
+  Statement s(db_, (std::string("SELECT ") + kRunColumns +
+                    " FROM runs WHERE suite = ? AND shard_index = ? AND shard_count = ? AND batch = ? "
+                    "AND merged_shards = 0 ORDER BY id DESC LIMIT 1")
+                       .c_str());
+  s.bind(1, suite).bind(2, shard_index).bind(3, shard_count).bind(4, batch);
+  if (!s.step()) return std::nullopt;
+  return read_run(s);
+}
+
+std::optional<RunRecord> BenchHistory::merged_batch_run(const std::string& suite, const std::string& batch) const {
+  Statement s(db_, (std::string("SELECT ") + kRunColumns +
+                    " FROM runs WHERE suite = ? AND batch = ? AND merged_shards > 0 ORDER BY id DESC LIMIT 1")
+                       .c_str());
+  s.bind(1, suite).bind(2, batch);
+  if (!s.step()) return std::nullopt;
+  return read_run(s);
+}
+
+std::int64_t BenchHistory::store_merged_run(RunRecord run, const std::vector<TaskRecord>& tasks) {
+  exec("BEGIN IMMEDIATE");
+  try {
+    if (run.id == 0) {
+      run.id = begin_run(run);
+    } else {
+      Statement del(db_, "DELETE FROM tasks WHERE run_id = ?");
+      del.bind(1, run.id);
+      del.step();
+      Statement up(db_,
+                   "UPDATE runs SET machine = ?, cpu = ?, cores = ?, jobs = ?, started_at = ?, ended_at = ?, "
+                   "state = ?, tasks_total = ?, merged_shards = ? WHERE id = ?");
+      up.bind(1, run.machine).bind(2, run.cpu).bind(3, run.cores).bind(4, run.jobs).bind(5, run.started_at);
+      up.bind_or_null(6, run.ended_at).bind(7, run.state).bind(8, run.tasks_total).bind(9, run.merged_shards);
+      up.bind(10, run.id);
+      up.step();
+    }
+    for (TaskRecord t : tasks) {
+      t.run_id = run.id;
+      insert_task(t);
+    }
+    exec("COMMIT");
+  } catch (...) {
+    exec("ROLLBACK");
+    throw;
+  }
+  return run.id;
 }
 
 std::vector<RunRecord> BenchHistory::runs(const std::string& suite) const {
@@ -238,7 +347,8 @@ std::vector<RunRecord> BenchHistory::runs(const std::string& suite) const {
 std::vector<TaskRecord> BenchHistory::tasks(std::int64_t run_id) const {
   Statement s(db_,
               "SELECT run_id, task_key, instance, method, seed, command, status, energy, visit_order, wall_time_s, "
-              "process_time_s, nlp_solves, exit_code, started_at, ended_at, error, result_json FROM tasks "
+              "process_time_s, nlp_solves, exit_code, started_at, ended_at, error, result_json, node, time_samples, "
+              "cpu_time_s FROM tasks "
               "WHERE run_id = ? ORDER BY id");
   s.bind(1, run_id);
   std::vector<TaskRecord> out;
@@ -261,6 +371,9 @@ std::vector<TaskRecord> BenchHistory::tasks(std::int64_t run_id) const {
     t.ended_at = s.text(14);
     t.error = s.text(15);
     t.result_json = s.text(16);
+    t.node = s.text(17);
+    t.time_samples = samples_from_text(s.text(18));
+    t.cpu_time_s = s.optional_real(19);
     out.push_back(std::move(t));
   }
   return out;

@@ -1,0 +1,308 @@
+#include "slurm_array.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "bench_shard.hpp"
+#include "file_write.hpp"
+#include "instance.hpp"
+#include "nlp_solve.hpp"
+
+namespace multigoal {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct CommandRun {
+  int exit_code = 0;
+  std::string output;  // stdout and stderr together
+};
+
+// Runs argv (no shell) and collects what it prints.
+CommandRun run_command(const std::vector<std::string>& argv) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::dup2(fds[1], 1);
+    ::dup2(fds[1], 2);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    ::execvp(args[0], args.data());
+    const std::string msg = "cannot run " + argv[0] + ": " + std::strerror(errno) + "\n";
+    (void)!::write(2, msg.c_str(), msg.size());
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  CommandRun r;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) != 0;) {
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) break;
+    r.output.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  while (!r.output.empty() && (r.output.back() == '\n' || r.output.back() == ' ')) r.output.pop_back();
+  return r;
+}
+
+// The job id sbatch --parsable prints ("ID" or "ID;CLUSTER").
+std::string submit(const std::vector<std::string>& argv) {
+  const CommandRun r = run_command(argv);
+  const std::string id = r.output.substr(0, r.output.find(';'));
+  if (r.exit_code != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
+    throw InputError("bench slurm: " + argv[0] + " failed (exit code " + std::to_string(r.exit_code) +
+                     "): " + r.output);
+  return id;
+}
+
+// true while squeue still lists the job (pending, running, or completing). A squeue that
+// fails for another reason than an unknown job (the controller restarting) is asked
+// again, up to `failures_left` times in a row.
+bool job_listed(const std::string& id, int& failures_left) {
+  const CommandRun r = run_command({"squeue", "-h", "-j", id, "-o", "%T"});
+  if (r.exit_code != 0) {
+    if (r.output.find("Invalid job id") != std::string::npos) return false;
+    if (--failures_left <= 0) throw InputError("bench slurm: squeue keeps failing: " + r.output);
+    return true;
+  }
+  failures_left = 30;
+  std::istringstream in(r.output);
+  for (std::string state; in >> state;)
+    if (state == "PENDING" || state == "RUNNING" || state == "CONFIGURING" || state == "COMPLETING" ||
+        state == "SUSPENDED" || state == "REQUEUED" || state == "RESIZING")
+      return true;
+  return false;
+}
+
+std::string utc_stamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
+  return buf;
+}
+
+// Wall time of one array task, before the margin.
+double shard_seconds(const BenchSuite& suite, const std::vector<int>& tasks, const SlurmArrayOptions& o) {
+  double work = 0.0, longest = 0.0;
+  for (int t : tasks) {
+    const double limit = suite.methods[suite.tasks[t].method].time_limit_s;
+    const double one = limit + 2 * o.kill_grace_s;
+    work += one + (o.time_repeats - 1) * std::min(o.short_task_s, limit);
+    longest = std::max(longest, one);
+  }
+  return std::max(work / o.jobs, longest);
+}
+
+std::string batch_for(const BenchSuite& suite, const fs::path& dir, int shards) {
+  const fs::path file = dir / "batch.json";
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return suite.name + "-" + utc_stamp() + "-" + std::to_string(::getpid());
+  json b;
+  try {
+    std::ifstream in(file);
+    b = json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError("bench slurm: " + file.string() + " is unreadable (" + e.what() + "); use another --out");
+  }
+  if (b.value("suite_hash", "") != suite.hash || b.value("shards", 0) != shards)
+    throw InputError("bench slurm: " + dir.string() + " holds batch '" + b.value("batch", "") + "' of suite '" +
+                     b.value("suite", "") + "' (hash " + b.value("suite_hash", "") + ", " +
+                     std::to_string(b.value("shards", 0)) + " shards), not of suite '" + suite.name + "' (hash " +
+                     suite.hash + ", " + std::to_string(shards) + " shards): use another --out");
+  return b.value("batch", "");
+}
+
+std::string shards_script(const BenchSuite& suite, const SlurmArrayOptions& o, const fs::path& dir,
+                          const std::string& batch, int shards, double seconds, int mem_mb) {
+  std::ostringstream s;
+  const std::string n = std::to_string(shards);
+  s << "#!/bin/bash\n"
+    << "# multigoal bench slurm: suite '" << suite.name << "' (hash " << suite.hash << "), " << suite.tasks.size()
+    << " tasks in " << n << " shards, batch " << batch << ".\n"
+    << "# Array task I runs shard I/" << n << " into shards/shard-I.db, resuming it if it ran before:\n"
+    << "# after a cancel or a time-out, `sbatch --array=I " << (dir / "shards.sbatch").string()
+    << "` finishes shard I, then `sbatch " << (dir / "merge.sbatch").string() << "` merges again.\n"
+    << "#SBATCH --job-name=mg-" << suite.name << "\n"
+    << "#SBATCH --array=0-" << shards - 1 << (o.array_limit > 0 ? "%" + std::to_string(o.array_limit) : "") << "\n"
+    << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --cpus-per-task=" << o.jobs << "\n"
+    << "#SBATCH --mem=" << mem_mb << "M\n"
+    << "#SBATCH --time=" << slurm_time(seconds) << "\n"
+    << "#SBATCH --output=" << (dir / "logs" / "shard-%a.log").string() << "\n"
+    << "#SBATCH --open-mode=append\n";
+  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
+  if (o.exclusive) s << "#SBATCH --exclusive\n";
+  char grace[32], shortest[32];
+  std::snprintf(grace, sizeof grace, "%g", o.kill_grace_s);
+  std::snprintf(shortest, sizeof shortest, "%g", o.short_task_s);
+  s << "set -u\n"
+    << "I=${SLURM_ARRAY_TASK_ID:?run this script with sbatch (an array task)}\n"
+    << "echo \"[$(date -u +%FT%TZ)] shard $I/" << n << " on $(hostname), job ${SLURM_JOB_ID:-?}\"\n"
+    << "exec " << quoted(o.binary) << " bench --suite " << quoted(suite.file) << " --db "
+    << quoted((dir / "shards").string()) << "/shard-$I.db --shard \"$I/" << n << "\" --batch " << quoted(batch)
+    << " --resume --jobs " << o.jobs << " --kill-grace " << grace << " --time-repeats " << o.time_repeats
+    << " --short-task " << shortest << "\n";
+  return s.str();
+}
+
+std::string merge_script(const BenchSuite& suite, const SlurmArrayOptions& o, const fs::path& dir,
+                         const std::string& batch, int shards) {
+  std::ostringstream s;
+  s << "#!/bin/bash\n"
+    << "# multigoal bench slurm: merges the " << shards << " shard histories of batch " << batch
+    << " into history.db; its exit code goes to merge.exit (0: every task of every shard, 3: some missing).\n"
+    << "#SBATCH --job-name=mg-" << suite.name << "-merge\n"
+    << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --cpus-per-task=1\n"
+    << "#SBATCH --mem=1024M\n"
+    << "#SBATCH --time=0-00:30:00\n"
+    << "#SBATCH --output=" << (dir / "logs" / "merge.log").string() << "\n"
+    << "#SBATCH --open-mode=append\n";
+  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
+  s << "set -u\n"
+    << "D=" << quoted(dir.string()) << "\n"
+    << "shopt -s nullglob\n"
+    << "echo \"[$(date -u +%FT%TZ)] merge on $(hostname), job ${SLURM_JOB_ID:-?}\"\n"
+    << quoted(o.binary) << " bench merge \"$D\"/shards/shard-*.db --db \"$D/history.db\"\n"
+    << "code=$?\n"
+    << "echo \"$code\" > \"$D/merge.exit.tmp\" && mv \"$D/merge.exit.tmp\" \"$D/merge.exit\"\n"
+    << "exit \"$code\"\n";
+  return s.str();
+}
+
+}  // namespace
+
+std::string slurm_time(double seconds) {
+  const long minutes = std::max(1L, static_cast<long>(std::ceil(seconds / 60.0)));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld-%02ld:%02ld:00", minutes / 1440, (minutes / 60) % 24, minutes % 60);
+  return buf;
+}
+
+void SlurmArrayOptions::validate() const {
+  if (out_dir.empty()) throw InputError("--out: no folder given");
+  if (binary.empty() || !fs::path(binary).is_absolute() || ::access(binary.c_str(), X_OK) != 0)
+    throw InputError("bench slurm: cannot execute the multigoal binary '" + binary + "'");
+  if (shards < 0 || shards > kMaxShards)
+    throw InputError("--shards must be in [0, " + std::to_string(kMaxShards) + "], got " + std::to_string(shards));
+  if (array_limit < 0) throw InputError("--array-limit must be >= 0, got " + std::to_string(array_limit));
+  if (jobs < 1 || jobs > 256) throw InputError("--jobs must be in [1, 256], got " + std::to_string(jobs));
+  if (!(kill_grace_s > 0)) throw InputError("--kill-grace must be > 0 s");
+  if (time_repeats < 1 || time_repeats > 20)
+    throw InputError("--time-repeats must be in [1, 20], got " + std::to_string(time_repeats));
+  if (!(short_task_s >= 0)) throw InputError("--short-task must be >= 0 s");
+  if (!(time_margin >= 1)) throw InputError("--time-margin must be >= 1");
+  if (!(startup_s >= 0)) throw InputError("--startup must be >= 0 s");
+  if (mem_per_task_mb < 64) throw InputError("--mem-per-task must be >= 64 MiB");
+  if (wait && !submit) throw InputError("--wait needs --submit");
+  if (partition.find_first_of(" \n'\"$`") != std::string::npos)
+    throw InputError("--partition: '" + partition + "' is not a partition name");
+}
+
+SlurmArrayOutcome write_slurm_array(const BenchSuite& suite, const SlurmArrayOptions& o,
+                                    const SlurmProgress& progress) {
+  o.validate();
+  auto say = [&progress](const std::string& line) {
+    if (progress) progress(line);
+  };
+  if (suite.tasks.empty()) throw InputError("bench slurm: suite '" + suite.name + "' has no tasks");
+  const fs::path dir = fs::absolute(o.out_dir).lexically_normal();
+  std::error_code ec;
+  for (const char* sub : {"shards", "logs"}) {
+    fs::create_directories(dir / sub, ec);
+    if (ec) throw InputError("--out: cannot create '" + (dir / sub).string() + "': " + ec.message());
+  }
+  const int shards = o.shards > 0 ? std::min<int>(o.shards, static_cast<int>(suite.tasks.size()))
+                                  : std::min<int>(64, static_cast<int>(suite.tasks.size()));
+
+  SlurmArrayOutcome out;
+  out.dir = dir.string();
+  out.shards = shards;
+  out.batch = batch_for(suite, dir, shards);
+  double seconds = 0.0;
+  for (int i = 0; i < shards; ++i) seconds = std::max(seconds, shard_seconds(suite, shard_tasks(suite, {i, shards}), o));
+  out.time_limit_s = seconds * o.time_margin + o.startup_s;
+  out.mem_mb = o.mem_per_task_mb * o.jobs;
+
+  BenchSuite absolute = suite;
+  absolute.file = fs::absolute(suite.file).lexically_normal().string();
+  write_file_atomically((dir / "shards.sbatch").string(),
+                        shards_script(absolute, o, dir, out.batch, shards, out.time_limit_s, out.mem_mb));
+  write_file_atomically((dir / "merge.sbatch").string(), merge_script(absolute, o, dir, out.batch, shards));
+  json b = {{"batch", out.batch},        {"suite", suite.name},   {"suite_file", absolute.file},
+            {"suite_hash", suite.hash},  {"tasks", suite.tasks.size()}, {"shards", shards},
+            {"jobs_per_shard", o.jobs},  {"time_limit", slurm_time(out.time_limit_s)},
+            {"mem_mb", out.mem_mb},      {"binary", o.binary}};
+  write_file_atomically((dir / "batch.json").string(), b.dump(1) + "\n");
+  say("wrote " + (dir / "shards.sbatch").string() + " (" + std::to_string(shards) + " array tasks, " +
+      slurm_time(out.time_limit_s) + " and " + std::to_string(out.mem_mb) + " MiB each) and " +
+      (dir / "merge.sbatch").string() + "; batch " + out.batch);
+  if (!o.submit) return out;
+
+  fs::remove(dir / "merge.exit", ec);  // a stale code must not pass for this merge's
+  out.array_job = submit({"sbatch", "--parsable", (dir / "shards.sbatch").string()});
+  out.merge_job =
+      submit({"sbatch", "--parsable", "--dependency=afterany:" + out.array_job, (dir / "merge.sbatch").string()});
+  write_file_atomically((dir / "jobs.json").string(),
+                        json{{"array_job", out.array_job}, {"merge_job", out.merge_job}}.dump(1) + "\n");
+  say("submitted: array job " + out.array_job + ", merge job " + out.merge_job + " (afterany)");
+  if (!o.wait) return out;
+
+  const auto began = std::chrono::steady_clock::now();
+  double said_at = 0.0;
+  int squeue_failures_left = 30;
+  while (job_listed(out.merge_job, squeue_failures_left)) {
+    if (interrupt_requested().load())
+      throw InputError("bench slurm: interrupted while waiting; the jobs go on (scancel " + out.array_job + " " +
+                       out.merge_job + " stops them)");
+    std::this_thread::sleep_for(std::chrono::duration<double>(o.poll_s));
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+    if (waited - said_at >= 60) {
+      said_at = waited;
+      say("waiting for merge job " + out.merge_job + ": " + std::to_string(static_cast<int>(waited)) + " s");
+    }
+  }
+  std::ifstream in(dir / "merge.exit");
+  if (!(in >> out.merge_exit_code))
+    throw InputError("bench slurm: merge job " + out.merge_job + " ended without writing " +
+                     (dir / "merge.exit").string() + " (cancelled or failed before its end; see " +
+                     (dir / "logs" / "merge.log").string() + ")");
+  say("merge job " + out.merge_job + " ended with exit code " + std::to_string(out.merge_exit_code) + ": " +
+      (dir / "history.db").string());
+  return out;
+}
+
+}  // namespace multigoal
