@@ -16,6 +16,7 @@ packages=(
   libnlopt-cxx-dev           # the energy surrogate's passage-time optimisation
   libsqlite3-dev             # the benchmark history
   libbenchmark-dev           # micro-benchmarks of the hot paths
+  slurm-wlm munge            # bench slurm's test: a private single-node Slurm (tests/slurm/private_slurm.sh)
 )
 
 if [ "$(id -u)" -ne 0 ]; then

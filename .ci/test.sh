@@ -6,7 +6,8 @@ cd "$(dirname "$0")/.."
 bash .ci/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
-ctest --test-dir build --output-on-failure -j"$(nproc)"
+# The Slurm test (tests/test_slurm.cpp) starts its own private Slurm; here it must not skip.
+MULTIGOAL_REQUIRE_SLURM=1 ctest --test-dir build --output-on-failure -j"$(nproc)"
 # The smoke benchmark suite (about 35 s on 2 cores) and its history report: every method
 # runs end to end through the command line. Failed tasks are rows, not a red build;
 # regressions are not enforced here (two runs on a loaded machine differ in time).
