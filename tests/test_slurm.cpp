@@ -211,6 +211,9 @@ TEST_F(RealSlurm, SmokeSuiteAsAJobArrayWithACancelledShardResumed) {
     ++compared;
   }
   EXPECT_GE(compared, 10);  // of the 16 tasks, bnb and Bonmin (4) stop at their limit
+  std::printf("shard 0: %zu of %zu tasks recorded when cancelled, %zu after the resubmission; merged %zu tasks, "
+              "local %zu; %d energies compared equal\n",
+              rows_at_cancel, resumed.tasks.size(), resumed.tasks.size(), merged.size(), alone.size(), compared);
 }
 
 }  // namespace
