@@ -11,6 +11,7 @@
 
 #include "candidate_orders.hpp"
 #include "nlp_solve.hpp"
+#include "number_format.hpp"
 #include "order_baselines.hpp"
 #include "worker_pool.hpp"
 
@@ -27,12 +28,6 @@ constexpr int kMaxCount = 10000;
 constexpr int kBestOrdersKept = 10;
 
 bool is_reference(const std::string& method) { return method.rfind("reference:", 0) == 0; }
-
-std::string format_number(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
-}
 
 json energy_json(double e) { return std::isfinite(e) ? json(e) : json(nullptr); }
 

@@ -9,6 +9,8 @@
 #include <string>
 #include <utility>
 
+#include "number_format.hpp"
+
 // Conventions fixed here (the paper leaves them open):
 //
 // Step 1, membership. A pair (i, j) of waypoints is taken as the two ends of a
@@ -46,12 +48,6 @@ constexpr double kTurningAngleGrid_rad = 1e-9;
 constexpr int kMaxRounds = 100000;
 constexpr long long kMaxOrdersGenerated = 10000000;  // keeps memory and the int counters sane
 
-std::string format_number(double x) {
-  std::ostringstream out;
-  out << std::setprecision(10) << x;
-  return out.str();
-}
-
 // Angle between (b - a) and (c - b), in [0, pi]; atan2 keeps it accurate near 0 and pi.
 double turning_angle(const Vec2& a, const Vec2& b, const Vec2& c) {
   const double ux = b[0] - a[0], uy = b[1] - a[1];
@@ -63,7 +59,7 @@ double distance(const Vec2& a, const Vec2& b) { return std::hypot(b[0] - a[0], b
 
 void check_angle_tolerance(double angle_tolerance_deg) {
   if (!(angle_tolerance_deg >= 0.0 && angle_tolerance_deg < 90.0))
-    throw InputError("angle-tol must be in [0, 90) degrees, got " + format_number(angle_tolerance_deg));
+    throw InputError("angle-tol must be in [0, 90) degrees, got " + format_number(angle_tolerance_deg, 10));
 }
 
 std::vector<int> sorted_copy(std::vector<int> v) {
@@ -355,8 +351,8 @@ double total_turning_angle(const Instance& instance, const std::vector<int>& ord
 }
 
 void CandidateOptions::validate() const {
-  if (!(alpha > 0.0 && alpha <= 1.0)) throw InputError("alpha must be in (0, 1], got " + format_number(alpha));
-  if (!(beta > 0.0 && beta <= 1.0)) throw InputError("beta must be in (0, 1], got " + format_number(beta));
+  if (!(alpha > 0.0 && alpha <= 1.0)) throw InputError("alpha must be in (0, 1], got " + format_number(alpha, 10));
+  if (!(beta > 0.0 && beta <= 1.0)) throw InputError("beta must be in (0, 1], got " + format_number(beta, 10));
   if (segment_rounds < 1 || segment_rounds > kMaxRounds)
     throw InputError("segment-rounds must be in [1, " + std::to_string(kMaxRounds) + "], got " +
                      std::to_string(segment_rounds));

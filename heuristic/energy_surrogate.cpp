@@ -10,17 +10,12 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "number_format.hpp"
 #include "torque_effort.hpp"
 
 namespace multigoal {
 
 namespace {
-
-std::string format_number(double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%g", v);
-  return buffer;
-}
 
 // Gauss-Legendre nodes and weights mapped to [0, 1]: Newton's method on the Legendre
 // polynomial from the Chebyshev guess, which converges to machine precision in a few

@@ -41,6 +41,7 @@
 #include "bonmin_minlp.hpp"
 #include "fixed_order_solver.hpp"
 #include "nlp_solve.hpp"
+#include "number_format.hpp"
 #include "worker_pool.hpp"
 
 // Bonmin's own "stop everything" flag (libbonmin, BonCbc.cpp): its SIGINT handler sets
@@ -64,12 +65,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // a double, 
 constexpr double kIntegralityTolerance = 1e-4;
 
 json finite_or_null(double v) { return std::isfinite(v) && std::abs(v) < 1e99 ? json(v) : json(nullptr); }
-
-std::string format_number(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
-}
 
 template <typename T>
 std::string join(const std::vector<T>& items) {

@@ -1,6 +1,7 @@
 #include "history_report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -54,7 +55,7 @@ std::string run_heading(const RunRecord& r) {
 
 // `note` says why a comparison was not made.
 std::vector<Regression> compare(const HistoryCell& previous, const HistoryCell& latest, std::optional<double> noise,
-                                const HistoryThresholds& t, std::string& note) {
+                                std::optional<double> run_sigma, const HistoryThresholds& t, std::string& note) {
   std::vector<Regression> out;
   if (!previous.present || !latest.present) return out;
   if (previous.energy && !latest.energy) {
@@ -77,7 +78,8 @@ std::vector<Regression> compare(const HistoryCell& previous, const HistoryCell& 
                        format("%.6f", *previous.energy) + " -> " + format("%.6f", *latest.energy) + ")" +
                        (previous.time_limited || latest.time_limited ? ", at the time limit: load-dependent" : "")});
   if (previous.node != latest.node) return out;  // another machine: times are not comparable
-  const double allowed = std::max(t.time_relative, noise ? t.spread_factor * *noise : 0.0);
+  const double allowed = std::max({t.time_relative, noise ? t.spread_factor * *noise : 0.0,
+                                   run_sigma ? std::exp(t.spread_factor * *run_sigma) - 1.0 : 0.0});
   auto slower = [&](double before, double now) { return now > before * (1.0 + allowed) && now - before > t.time_floor_s; };
   if (previous.time_s && latest.time_s && slower(*previous.time_s, *latest.time_s) &&
       (!cpu_known || slower(*previous.cpu_s, *latest.cpu_s)))
@@ -118,6 +120,43 @@ std::optional<double> task_noise(const HistoryRow& row) {
   return noise;
 }
 
+using RowMap = std::map<RowKey, HistoryRow>;
+
+// The drift and noise of the latest run against the previous one (HistoryData::run_*).
+void measure_run_noise(const RowMap& rows, const HistoryThresholds& t, HistoryData& d) {
+  std::vector<double> logs, cpu_logs;
+  for (const auto& [key, row] : rows) {
+    (void)key;
+    const HistoryCell& a = row.cells[row.cells.size() - 2];
+    const HistoryCell& b = row.cells.back();
+    if (!a.present || !b.present || !a.energy || !b.energy || a.time_limited || b.time_limited || a.node != b.node)
+      continue;
+    if (!a.time_s || !b.time_s || !(*a.time_s >= t.time_floor_s) || !(*b.time_s > 0)) continue;
+    logs.push_back(std::log(*b.time_s / *a.time_s));
+    if (a.cpu_s && b.cpu_s && *a.cpu_s > 0 && *b.cpu_s > 0) cpu_logs.push_back(std::log(*b.cpu_s / *a.cpu_s));
+  }
+  d.run_noise_tasks = static_cast<int>(logs.size());
+  if (d.run_noise_tasks < kRunNoiseTasks) return;
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  const double m = median(logs);
+  std::vector<double> deviations;
+  for (double x : logs) deviations.push_back(std::abs(x - m));
+  d.run_drift = std::exp(m);
+  d.run_sigma = 1.4826 * median(deviations);
+  // As for one task: longer waits on a loaded machine, with the same CPU time, are not a
+  // slower build.
+  if (static_cast<int>(cpu_logs.size()) * 2 >= d.run_noise_tasks) d.run_cpu_drift = std::exp(median(cpu_logs));
+  if (*d.run_drift > 1.0 + t.time_relative && (!d.run_cpu_drift || *d.run_cpu_drift > 1.0 + t.time_relative))
+    d.run_regression = Regression{"run", 1.0, *d.run_drift,
+                                  "the whole run is " + format("%.0f%%", 100.0 * (*d.run_drift - 1.0)) +
+                                      " slower (median time ratio over " + std::to_string(d.run_noise_tasks) +
+                                      " tasks): a slower machine, or a change that slows everything"};
+}
+
 }  // namespace
 
 void HistoryThresholds::validate() const {
@@ -149,7 +188,7 @@ HistoryData build_history(const BenchHistory& history, const std::string& suite,
   if (max_runs > 0 && static_cast<int>(d.runs.size()) > max_runs)
     d.runs.erase(d.runs.begin(), d.runs.end() - max_runs);
 
-  std::map<RowKey, HistoryRow> rows;
+  RowMap rows;
   for (std::size_t k = 0; k < d.runs.size(); ++k)
     for (const TaskRecord& t : history.tasks(d.runs[k].id)) {
       HistoryRow& row = rows[{t.instance, t.method, t.seed}];
@@ -171,13 +210,14 @@ HistoryData build_history(const BenchHistory& history, const std::string& suite,
     }
   d.latest = d.runs.back().id;
   d.previous = d.runs.size() >= 2 ? d.runs[d.runs.size() - 2].id : 0;
+  if (d.previous) measure_run_noise(rows, thresholds, d);
   for (auto& [key, row] : rows) {
     (void)key;
     row.noise = task_noise(row);
     if (d.previous) {
       const HistoryCell& previous = row.cells[row.cells.size() - 2];
       const HistoryCell& latest = row.cells.back();
-      row.regressions = compare(previous, latest, row.noise, thresholds, row.note);
+      row.regressions = compare(previous, latest, row.noise, d.run_sigma, thresholds, row.note);
       if (previous.present && latest.present && previous.node != latest.node)
         row.note += (row.note.empty() ? "" : "; ") + ("time not compared: ran on " + previous.node + ", now on " +
                                                       latest.node);
@@ -185,6 +225,7 @@ HistoryData build_history(const BenchHistory& history, const std::string& suite,
     d.regressions += static_cast<int>(row.regressions.size());
     d.rows.push_back(std::move(row));
   }
+  if (d.run_regression) ++d.regressions;
   return d;
 }
 
@@ -210,10 +251,24 @@ ReportSection history_section(const HistoryData& d) {
           : std::to_string(d.regressions) + " regression(s) in run " + std::to_string(d.latest) + " against run " +
                 std::to_string(d.previous) + ".";
 
+  std::string noise;
+  if (d.run_sigma)
+    noise = "Run-to-run time noise of this pair: " + format("%.3f", *d.run_sigma) + " (robust standard deviation of " +
+            "log(t_latest / t_previous) over " + std::to_string(d.run_noise_tasks) + " tasks), median ratio " +
+            format("%.3f", *d.run_drift) + (d.run_cpu_drift ? " (CPU time " + format("%.3f", *d.run_cpu_drift) + ")" : "") +
+            ": time flags need more than +" +
+            format("%.0f%%", 100 * std::max(t.time_relative, std::exp(t.spread_factor * *d.run_sigma) - 1)) + "." +
+            (d.run_regression ? " " + d.run_regression->text + "." : "");
+  else if (d.previous)
+    noise = "Too few comparable tasks (" + std::to_string(d.run_noise_tasks) + ", fewer than " +
+            std::to_string(kRunNoiseTasks) + ") to measure the run-to-run noise.";
+
   std::ostringstream h, m;
   h << "<p class=\"small\">" << html_escape(rule) << "</p>\n<p" << (d.regressions ? " class=\"note\"" : "") << ">"
     << html_escape(verdict) << "</p>\n";
+  if (!noise.empty()) h << "<p class=\"small\">" << html_escape(noise) << "</p>\n";
   m << rule << "\n\n" << (d.regressions ? "**" + verdict + "**" : verdict) << "\n\n";
+  if (!noise.empty()) m << noise << "\n\n";
 
   // the runs
   h << "<table>\n<thead><tr><th>run</th><th>started</th><th>ended</th><th>state</th><th>commit</th><th>machine</th>"

@@ -2,7 +2,9 @@
 // The bench history as a report section (`multigoal report --db FILE`): per instance,
 // method and seed, energy and time across the stored runs of one suite, and regression
 // flags of the latest run against the run before it (same suite):
-//   - energy: both solved and E_latest > E_previous (1 + energy_relative)        (0.1%)
+//   - energy: both solved and E_latest > E_previous (1 + energy_relative)        (0.1%).
+//             Not flagged, with a note: a search stopped at its time limit whose CPU
+//             time fell by more than time_relative (it searched less, on a loaded machine).
 //   - time:   both solved, on the same node, t_latest > t_previous (1 + r) with
 //             r = max(time_relative (25%), spread_factor (3) x the task's noise),
 //             and t_latest - t_previous > time_floor_s (timer noise on short tasks),
@@ -11,10 +13,13 @@
 //             The noise is the largest relative spread (max - min) / median the task
 //             has shown: among the timing repeats of either run (bench --time-repeats),
 //             and across the earlier runs shown that ran it on the same node (three or
-//             more). A task whose node differs is not compared on time: another
+//             more); and r is at least exp(spread_factor x sigma) - 1, sigma the run
+//             pair's own noise (HistoryData::run_sigma): on a machine where identical
+//             tasks differ by 15% from run to run, a 30% change says nothing.
+//   - run:    the median time ratio of the run pair (drift) above 1 + time_relative, and
+//             the median CPU-time ratio too (when measured): the whole run got slower
+//             (a slower machine, or a change slowing everything). A task whose node differs is not compared on time: another
 //             machine is another clock.
-//             Not flagged, with a note: a search stopped at its time limit whose CPU
-//             time fell by more than time_relative (it searched less, on a loaded machine).
 //   - failed: solved in the previous run, recorded without a solution in the latest.
 // Time is the method's own wall time (result file; the median of the repeats), else the
 // child's process time. Tasks missing from either run are not compared (a run still
@@ -77,7 +82,17 @@ struct HistoryData {
   std::int64_t latest = 0, previous = 0; // run ids compared (0: none)
   int regressions = 0;
   HistoryThresholds thresholds;
+  // The run pair's own time noise: over the tasks both runs solved on one node, not at a
+  // time limit, and above the time floor (kRunNoiseTasks or more, else none): the median
+  // of t_latest / t_previous (a machine, or a build, faster or slower as a whole) and the
+  // robust standard deviation of its logarithm (1.4826 x the median absolute deviation).
+  int run_noise_tasks = 0;
+  std::optional<double> run_drift, run_sigma;
+  std::optional<double> run_cpu_drift;       // the same median of CPU times, when most tasks have them
+  std::optional<Regression> run_regression;  // the whole run slower: drift over time_relative
 };
+
+constexpr int kRunNoiseTasks = 10;
 
 // Whether a stored result (TaskRecord::result_json) says its search stopped at the time
 // limit rather than by its own rule; an unreadable result says nothing (false).

@@ -4,6 +4,7 @@ add_library(multigoal_core
   instance.cpp
   result.cpp
   file_write.cpp
+  number_format.cpp
   clamped_spline.cpp
   gauss_lobatto.cpp
   torque_effort.cpp

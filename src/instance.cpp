@@ -9,6 +9,8 @@
 #include <limits>
 #include <sstream>
 
+#include "number_format.hpp"
+
 // Validation rules beyond "right type, finite, present" (README, "Instance format"):
 //  - name is optional; a missing name becomes the file stem in load_instance and
 //    "unnamed" in instance_from_json. A present name must be a non-empty string.
@@ -36,12 +38,6 @@ constexpr double kCoincidenceTolerance = 1e-9;  // [m]
 
 [[noreturn]] void fail(const std::string& field, const std::string& what) {
   throw InputError(field + ": " + what);
-}
-
-std::string format_number(double x) {
-  std::ostringstream out;
-  out << x;
-  return out.str();
 }
 
 std::string format_point(const Vec2& p) {

@@ -1,10 +1,43 @@
-# One test executable per component file tests/test_<component>.cpp.
+# One test executable per component file tests/test_<component>.cpp, linked with the
+# library it tests and no more (each library brings what it depends on), so that a test
+# reaching past its layer fails to link. test_support.hpp needs multigoal_heuristic
+# (SplitMix64), and tests of the command line only run the binary.
+set(links_test_assignment_state multigoal_minlp)
+set(links_test_baselines multigoal_baselines)
+set(links_test_bench multigoal_reports multigoal_heuristic PkgConfig::SQLITE3)  # SQLite: writes a version-1 history itself
+set(links_test_bench_shard multigoal_bench multigoal_heuristic)
+set(links_test_bnb_cli multigoal_heuristic)
+set(links_test_bonmin multigoal_bonmin)
+set(links_test_branch_and_bound multigoal_minlp)
+set(links_test_candidate_orders multigoal_heuristic)
+set(links_test_cli multigoal_heuristic)
+set(links_test_collocation multigoal_core)
+set(links_test_energy_surrogate multigoal_heuristic)
+set(links_test_instance multigoal_core)
+set(links_test_instance_families multigoal_core)
+set(links_test_local_search multigoal_heuristic)
+set(links_test_mesh_refinement multigoal_heuristic)
+set(links_test_minlp_relaxation multigoal_minlp)
+set(links_test_multistart multigoal_heuristic)
+set(links_test_order_moves multigoal_heuristic)
+set(links_test_report multigoal_reports)
+set(links_test_robot_model multigoal_core)
+set(links_test_robustness multigoal_bench multigoal_heuristic)
+set(links_test_slurm multigoal_reports multigoal_heuristic)
+set(links_test_solve multigoal_heuristic)
+set(links_test_verify multigoal_core)
+set(links_test_warm_start multigoal_heuristic)
+set(links_test_worker_pool multigoal_core)
+
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 include(GoogleTest)
 foreach(source ${test_sources})
   get_filename_component(name ${source} NAME_WE)
+  if(NOT DEFINED links_${name})
+    message(FATAL_ERROR "tests/CMakeLists.txt: say what ${name} links (set(links_${name} ...))")
+  endif()
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE multigoal_bonmin multigoal_minlp multigoal_baselines multigoal_heuristic multigoal_reports multigoal_core GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${links_${name}} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     MULTIGOAL_INSTANCES_DIR="${PROJECT_SOURCE_DIR}/instances"
     MULTIGOAL_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
@@ -17,5 +50,3 @@ foreach(source ${test_sources})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()
-# test_bench writes a version-1 history with SQLite itself, to test the upgrade.
-target_link_libraries(test_bench PRIVATE PkgConfig::SQLITE3)

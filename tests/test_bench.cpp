@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -31,9 +32,7 @@ const std::string kInstances = MULTIGOAL_INSTANCES_DIR;
 class Bench : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string pattern = (fs::temp_directory_path() / "multigoal-bench-test-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
+    dir_ = test_support::make_scratch("bench-test");
   }
   static void TearDownTestSuite() {
     std::error_code ec;
@@ -396,6 +395,66 @@ TEST_F(Bench, TimeFlagsHoldOnANoisyMachine) {
     if (row.instance == "noisy") {
       EXPECT_EQ(row.regressions.size(), 1u);
     }
+}
+
+// The run pair's own noise, measured over its tasks, sets the least time threshold: on a
+// noisy pair (log ratios +-0.2: sigma 0.30, threshold +143%) +50% on one task is no flag; on a quiet pair +40% is; a
+// whole run slower in wall and CPU time is one run flag, in wall time alone none.
+TEST_F(Bench, RunToRunNoiseSetsTheTimeThreshold) {
+  struct Case {
+    std::string name;
+    double spread;       // every task's ratio is exp(+-spread), alternating
+    double drift;        // all ratios times this
+    bool cpu_follows;    // CPU times change as wall times do
+    int task_flags, run_flags;
+  };
+  const std::vector<Case> cases = {{"noisy", 0.2, 1.0, true, 0, 0},
+                                   {"quiet", 0.01, 1.0, true, 1, 0},
+                                   {"slower-build", 0.01, 1.4, true, 42, 1},
+                                   {"loaded-machine", 0.01, 1.4, false, 0, 0}};
+  for (const Case& c : cases) {
+    const std::string file = path("run-noise-" + c.name + ".db");
+    {
+      BenchHistory db(file, true);
+      RunRecord r;
+      r.suite = "s";
+      r.suite_hash = "h";
+      r.commit = "c0ffee";
+      r.started_at = utc_now();
+      r.state = "complete";
+      const auto r1 = db.begin_run(r), r2 = db.begin_run(r);
+      auto task = [&db](std::int64_t run, const std::string& name, double wall, double cpu) {
+        TaskRecord t;
+        t.run_id = run;
+        t.instance = name;
+        t.method = "m";
+        t.key = name + "|m";
+        t.status = "optimal";
+        t.energy = 1.0;
+        t.wall_time_s = wall;
+        t.cpu_time_s = cpu;
+        t.node = "n";
+        db.record_task(t);
+      };
+      for (int k = 0; k < 41; ++k) {  // 21 at -spread, 20 at +spread: with the changed task the median is 0
+        const double ratio = c.drift * std::exp(k % 2 ? c.spread : -c.spread);
+        task(r1, "t" + std::to_string(k), 2.0, 2.0);
+        task(r2, "t" + std::to_string(k), 2.0 * ratio, c.cpu_follows ? 2.0 * ratio : 2.0);
+      }
+      const double jump = c.name == "noisy" ? 1.5 : 1.4;  // the one task that changed
+      task(r1, "changed", 2.0, 2.0);
+      task(r2, "changed", 2.0 * jump * c.drift, c.cpu_follows ? 2.0 * jump * c.drift : 2.0);
+    }
+    const HistoryData d = build_history(BenchHistory(file, false), "s");
+    ASSERT_TRUE(d.run_sigma && d.run_drift) << c.name;
+    EXPECT_EQ(d.run_noise_tasks, 42) << c.name;
+    EXPECT_NEAR(*d.run_drift, c.drift, 0.02 * c.drift) << c.name;
+    int task_flags = 0;
+    for (const auto& row : d.rows) task_flags += static_cast<int>(row.regressions.size());
+    EXPECT_EQ(task_flags, c.task_flags) << c.name;
+    EXPECT_EQ(d.run_regression.has_value(), c.run_flags == 1) << c.name;
+    EXPECT_EQ(d.regressions, c.task_flags + c.run_flags) << c.name;
+  }
 }
 
 // A history written by an older multigoal (schema version 1) is upgraded when opened:

@@ -16,6 +16,7 @@
 
 #include "bench_history.hpp"
 #include "bench_merge.hpp"
+#include "bench_runner.hpp"
 #include "bench_shard.hpp"
 #include "bench_suite.hpp"
 #include "slurm_array.hpp"
@@ -33,9 +34,7 @@ const std::string kInstances = MULTIGOAL_INSTANCES_DIR;
 class Shards : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string pattern = (fs::temp_directory_path() / "multigoal-shard-test-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
+    dir_ = test_support::make_scratch("shard-test");
   }
   static void TearDownTestSuite() {
     std::error_code ec;
@@ -285,6 +284,7 @@ TEST_F(Shards, ResumingABatchShardRunsOnlyWhatIsMissing) {
     RunRecord r;
     r.suite = "resume";
     r.suite_hash = loaded.hash;
+    r.commit = describe_commit(dir_.string());
     r.started_at = utc_now();
     r.state = "interrupted";
     r.shard_index = 1;
@@ -310,6 +310,25 @@ TEST_F(Shards, ResumingABatchShardRunsOnlyWhatIsMissing) {
   const auto tasks = h.tasks(h.runs()[0].id);
   EXPECT_EQ(tasks.size(), 3u);
   EXPECT_EQ(tasks.front().energy, std::optional<double>(123.0));
+
+  // A run begun by another build is not continued: one run measures one commit.
+  {
+    BenchHistory h2(path("resume-other.db"), true);
+    RunRecord r;
+    r.suite = "resume";
+    r.suite_hash = loaded.hash;
+    r.commit = "0123456789abcdef0123456789abcdef01234567";
+    r.started_at = utc_now();
+    r.state = "interrupted";
+    r.shard_index = 1;
+    r.shard_count = 2;
+    r.batch = "night";
+    h2.begin_run(r);
+  }
+  const auto other = run("bench --suite " + quote(suite) + " --db " + quote(path("resume-other.db")) +
+                         " --shard 1/2 --batch night --resume");
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("measured commit 0123456789abcdef"), std::string::npos) << other.err;
 }
 
 // A short task is run --time-repeats times: its row keeps every sample and their median.
@@ -327,6 +346,13 @@ TEST_F(Shards, ShortTasksAreRepeatedForTheirMedianTime) {
   ASSERT_TRUE(t.wall_time_s);
   EXPECT_EQ(*t.wall_time_s, sorted[1]);
   EXPECT_TRUE(t.error.empty()) << t.error;  // the repeats gave the same result
+  // CPU time and peak memory of the child (wait4): a solve of LIN-12A works for tens of
+  // milliseconds at least, and its process holds a few MiB at least.
+  ASSERT_TRUE(t.cpu_time_s && t.max_rss_mb);
+  EXPECT_GT(*t.cpu_time_s, 0.01);
+  EXPECT_LE(*t.cpu_time_s, 3 * t.process_time_s + 0.1);
+  EXPECT_GT(*t.max_rss_mb, 2.0);
+  EXPECT_LT(*t.max_rss_mb, 4096.0);
   const auto once = run("bench --suite " + quote(suite) + " --db " + quote(path("once.db")) + " --short-task 0");
   ASSERT_EQ(once.code, 0) << once.err;
   EXPECT_TRUE(tasks_by_key(path("once.db")).begin()->second.time_samples.empty());
@@ -378,6 +404,9 @@ TEST_F(Shards, SlurmScriptsHaveDerivedLimitsAndRunAsAnArray) {
   // Without the array's variable the script refuses to run rather than guess a shard.
   EXPECT_NE(std::system(("bash " + quote(out + "/shards.sbatch") + " >/dev/null 2>&1").c_str()), 0);
 
+  const auto spaced = run("bench slurm --suite " + quote(suite) + " --out " + quote(path("with space")));
+  EXPECT_EQ(spaced.code, 2);
+  EXPECT_NE(spaced.err.find("#SBATCH lines cannot hold"), std::string::npos) << spaced.err;
   for (const char* bad : {"--shards -1", "--jobs 0", "--time-margin 0.5", "--mem-per-task 1", "--wait"}) {
     const auto r = run("bench slurm --suite " + quote(suite) + " --out " + quote(path("bad-array")) + " " + bad);
     EXPECT_EQ(r.code, 2) << bad;

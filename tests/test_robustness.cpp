@@ -37,11 +37,7 @@ using test_support::quote;
 
 const std::string kInstances = MULTIGOAL_INSTANCES_DIR;
 
-fs::path make_scratch(const std::string& name) {
-  std::string pattern = (fs::temp_directory_path() / ("multigoal-" + name + "-XXXXXX")).string();
-  if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-  return pattern;
-}
+using test_support::make_scratch;
 
 // ---- the instance reader under corruption ----
 

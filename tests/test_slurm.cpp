@@ -54,12 +54,7 @@ std::pair<int, std::string> shell(const std::string& command) {
 class RealSlurm : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string pattern = (fs::temp_directory_path() / "multigoal-slurm-test-XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) {
-      why_not_ = "cannot create a scratch folder";
-      return;
-    }
-    dir_ = pattern;
+    dir_ = test_support::make_scratch("slurm-test");
     // munged refuses a socket below a folder that not everyone may enter (mkdtemp: 0700).
     fs::permissions(dir_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
                               fs::perms::others_read | fs::perms::others_exec);

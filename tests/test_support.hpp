@@ -3,6 +3,7 @@
 // quoting for tests that run the `multigoal` binary.
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +15,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -89,6 +91,14 @@ struct CommandRun {
   std::string out, err;
   double seconds = 0.0;
 };
+
+// A new empty folder multigoal-NAME-XXXXXX in the temporary directory; throws when none
+// can be made.
+inline std::filesystem::path make_scratch(const std::string& name) {
+  std::string pattern = (std::filesystem::temp_directory_path() / ("multigoal-" + name + "-XXXXXX")).string();
+  if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed for " + pattern);
+  return pattern;
+}
 
 // Runs `MULTIGOAL_BINARY args`, capturing stdout and stderr through files in `scratch`.
 inline CommandRun run_multigoal(const std::filesystem::path& scratch, const std::string& args) {

@@ -38,12 +38,13 @@ CREATE TABLE IF NOT EXISTS tasks(
   nlp_solves INTEGER NOT NULL, exit_code INTEGER NOT NULL,
   started_at TEXT NOT NULL, ended_at TEXT NOT NULL,
   error TEXT NOT NULL, result_json TEXT,
-  node TEXT NOT NULL DEFAULT '', time_samples TEXT NOT NULL DEFAULT '', cpu_time_s REAL,
+  node TEXT NOT NULL DEFAULT '', time_samples TEXT NOT NULL DEFAULT '', cpu_time_s REAL, max_rss_mb REAL,
   UNIQUE(run_id, task_key));
 CREATE INDEX IF NOT EXISTS runs_by_suite ON runs(suite, id);
 )";
 
-// Version 1 to 2: shards, batches and merges on runs; node and time samples on tasks.
+// Version 1 to 2: shards, batches and merges on runs; node, time samples, CPU time and
+// peak memory on tasks.
 // A version-1 task ran on its run's machine.
 const char* const kUpgradeFrom1 = R"(
 ALTER TABLE runs ADD COLUMN shard_index INTEGER NOT NULL DEFAULT 0;
@@ -53,6 +54,7 @@ ALTER TABLE runs ADD COLUMN merged_shards INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE tasks ADD COLUMN node TEXT NOT NULL DEFAULT '';
 ALTER TABLE tasks ADD COLUMN time_samples TEXT NOT NULL DEFAULT '';
 ALTER TABLE tasks ADD COLUMN cpu_time_s REAL;
+ALTER TABLE tasks ADD COLUMN max_rss_mb REAL;
 UPDATE tasks SET node = (SELECT machine FROM runs WHERE runs.id = tasks.run_id);
 UPDATE meta SET value = '2' WHERE key = 'schema_version';
 )";
@@ -255,13 +257,13 @@ void BenchHistory::insert_task(const TaskRecord& t) {
   Statement s(db_,
               "INSERT INTO tasks(run_id, task_key, instance, method, seed, command, status, energy, visit_order, "
               "wall_time_s, process_time_s, nlp_solves, exit_code, started_at, ended_at, error, result_json, node, "
-              "time_samples, cpu_time_s) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+              "time_samples, cpu_time_s, max_rss_mb) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.bind(1, t.run_id).bind(2, t.key).bind(3, t.instance).bind(4, t.method);
   if (t.seed) s.bind(5, static_cast<std::int64_t>(*t.seed));
   s.bind(6, t.command).bind(7, t.status).bind(8, t.energy).bind(9, order_text(t.order));
   s.bind(10, t.wall_time_s).bind(11, t.process_time_s).bind(12, t.nlp_solves).bind(13, t.exit_code);
   s.bind(14, t.started_at).bind(15, t.ended_at).bind(16, t.error).bind_or_null(17, t.result_json);
-  s.bind(18, t.node).bind(19, samples_text(t.time_samples)).bind(20, t.cpu_time_s);
+  s.bind(18, t.node).bind(19, samples_text(t.time_samples)).bind(20, t.cpu_time_s).bind(21, t.max_rss_mb);
   s.step();
 }
 
@@ -348,7 +350,7 @@ std::vector<TaskRecord> BenchHistory::tasks(std::int64_t run_id) const {
   Statement s(db_,
               "SELECT run_id, task_key, instance, method, seed, command, status, energy, visit_order, wall_time_s, "
               "process_time_s, nlp_solves, exit_code, started_at, ended_at, error, result_json, node, time_samples, "
-              "cpu_time_s FROM tasks "
+              "cpu_time_s, max_rss_mb FROM tasks "
               "WHERE run_id = ? ORDER BY id");
   s.bind(1, run_id);
   std::vector<TaskRecord> out;
@@ -374,6 +376,7 @@ std::vector<TaskRecord> BenchHistory::tasks(std::int64_t run_id) const {
     t.node = s.text(17);
     t.time_samples = samples_from_text(s.text(18));
     t.cpu_time_s = s.optional_real(19);
+    t.max_rss_mb = s.optional_real(20);
     out.push_back(std::move(t));
   }
   return out;

@@ -1,6 +1,7 @@
 #pragma once
 // The benchmark history: one SQLite file holding every bench run and every finished task.
-// Schema version 2 (version 1, without shards, batches, nodes, CPU times and time samples, is
+// Schema version 2 (version 1, without shards, batches, nodes, CPU times, peak memory and
+// time samples, is
 // upgraded in place when opened).
 //
 // A task row is inserted in its own transaction when the task ends, so a bench killed at
@@ -55,6 +56,7 @@ struct TaskRecord {
   // User + system time of the child and its waited-for descendants (the median over
   // repeats): unlike wall time, hardly moved by other load on the machine.
   std::optional<double> cpu_time_s;
+  std::optional<double> max_rss_mb;   // the child's peak resident memory (the largest repeat), MiB
   int nlp_solves = 0;
   int exit_code = 0;                  // the child's; 128 + N when killed by signal N
   std::string started_at, ended_at;   // ISO 8601 UTC

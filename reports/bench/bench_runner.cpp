@@ -8,8 +8,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -202,6 +202,12 @@ RunRecord find_or_begin_run(BenchHistory& history, const BenchSuite& suite, cons
       if (run->suite_hash != suite.hash)
         throw InputError("--resume: " + which + " changed since run " + std::to_string(run->id) + " began (hash " +
                          run->suite_hash + ", now " + suite.hash + "): run without --resume to start a new run");
+      // One run measures one build: results of two commits in it would compare nothing.
+      const std::string commit =
+          describe_commit(suite.file.empty() ? "." : fs::path(suite.file).parent_path().string());
+      if (run->commit != commit)
+        throw InputError("--resume: run " + std::to_string(run->id) + " of " + which + " measured commit " +
+                         run->commit + ", this is " + commit + ": run without --resume to start a new run");
       if (run->state == "complete") return *run;  // a batch run that had finished: nothing to do
       history.set_run_state(run->id, "running", "");
       return *run;
@@ -331,6 +337,7 @@ bool repeat_or_finish(RunningTask& r, TaskRecord& t, const BenchOptions& options
   if (first.wall_time_s) first.wall_time_s = m;
   else first.process_time_s = m;
   if (first.cpu_time_s) first.cpu_time_s = median_of(r.cpu_samples);
+  if (t.max_rss_mb && (!first.max_rss_mb || *t.max_rss_mb > *first.max_rss_mb)) first.max_rss_mb = t.max_rss_mb;
   t = first;
   return false;
 }
@@ -493,6 +500,7 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
       if (!forwarded && !interrupt_requested().load()) {
         TaskRecord t = task_record(suite, r, run.id, exit_code);
         t.cpu_time_s = cpu_seconds(usage);
+        t.max_rss_mb = usage.ru_maxrss / 1024.0;  // Linux reports KiB
         if (repeat_or_finish(r, t, options)) {
           r = restart_task(std::move(r));
           ++it;

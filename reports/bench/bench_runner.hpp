@@ -17,7 +17,8 @@
 //   with SIGKILL leaves no orphan solving on.
 // - resume: continue the latest run of the suite (and shard) that is not complete,
 //   running only the task keys it does not have; refused when the suite (or one of its
-//   instances) changed since (its hash differs). Without such a run a new one starts.
+//   instances) changed since (its hash differs), or the commit did. Without such a run
+//   a new one starts.
 //   With a batch, the run to continue is the latest of that batch and shard; when it is
 //   complete there is nothing to do (a resubmitted array task that had finished).
 // - shard: only the tasks of that shard (bench_shard.hpp), in a run marked with it.

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_history.hpp"
 #include "bench_shard.hpp"
 #include "file_write.hpp"
 #include "instance.hpp"
@@ -105,13 +105,12 @@ bool job_listed(const std::string& id, int& failures_left) {
   return false;
 }
 
+// utc_now() without separators, for a name: "20261216T061500Z".
 std::string utc_stamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
-  return buf;
+  std::string stamp;
+  for (char c : utc_now())
+    if (c != '-' && c != ':') stamp += c;
+  return stamp;
 }
 
 // Wall time of one array task, before the margin.
@@ -214,6 +213,9 @@ std::string slurm_time(double seconds) {
 
 void SlurmArrayOptions::validate() const {
   if (out_dir.empty()) throw InputError("--out: no folder given");
+  // #SBATCH lines name files in DIR unquoted.
+  if (fs::absolute(out_dir).string().find_first_of(" \t\n'\"") != std::string::npos)
+    throw InputError("--out: '" + out_dir + "' has a space or quote in its path, which #SBATCH lines cannot hold");
   if (binary.empty() || !fs::path(binary).is_absolute() || ::access(binary.c_str(), X_OK) != 0)
     throw InputError("bench slurm: cannot execute the multigoal binary '" + binary + "'");
   if (shards < 0 || shards > kMaxShards)

@@ -1,3 +1,6 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -87,6 +90,14 @@ Action register_report(CLI::App& root) {
     }
     std::cout << "history: run " << history->latest << " against run " << history->previous << ": "
               << history->regressions << " regression(s)\n";
+    if (history->run_sigma)
+      std::printf("history: run-to-run time noise %.3f (log sd over %d tasks), median time ratio %.3f (CPU %s): "
+                  "time flags need more than +%.0f%%\n",
+                  *history->run_sigma, history->run_noise_tasks, *history->run_drift,
+                  history->run_cpu_drift ? std::to_string(*history->run_cpu_drift).substr(0, 5).c_str() : "not measured",
+                  100 * std::max(history->thresholds.time_relative,
+                                 std::exp(history->thresholds.spread_factor * *history->run_sigma) - 1));
+    if (history->run_regression) std::cout << "  REGRESSION " << history->run_regression->text << '\n';
     for (const auto& row : history->rows)
       for (const auto& r : row.regressions)
         std::cout << "  REGRESSION " << row.instance << " " << row.method
