@@ -41,7 +41,7 @@ struct SlurmArrayOptions {
   double short_task_s = 2.0;
   double time_margin = 1.25;
   double startup_s = 120.0;
-  int mem_per_task_mb = 2048;
+  int mem_per_task_mb = 1024;     // measured peaks: 78 MiB (heuristic, 100 waypoints), 34 MiB (Bonmin, 18)
   bool submit = false;
   bool wait = false;              // with submit: until the merge job has ended
   double poll_s = 2.0;
