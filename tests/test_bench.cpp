@@ -29,24 +29,10 @@ using test_support::quote;
 
 const std::string kInstances = MULTIGOAL_INSTANCES_DIR;
 
-class Bench : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = test_support::make_scratch("bench-test");
-  }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  static std::string path(const std::string& name) { return (dir_ / name).string(); }
-  static std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(path(name)) << text;
-    return path(name);
-  }
-  static test_support::CommandRun run(const std::string& args) { return test_support::run_multigoal(dir_, args); }
-  static fs::path dir_;
+class Bench : public test_support::ScratchFixture<Bench> {
+ public:
+  static constexpr const char* kScratchName = "bench-test";
 };
-fs::path Bench::dir_;
 
 // Tasks a suite file should expand to, counted from its JSON alone.
 std::size_t expected_tasks(const json& suite) {
@@ -178,6 +164,19 @@ TEST_F(Bench, UnwritableOrForeignDatabasesAreRefused) {
   EXPECT_NE(rep.err.find("--db"), std::string::npos) << rep.err;
 }
 
+// `count` (1 or 2) complete runs of suite "s" (hash "h", commit c0ffee): their ids (the
+// second 0 when count is 1).
+std::pair<std::int64_t, std::int64_t> begin_known_runs(BenchHistory& db, int count) {
+  RunRecord r;
+  r.suite = "s";
+  r.suite_hash = "h";
+  r.commit = "c0ffee";
+  r.started_at = utc_now();
+  r.state = "complete";
+  const std::int64_t first = db.begin_run(r);
+  return {first, count > 1 ? db.begin_run(r) : 0};
+}
+
 // Two runs of suite "s" with known numbers, then one run of suite "t".
 void fill_known_history(const std::string& file) {
   BenchHistory db(file, true);
@@ -276,13 +275,7 @@ TEST_F(Bench, TimeLimitedTasksAreMarked) {
   const std::string file = path("limited.db");
   {
     BenchHistory db(file, true);
-    RunRecord r;
-    r.suite = "s";
-    r.suite_hash = "h";
-    r.commit = "c0ffee";
-    r.started_at = utc_now();
-    r.state = "complete";
-    const auto r1 = db.begin_run(r), r2 = db.begin_run(r);
+    const auto [r1, r2] = begin_known_runs(db, 2);
     auto task = [&db](std::int64_t run, const std::string& instance, double energy, const std::string& result) {
       TaskRecord t;
       t.run_id = run;
@@ -328,13 +321,7 @@ TEST_F(Bench, TimeFlagsHoldOnANoisyMachine) {
   const std::string file = path("noisy.db");
   {
     BenchHistory db(file, true);
-    RunRecord r;
-    r.suite = "s";
-    r.suite_hash = "h";
-    r.commit = "c0ffee";
-    r.started_at = utc_now();
-    r.state = "complete";
-    const auto r1 = db.begin_run(r), r2 = db.begin_run(r);
+    const auto [r1, r2] = begin_known_runs(db, 2);
     struct Time {
       double wall, cpu;
       std::vector<double> samples = {};
@@ -416,13 +403,7 @@ TEST_F(Bench, RunToRunNoiseSetsTheTimeThreshold) {
     const std::string file = path("run-noise-" + c.name + ".db");
     {
       BenchHistory db(file, true);
-      RunRecord r;
-      r.suite = "s";
-      r.suite_hash = "h";
-      r.commit = "c0ffee";
-      r.started_at = utc_now();
-      r.state = "complete";
-      const auto r1 = db.begin_run(r), r2 = db.begin_run(r);
+      const auto [r1, r2] = begin_known_runs(db, 2);
       auto task = [&db](std::int64_t run, const std::string& name, double wall, double cpu) {
         TaskRecord t;
         t.run_id = run;
@@ -512,13 +493,7 @@ TEST_F(Bench, InaccurateEnergiesAreMarked) {
   const std::string file = path("inaccurate.db");
   {
     BenchHistory db(file, true);
-    RunRecord r;
-    r.suite = "s";
-    r.suite_hash = "h";
-    r.commit = "c0ffee";
-    r.started_at = utc_now();
-    r.state = "complete";
-    const auto run = db.begin_run(r);
+    const auto run = begin_known_runs(db, 1).first;
     for (const char* status : {"optimal", "inaccurate"}) {
       TaskRecord t;
       t.run_id = run;

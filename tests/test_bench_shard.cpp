@@ -31,24 +31,10 @@ using test_support::quote;
 
 const std::string kInstances = MULTIGOAL_INSTANCES_DIR;
 
-class Shards : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = test_support::make_scratch("shard-test");
-  }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  static std::string path(const std::string& name) { return (dir_ / name).string(); }
-  static std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(path(name)) << text;
-    return path(name);
-  }
-  static test_support::CommandRun run(const std::string& args) { return test_support::run_multigoal(dir_, args); }
-  static fs::path dir_;
+class Shards : public test_support::ScratchFixture<Shards> {
+ public:
+  static constexpr const char* kScratchName = "shard-test";
 };
-fs::path Shards::dir_;
 
 // Six quick deterministic tasks (fixed-order solves and a baseline on a paper instance),
 // so that shard runs can be compared with a whole run to the last digit.

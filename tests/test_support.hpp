@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "candidate_orders.hpp"  // SplitMix64
 #include "fixed_order_solver.hpp"
 #include "instance.hpp"
@@ -117,5 +119,24 @@ inline CommandRun run_multigoal(const std::filesystem::path& scratch, const std:
   r.err = read_text(err);
   return r;
 }
+
+// A fixture whose tests share one scratch folder, made before the first test of the
+// suite and removed after the last; Derived names it (static constexpr kScratchName).
+template <class Derived>
+class ScratchFixture : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { dir_ = make_scratch(Derived::kScratchName); }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  static std::string path(const std::string& name) { return (dir_ / name).string(); }
+  static std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(path(name)) << text;
+    return path(name);
+  }
+  static CommandRun run(const std::string& args) { return run_multigoal(dir_, args); }
+  static inline std::filesystem::path dir_;
+};
 
 }  // namespace multigoal::test_support
