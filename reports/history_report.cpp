@@ -93,14 +93,19 @@ std::vector<Regression> compare(const HistoryCell& previous, const HistoryCell& 
   return out;
 }
 
-// (max - min) / median of `v`, when it has at least `least` values.
-std::optional<double> relative_spread(std::vector<double> v, std::size_t least) {
-  if (v.size() < least || v.size() < 2) return std::nullopt;
+double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
-  const double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  if (!(median > 0)) return std::nullopt;
-  return (v.back() - v.front()) / median;
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// (max - min) / median of `v`, when it has at least `least` values.
+std::optional<double> relative_spread(const std::vector<double>& v, std::size_t least) {
+  if (v.size() < least || v.size() < 2) return std::nullopt;
+  const double m = median(v);
+  if (!(m > 0)) return std::nullopt;
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  return (*hi - *lo) / m;
 }
 
 // The largest spread the task of `row` has shown: in the repeats of the last two runs,
@@ -137,11 +142,6 @@ void measure_run_noise(const RowMap& rows, const HistoryThresholds& t, HistoryDa
   }
   d.run_noise_tasks = static_cast<int>(logs.size());
   if (d.run_noise_tasks < kRunNoiseTasks) return;
-  auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  };
   const double m = median(logs);
   std::vector<double> deviations;
   for (double x : logs) deviations.push_back(std::abs(x - m));
