@@ -102,7 +102,6 @@ class BenchHistory {
   // For `bench merge`: one transaction that replaces the tasks of run `run_id` by `tasks`
   // and sets its state, or adds a new run when run_id is 0. Returns the run's id.
   std::int64_t store_merged_run(RunRecord run, const std::vector<TaskRecord>& tasks);
-  const std::string& path() const { return path_; }
 
  private:
   void exec(const char* sql) const;

@@ -94,7 +94,6 @@ MergeOutcome merge_shards(const std::vector<std::string>& shard_files, const std
   const RunRecord& first = shards.front().run;
   out.suite = first.suite;
   out.batch = first.batch;
-  out.commit = first.commit;
   out.shard_count = first.shard_count;
 
   RunRecord merged;

@@ -22,7 +22,7 @@ namespace multigoal {
 
 struct MergeOutcome {
   std::int64_t run_id = 0;            // in the merged history
-  std::string suite, batch, commit;
+  std::string suite, batch;
   int shard_count = 0;
   std::vector<int> shards_merged;     // shard indices found, ascending
   std::vector<int> shards_missing;    // of 0..N-1

@@ -192,6 +192,7 @@ std::string duration_text(double s) {
 RunRecord find_or_begin_run(BenchHistory& history, const BenchSuite& suite, const BenchOptions& options,
                             const std::function<void(const std::string&)>& say) {
   const ShardSpec& shard = options.shard;
+  const std::string commit = describe_commit(suite.file.empty() ? "." : fs::path(suite.file).parent_path().string());
   const std::string which = "suite '" + suite.name + "'" + (shard.whole() ? "" : " shard " + shard.text()) +
                             (options.batch.empty() ? "" : " batch '" + options.batch + "'");
   if (options.resume) {
@@ -203,8 +204,6 @@ RunRecord find_or_begin_run(BenchHistory& history, const BenchSuite& suite, cons
         throw InputError("--resume: " + which + " changed since run " + std::to_string(run->id) + " began (hash " +
                          run->suite_hash + ", now " + suite.hash + "): run without --resume to start a new run");
       // One run measures one build: results of two commits in it would compare nothing.
-      const std::string commit =
-          describe_commit(suite.file.empty() ? "." : fs::path(suite.file).parent_path().string());
       if (run->commit != commit)
         throw InputError("--resume: run " + std::to_string(run->id) + " of " + which + " measured commit " +
                          run->commit + ", this is " + commit + ": run without --resume to start a new run");
@@ -218,7 +217,7 @@ RunRecord find_or_begin_run(BenchHistory& history, const BenchSuite& suite, cons
   r.suite = suite.name;
   r.suite_file = suite.file;
   r.suite_hash = suite.hash;
-  r.commit = describe_commit(suite.file.empty() ? "." : fs::path(suite.file).parent_path().string());
+  r.commit = commit;
   r.binary = options.binary;
   r.machine = host_name();
   r.cpu = cpu_model();
@@ -421,7 +420,6 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
     if (!done.count(suite.tasks[t].key)) pending.push_back(&suite.tasks[t]);
   outcome.recorded_before = outcome.total - static_cast<int>(pending.size());
   if (run.state == "complete") {
-    outcome.already_complete = true;
     say("run " + std::to_string(run.id) + " (" + options.batch + ", shard " + options.shard.text() +
         ") is complete already: nothing to run");
     return outcome;

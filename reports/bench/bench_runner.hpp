@@ -58,7 +58,6 @@ struct BenchOutcome {
   int recorded = 0;             // recorded by this call
   int failed = 0;               // of those, rows with status "failed"
   bool interrupted = false;
-  bool already_complete = false;  // resume with a batch found its run complete: nothing ran
   double elapsed_s = 0.0;
 };
 
