@@ -83,7 +83,7 @@ struct BaselineOptions {
   int count = 10;                        // random: orders drawn and solved
   int jobs = 0;                          // worker processes (random, exhaustive); 0 = cores
   double time_limit_s = 0.0;             // whole run, wall clock; 0 = none
-  std::size_t memory_limit_bytes = kDefaultMinTurnMemoryLimit;  // min-turn table
+  double memory_limit_mib = kDefaultMinTurnMemoryLimit >> 20;  // min-turn table
   double progress_interval_s = 5.0;      // exhaustive: seconds between progress lines
   FixedOrderOptions solve;               // every fixed-order solve
 
@@ -91,9 +91,12 @@ struct BaselineOptions {
   // missing reference order (listing the instance's), and every refusal for this
   // instance's size (Held-Karp, exhaustive, min-turn memory), before any work.
   void validate(const Instance& instance) const;
-  nlohmann::json to_json() const;
-  int resolved_jobs() const;
+  nlohmann::json to_json() const;  // jobs as resolved (resolve_jobs)
+  std::size_t memory_limit_bytes() const { return static_cast<std::size_t>(memory_limit_mib * 1048576.0); }
 };
+// Its own options; the solve's under "solve" (its per-solve time limit is not on the
+// command line: --time-limit is the whole run's).
+const OptionTable<BaselineOptions>& baseline_option_table();
 
 using BaselineProgress = std::function<void(const std::string&)>;
 

@@ -64,7 +64,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
                   const std::string& label) {
   const double began = monotonic_seconds();
   const int total = static_cast<int>(orders.size());
-  const int workers = std::max(1, std::min(options.resolved_jobs(), total));
+  const int workers = std::max(1, std::min(resolve_jobs(options.jobs), total));
   auto say = [&](const std::string& line) {
     if (progress) progress(line);
   };
@@ -303,10 +303,27 @@ const std::vector<std::string>& baseline_method_names() {
   return names;
 }
 
-int BaselineOptions::resolved_jobs() const {
-  if (jobs > 0) return jobs;
-  const unsigned cores = std::thread::hardware_concurrency();
-  return cores == 0 ? 1 : static_cast<int>(cores);
+const OptionTable<BaselineOptions>& baseline_option_table() {
+  using namespace option_range;
+  using O = BaselineOptions;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .text("method", "--method", &O::method,
+                "shortest-path (Held-Karp, <= 20 waypoints), min-turn (least total turning angle), nearest, "
+                "reference:NAME (an order stored in the instance), random (--count seeded orders: a floor), "
+                "exhaustive (every order, <= 8 waypoints)")
+          .number("seed", "--seed", &O::seed, any(), "Random seed (random)")
+          .number("count", "--count", &O::count, closed(1, kMaxCount), "Random orders drawn and solved (random)")
+          .number("jobs", "--jobs", &O::jobs, closed(1, 256), "Worker processes for random and exhaustive",
+                  "number of cores")
+          .number("time_limit_s", "--time-limit", &O::time_limit_s, at_least(0), "Wall-clock limit for the whole run [s]",
+                  "none")
+          .number("memory_limit_mib", "--memory-limit", &O::memory_limit_mib, closed(1, 1048576),
+                  "Memory for the min-turn table [MiB]")
+          .number("progress_interval_s", "--progress-interval", &O::progress_interval_s, above(0),
+                  "Seconds between progress lines (exhaustive)")
+          .nested(&O::solve, fixed_order_option_table(), "solve", FlagFilter::except({"time_limit_s"}));
+  return table;
 }
 
 void BaselineOptions::validate(const Instance& instance) const {
@@ -326,27 +343,16 @@ void BaselineOptions::validate(const Instance& instance) const {
                        "' (it has: " + (known_names.empty() ? "none" : known_names) + ")");
     }
   }
-  if (count < 1 || count > kMaxCount)
-    throw InputError("count must be in [1, " + std::to_string(kMaxCount) + "], got " + std::to_string(count));
-  if (jobs < 0 || jobs > 256) throw InputError("jobs must be in [0, 256] (0 = cores), got " + std::to_string(jobs));
-  if (!std::isfinite(time_limit_s) || time_limit_s < 0)
-    throw InputError("time-limit must be >= 0 (0 = none), got " + format_number(time_limit_s));
-  if (!(progress_interval_s > 0) || !std::isfinite(progress_interval_s))
-    throw InputError("progress interval must be > 0 s, got " + format_number(progress_interval_s));
-  if (memory_limit_bytes == 0) throw InputError("memory-limit must be > 0");
+  baseline_option_table().validate(*this);
   solve.validate(instance);
   if (method == "shortest-path") check_shortest_path_fits(instance);
-  if (method == "min-turn") check_min_turn_fits(instance, memory_limit_bytes);
+  if (method == "min-turn") check_min_turn_fits(instance, memory_limit_bytes());
   if (method == "exhaustive") check_exhaustive_fits(instance);
 }
 
 json BaselineOptions::to_json() const {
-  json j = {{"method", method}, {"jobs", resolved_jobs()}, {"time_limit_s", time_limit_s}, {"solve", solve.to_json()}};
-  if (method == "random") {
-    j["seed"] = seed;
-    j["count"] = count;
-  }
-  if (method == "min-turn") j["memory_limit_bytes"] = memory_limit_bytes;
+  json j = baseline_option_table().to_json(*this);
+  j["jobs"] = resolve_jobs(jobs);
   return j;
 }
 
@@ -371,7 +377,7 @@ Result run_baseline(const Instance& instance, const BaselineOptions& options, co
       info["count"] = options.count;
     }
     say(method + ": " + std::to_string(orders.size()) + " orders to solve on " +
-        std::to_string(std::min<int>(options.resolved_jobs(), static_cast<int>(orders.size()))) + " worker processes");
+        std::to_string(std::min<int>(resolve_jobs(options.jobs), static_cast<int>(orders.size()))) + " worker processes");
     Batch batch = solve_batch(instance, orders, options, deadline, progress, method);
     r = batch_result(instance, orders, batch, options, progress);
   } else {
@@ -382,7 +388,7 @@ Result run_baseline(const Instance& instance, const BaselineOptions& options, co
       info["objective_value"] = path_length(instance, order);
     } else if (method == "min-turn") {
       info["table_bytes"] = min_turn_memory_estimate(static_cast<int>(instance.waypoints.size()));
-      order = min_turn_order(instance, options.memory_limit_bytes);
+      order = min_turn_order(instance, options.memory_limit_bytes());
       info["objective"] = "turning_angle";
       info["objective_value"] = total_turning_angle(instance, order);
     } else if (method == "nearest") {

@@ -350,19 +350,29 @@ double total_turning_angle(const Instance& instance, const std::vector<int>& ord
   return total;
 }
 
+const OptionTable<CandidateOptions>& candidate_option_table() {
+  using namespace option_range;
+  using O = CandidateOptions;
+  static const OptionTable<O> table = OptionTable<O>()
+      .number("alpha", "--alpha", &O::alpha, open_closed(0, 1), "Bias of the segment selection (step 2)")
+      .number("beta", "--beta", &O::beta, open_closed(0, 1), "Bias of the joins (step 3)")
+      .number("segment_rounds", "--segment-rounds", &O::segment_rounds, closed(1, kMaxRounds), "Rounds of step 2")
+      .number("join_rounds", "--join-rounds", &O::join_rounds, closed(1, kMaxRounds),
+              "Rounds of step 3 per round of step 2")
+      .number("angle_tolerance_deg", "--angle-tol", &O::angle_tolerance_deg, closed_open(0, 90),
+              "Segment angle tolerance [deg] (0: collinear)")
+      .flag("include_sub_segments", "--sub-segments,!--whole-lines", &O::include_sub_segments,
+            "Step 2 may also choose runs of >= 3 consecutive points of a line (default), or only whole lines")
+      .number("seed", "--seed", &O::seed, any(), "Random seed");
+  return table;
+}
+
 void CandidateOptions::validate() const {
-  if (!(alpha > 0.0 && alpha <= 1.0)) throw InputError("alpha must be in (0, 1], got " + format_number(alpha, 10));
-  if (!(beta > 0.0 && beta <= 1.0)) throw InputError("beta must be in (0, 1], got " + format_number(beta, 10));
-  if (segment_rounds < 1 || segment_rounds > kMaxRounds)
-    throw InputError("segment-rounds must be in [1, " + std::to_string(kMaxRounds) + "], got " +
-                     std::to_string(segment_rounds));
-  if (join_rounds < 1 || join_rounds > kMaxRounds)
-    throw InputError("join-rounds must be in [1, " + std::to_string(kMaxRounds) + "], got " +
-                     std::to_string(join_rounds));
+  candidate_option_table().validate(*this);
   if (static_cast<long long>(segment_rounds) * join_rounds > kMaxOrdersGenerated)
-    throw InputError("segment-rounds * join-rounds must be at most " + std::to_string(kMaxOrdersGenerated) +
-                     ", got " + std::to_string(segment_rounds) + " * " + std::to_string(join_rounds));
-  check_angle_tolerance(angle_tolerance_deg);
+    throw InputError("segment_rounds * join_rounds (--segment-rounds, --join-rounds) must be at most " +
+                     std::to_string(kMaxOrdersGenerated) + ", got " + std::to_string(segment_rounds) + " * " +
+                     std::to_string(join_rounds));
 }
 
 std::vector<CandidateOrder> generate_candidate_orders(const Instance& instance, const CandidateOptions& options,

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "instance.hpp"
+#include "option_table.hpp"
 
 namespace multigoal {
 
@@ -63,6 +64,7 @@ struct CandidateOptions {
 
   void validate() const;  // throws InputError naming the option
 };
+const OptionTable<CandidateOptions>& candidate_option_table();
 
 struct CandidateOrder {
   std::vector<int> order;   // waypoint ids

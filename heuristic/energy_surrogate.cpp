@@ -10,6 +10,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "fixed_order_solver.hpp"  // check_min_phase_duration
 #include "number_format.hpp"
 #include "torque_effort.hpp"
 
@@ -76,34 +77,32 @@ std::vector<double> solve_tridiagonal(const std::vector<double>& diag, const std
 
 }  // namespace
 
-void SurrogateOptions::validate() const {
-  if (!(std::isfinite(min_phase_duration) && min_phase_duration > 0.0))
-    throw InputError("min_phase_duration must be > 0, got " + format_number(min_phase_duration));
-  if (quadrature_points < 1 || quadrature_points > 16)
-    throw InputError("quadrature_points must be in [1, 16], got " + std::to_string(quadrature_points));
-  if (max_evaluations < 2 || max_evaluations > 10000000)
-    throw InputError("max_evaluations must be in [2, 10000000], got " + std::to_string(max_evaluations));
-  if (!(std::isfinite(relative_tolerance) && relative_tolerance > 0.0 && relative_tolerance < 1.0))
-    throw InputError("relative_tolerance must be in (0, 1), got " + format_number(relative_tolerance));
-  if (!(std::isfinite(time_limit_s) && time_limit_s >= 0.0))
-    throw InputError("time_limit_s must be >= 0 (0 = none), got " + format_number(time_limit_s));
+const OptionTable<SurrogateOptions>& surrogate_option_table() {
+  using namespace option_range;
+  using O = SurrogateOptions;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .number("min_phase_duration", "--min-phase", &O::min_phase_duration, above(0),
+                  "Shortest time between two visits [s], below t_final / phases")
+          .number("quadrature_points", "--quadrature-points", &O::quadrature_points, closed(1, 16),
+                  "Gauss-Legendre points per phase")
+          .number("max_evaluations", "--max-evaluations", &O::max_evaluations, closed(2, 10000000),
+                  "Energy evaluations NLopt may spend per order")
+          .number("relative_tolerance", "--surrogate-tol", &O::relative_tolerance, open(0, 1),
+                  "NLopt's relative tolerance on the energy (ftol_rel)")
+          .number("time_limit_s", "--surrogate-time-limit", &O::time_limit_s, at_least(0),
+                  "NLopt's limit per order [s]", "none");
+  return table;
 }
+
+void SurrogateOptions::validate() const { surrogate_option_table().validate(*this); }
 
 void SurrogateOptions::validate(const Instance& instance) const {
   validate();
-  const int phases = static_cast<int>(instance.waypoints.size()) + 1;
-  if (!(min_phase_duration * phases < instance.t_final))
-    throw InputError("min_phase_duration must be below t_final / phases = " +
-                     format_number(instance.t_final / phases) + ", got " + format_number(min_phase_duration));
+  check_min_phase_duration(instance, min_phase_duration);
 }
 
-nlohmann::json SurrogateOptions::to_json() const {
-  return {{"min_phase_duration", min_phase_duration},
-          {"quadrature_points", quadrature_points},
-          {"max_evaluations", max_evaluations},
-          {"relative_tolerance", relative_tolerance},
-          {"time_limit_s", time_limit_s}};
-}
+nlohmann::json SurrogateOptions::to_json() const { return surrogate_option_table().to_json(*this); }
 
 std::vector<Vec2> surrogate_joint_points(const Instance& instance, const std::vector<int>& order) {
   check_visit_order(instance, order);

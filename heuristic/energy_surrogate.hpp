@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "instance.hpp"
+#include "option_table.hpp"
 #include "robot_model.hpp"
 #include "status.hpp"
 
@@ -32,6 +33,7 @@ struct SurrogateOptions {
   void validate(const Instance& instance) const;
   nlohmann::json to_json() const;
 };
+const OptionTable<SurrogateOptions>& surrogate_option_table();
 
 struct SurrogateEstimate {
   // Optimal: NLopt converged (ftol/xtol); Acceptable: it stopped at its roundoff limit

@@ -225,7 +225,7 @@ class Search {
         began_(began),
         best_energy_(incumbent),
         rng_(options.seed),
-        pool_(options.resolved_jobs(), make_handler(instance, options)),
+        pool_(resolve_jobs(options.jobs), make_handler(instance, options)),
         last_report_(began) {}
 
   // The multi-start's starts, then perturbations of the best while they pay off.
@@ -667,108 +667,6 @@ std::vector<double> surrogate_initial_point(const Instance& instance, const std:
   return FixedOrderTranscription(setup).initial_point();
 }
 
-const char* to_string(NeighbourRanking ranking) {
-  switch (ranking) {
-    case NeighbourRanking::Surrogate: return "surrogate";
-    case NeighbourRanking::Turning: return "turning";
-    case NeighbourRanking::Length: return "length";
-    case NeighbourRanking::Enumeration: return "enumeration";
-  }
-  return "unknown";
-}
-
-const char* to_string(InitialGuess guess) {
-  switch (guess) {
-    case InitialGuess::Surrogate: return "surrogate";
-    case InitialGuess::Warm: return "warm";
-    case InitialGuess::Spline: return "spline";
-  }
-  return "unknown";
-}
-
-InitialGuess initial_guess_from_string(const std::string& name) {
-  for (InitialGuess g : {InitialGuess::Surrogate, InitialGuess::Warm, InitialGuess::Spline})
-    if (name == to_string(g)) return g;
-  throw InputError("ls-guess must be one of surrogate, warm, spline, got '" + name + "'");
-}
-
-NeighbourRanking neighbour_ranking_from_string(const std::string& name) {
-  for (NeighbourRanking r : {NeighbourRanking::Surrogate, NeighbourRanking::Length, NeighbourRanking::Turning,
-                             NeighbourRanking::Enumeration})
-    if (name == to_string(r)) return r;
-  throw InputError("ls-ranking must be one of surrogate, length, turning, enumeration, got '" + name + "'");
-}
-
-int LocalSearchOptions::resolved_jobs() const {
-  if (jobs > 0) return jobs;
-  const unsigned cores = std::thread::hardware_concurrency();
-  return cores == 0 ? 1 : static_cast<int>(cores);
-}
-
-void LocalSearchOptions::validate(const Instance& instance) const {
-  neighbourhoods.validate();
-  if (starts < 1 || starts > 1000) throw InputError("ls-starts must be in [1, 1000], got " + std::to_string(starts));
-  if (restarts < 0 || restarts > 1000000)
-    throw InputError("ls-restarts must be in [0, 1000000], got " + std::to_string(restarts));
-  if (max_neighbours < 0) throw InputError("ls-max-neighbours must be >= 0 (0 = all), got " + std::to_string(max_neighbours));
-  if (!std::isfinite(min_improvement) || min_improvement < 0 || min_improvement >= 0.5)
-    throw InputError("ls-min-improvement must be in [0, 0.5), got " + std::to_string(min_improvement));
-  if (!std::isfinite(time_limit_s) || time_limit_s < 0)
-    throw InputError("improve-time must be >= 0 (0 = none), got " + std::to_string(time_limit_s));
-  if (kick_candidates < 1 || kick_candidates > 10000)
-    throw InputError("ls-kick-candidates must be in [1, 10000], got " + std::to_string(kick_candidates));
-  if (batch < 1 || batch > 64) throw InputError("ls-batch must be in [1, 64], got " + std::to_string(batch));
-  if (surrogate_searches < 0 || surrogate_searches > 64)
-    throw InputError("ls-surrogate-searches must be in [0, 64], got " + std::to_string(surrogate_searches));
-  if (surrogate_budget < 0)
-    throw InputError("ls-surrogate-budget must be >= 0 (0 = automatic), got " + std::to_string(surrogate_budget));
-  if (surrogate_pool < 0)
-    throw InputError("ls-surrogate-pool must be >= 0 (0 = automatic), got " + std::to_string(surrogate_pool));
-  if (jobs < 0 || jobs > 256) throw InputError("jobs must be in [0, 256] (0 = cores), got " + std::to_string(jobs));
-  solve.validate(instance);
-  surrogate_options().validate(instance);
-}
-
-int LocalSearchOptions::resolved_surrogate_budget(int waypoints) const {
-  if (surrogate_budget > 0) return surrogate_budget;
-  // An estimate costs about N^2 (3 ms at N = 18): about 3 s per search at any size.
-  const int n = std::max(waypoints, 1);
-  return std::clamp(360000 / (n * n), 100, 2000);
-}
-
-int LocalSearchOptions::resolved_surrogate_pool(int waypoints) const {
-  if (surrogate_pool > 0) return surrogate_pool;
-  return std::clamp(1100 / std::max(waypoints, 1), 20, 60);
-}
-
-SurrogateOptions LocalSearchOptions::surrogate_options() const {
-  SurrogateOptions o;
-  o.min_phase_duration = solve.min_phase_duration;
-  return o;
-}
-
-json LocalSearchOptions::to_json() const {
-  return {{"reversals", neighbourhoods.reversals},
-          {"run_moves", neighbourhoods.run_moves},
-          {"swaps", neighbourhoods.swaps},
-          {"max_run", neighbourhoods.max_run},
-          {"ranking", to_string(ranking)},
-          {"surrogate_pool", surrogate_pool},
-          {"surrogate_searches", surrogate_searches},
-          {"surrogate_budget", surrogate_budget},
-          {"starts", starts},
-          {"restarts", restarts},
-          {"max_neighbours", max_neighbours},
-          {"batch", batch},
-          {"kick_candidates", kick_candidates},
-          {"min_improvement", min_improvement},
-          {"time_limit_s", time_limit_s},
-          {"guess", to_string(guess)},
-          {"dual_warm_start", dual_warm_start},
-          {"seed", seed},
-          {"jobs", resolved_jobs()}};
-}
-
 Result improve_multistart(const Instance& instance, const Result& multistart, const LocalSearchOptions& options,
                           const ProgressSink& progress, double deadline) {
   const double began = monotonic_seconds();
@@ -785,7 +683,7 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
     const std::vector<Order> starts = start_orders(multistart, options.starts);
     char line[128];
     std::snprintf(line, sizeof line, "local search from %zu start(s), %d worker(s)", starts.size(),
-                  options.resolved_jobs());
+                  resolve_jobs(options.jobs));
     if (progress) progress(line);
     Search search(instance, options, progress, deadline, began, incumbent);
     best = search.run(starts);

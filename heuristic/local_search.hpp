@@ -33,66 +33,12 @@
 #include <nlohmann/json.hpp>
 
 #include "fixed_order_solver.hpp"
+#include "local_search_options.hpp"
 #include "multistart.hpp"  // ProgressSink
 #include "energy_surrogate.hpp"
-#include "order_moves.hpp"
 #include "result.hpp"
 
 namespace multigoal {
-
-// How neighbours are ranked before they are solved, cheapest-looking first.
-enum class NeighbourRanking {
-  Surrogate,   // the surrogate_pool shortest (workspace path length) by the energy
-               // surrogate (energy_surrogate.hpp), then the others by path length
-  Length,      // workspace path length
-  Turning,     // total turning angle (the paper's step 5 criterion)
-  Enumeration  // as enumerated: 2-opt, or-opt, swap
-};
-const char* to_string(NeighbourRanking ranking);
-// Throws InputError naming the option on an unknown name.
-NeighbourRanking neighbour_ranking_from_string(const std::string& name);
-
-// Where the NLP of a neighbour starts.
-enum class InitialGuess {
-  Surrogate,  // the spline guess with the surrogate's optimised durations: ~6 Ipopt
-              // iterations per neighbour of the best LAT-18 and LIN-18B orders
-  Warm,       // the current solution, mapped (warm_start.hpp): ~44
-  Spline      // the transcription's own guess (minimum-jerk durations): ~55
-};
-const char* to_string(InitialGuess guess);
-InitialGuess initial_guess_from_string(const std::string& name);  // InputError naming the option
-
-struct LocalSearchOptions {
-  NeighbourhoodOptions neighbourhoods;
-  NeighbourRanking ranking = NeighbourRanking::Surrogate;
-  // Neighbours estimated by the surrogate per step (Surrogate ranking); 0: 1100 / N
-  // within [20, 60], since an estimate costs more with more waypoints (README).
-  int surrogate_pool = 0;
-  // Surrogate-only iterated local searches run from the starts' best order (Surrogate
-  // ranking; 0: none), each with this many surrogate evaluations (0: 360000 / N^2 within
-  // [100, 2000], about 3 s); the orders they end at are solved and improved by NLP.
-  int surrogate_searches = 2;
-  int surrogate_budget = 0;
-  int starts = 1;            // distinct multi-start orders improved, best first
-  int restarts = 20;         // perturbations in a row without a new best before stopping
-  int max_neighbours = 6;    // neighbours tried per step, best ranked first; 0 = all
-  int kick_candidates = 1;   // double bridges drawn per perturbation, the surrogate's best kept
-  int batch = 2;             // first batch of neighbours solved before a decision (then 2x, 4x, 8x)
-  double min_improvement = 1e-6;  // relative energy decrease that counts as better
-  double time_limit_s = 20.0;     // the improvement stage, wall clock; 0 = none
-  InitialGuess guess = InitialGuess::Surrogate;
-  bool dual_warm_start = true;    // with the warm guess, the duals too (fewer Ipopt iterations)
-  std::uint64_t seed = 20261214;  // perturbations
-  int jobs = 0;                   // worker processes; 0 = number of cores
-  FixedOrderOptions solve;        // per NLP; its samples apply to the final result
-
-  void validate(const Instance& instance) const;  // throws InputError naming the option
-  nlohmann::json to_json() const;
-  int resolved_jobs() const;
-  SurrogateOptions surrogate_options() const;  // the surrogate's, with the solve's min_phase_duration
-  int resolved_surrogate_pool(int waypoints) const;
-  int resolved_surrogate_budget(int waypoints) const;
-};
 
 // The initial point of `order`'s transcription with the surrogate's phase durations
 // (the spline guess with its own durations if the surrogate finds none).

@@ -18,33 +18,31 @@ namespace {
 constexpr double kGrace_s = 2.0;
 }  // namespace
 
-int MultistartOptions::resolved_jobs() const {
-  if (jobs > 0) return jobs;
-  const unsigned cores = std::thread::hardware_concurrency();
-  return cores == 0 ? 1 : static_cast<int>(cores);
+const OptionTable<MultistartOptions>& multistart_option_table() {
+  using namespace option_range;
+  using O = MultistartOptions;
+  static const OptionTable<O> table = OptionTable<O>()
+      .nested(&O::candidates, candidate_option_table(), "")
+      .number("nlp_top", "--nlp-top", &O::nlp_top, closed(1, 100000), "Candidates solved, smallest turning angle first")
+      .number("jobs", "--jobs", &O::jobs, closed(1, 256), "Worker processes", "number of cores")
+      .number("time_limit_s", "--time-limit", &O::time_limit_s, at_least(0), "Wall-clock limit for the whole run [s]",
+              "none")
+      .flag("surrogate_guess", "--surrogate-guess", &O::surrogate_guess,
+            "Start the multi-start's NLPs from the surrogate's durations (beyond the paper; fewer iterations)")
+      .nested(&O::solve, fixed_order_option_table(), "solve", FlagFilter::except({"time_limit_s"}));
+  return table;
 }
 
 void MultistartOptions::validate(const Instance& instance) const {
+  multistart_option_table().validate(*this);
   candidates.validate();
-  if (nlp_top < 1 || nlp_top > 100000) throw InputError("nlp-top must be in [1, 100000], got " + std::to_string(nlp_top));
-  if (jobs < 0 || jobs > 256) throw InputError("jobs must be in [0, 256] (0 = cores), got " + std::to_string(jobs));
-  if (!std::isfinite(time_limit_s) || time_limit_s < 0)
-    throw InputError("time-limit must be >= 0 (0 = none), got " + std::to_string(time_limit_s));
   solve.validate(instance);
 }
 
 nlohmann::json MultistartOptions::to_json() const {
-  return {{"alpha", candidates.alpha},
-          {"beta", candidates.beta},
-          {"segment_rounds", candidates.segment_rounds},
-          {"join_rounds", candidates.join_rounds},
-          {"angle_tolerance_deg", candidates.angle_tolerance_deg},
-          {"include_sub_segments", candidates.include_sub_segments},
-          {"nlp_top", nlp_top},
-          {"surrogate_guess", surrogate_guess},
-          {"jobs", resolved_jobs()},
-          {"time_limit_s", time_limit_s},
-          {"solve", solve.to_json()}};
+  nlohmann::json j = multistart_option_table().to_json(*this);
+  j["jobs"] = resolve_jobs(jobs);
+  return j;
 }
 
 Result run_multistart(const Instance& instance, const MultistartOptions& options, const ProgressSink& progress) {
@@ -87,7 +85,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
 
   std::vector<WorkerPool::Outcome> outcomes;
   {
-    WorkerPool pool(std::min(options.resolved_jobs(), std::max(K, 1)), handler);
+    WorkerPool pool(std::min(resolve_jobs(options.jobs), std::max(K, 1)), handler);
     std::vector<int> tickets;
     for (const auto& t : tasks) tickets.push_back(pool.submit(t, budget));
     outcomes.resize(K);

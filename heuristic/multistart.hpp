@@ -26,9 +26,11 @@ struct MultistartOptions {
   bool surrogate_guess = false;
 
   void validate(const Instance& instance) const;  // throws InputError naming the option
-  nlohmann::json to_json() const;
-  int resolved_jobs() const;
+  nlohmann::json to_json() const;                 // jobs as resolved (resolve_jobs)
 };
+// The candidates' options beside its own; the solve's under "solve" (its per-solve time
+// limit is not on the command line: --time-limit is the whole run's).
+const OptionTable<MultistartOptions>& multistart_option_table();
 
 // Progress lines for a person watching (stderr in the command line).
 using ProgressSink = std::function<void(const std::string&)>;

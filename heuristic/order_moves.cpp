@@ -76,10 +76,54 @@ std::vector<int> apply_move(const std::vector<int>& order, const OrderMove& m) {
   return out;
 }
 
+namespace {
+// The names of the move kinds on the command line and in results, with their switches.
+struct MoveKindName {
+  const char* name;
+  bool NeighbourhoodOptions::*enabled;
+};
+constexpr MoveKindName kMoveKindNames[] = {{"2opt", &NeighbourhoodOptions::reversals},
+                                           {"oropt", &NeighbourhoodOptions::run_moves},
+                                           {"swap", &NeighbourhoodOptions::swaps}};
+
+std::string neighbourhoods_text(const NeighbourhoodOptions& o) {
+  std::string text;
+  for (const auto& kind : kMoveKindNames)
+    if (o.*kind.enabled) text += (text.empty() ? "" : ",") + std::string(kind.name);
+  return text;
+}
+
+void set_neighbourhoods(NeighbourhoodOptions& o, const std::string& text) {
+  for (const auto& kind : kMoveKindNames) o.*kind.enabled = false;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    const std::string item = text.substr(begin, end - begin);
+    bool known = false;
+    for (const auto& kind : kMoveKindNames)
+      if (item == kind.name) known = o.*kind.enabled = true;
+    if (!known)
+      throw InputError("neighbourhoods (--ls-neighbourhoods): '" + item + "' is not one of 2opt, oropt, swap");
+    begin = end + 1;
+  }
+}
+}  // namespace
+
+const OptionTable<NeighbourhoodOptions>& neighbourhood_option_table() {
+  using namespace option_range;
+  static const OptionTable<NeighbourhoodOptions> table =
+      OptionTable<NeighbourhoodOptions>()
+          .custom("neighbourhoods", "--ls-neighbourhoods", neighbourhoods_text, set_neighbourhoods,
+                  "Moves, comma-separated: 2opt, oropt, swap")
+          .number("max_run", "--ls-max-run", &NeighbourhoodOptions::max_run, closed(1, 3),
+                  "Longest run an or-opt move carries");
+  return table;
+}
+
 void NeighbourhoodOptions::validate() const {
   if (!reversals && !run_moves && !swaps)
-    throw InputError("neighbourhoods: at least one of 2-opt, or-opt, swap must be enabled");
-  if (max_run < 1 || max_run > 3) throw InputError("max-run must be in [1, 3], got " + std::to_string(max_run));
+    throw InputError("neighbourhoods (--ls-neighbourhoods): at least one of 2opt, oropt, swap must be enabled");
+  neighbourhood_option_table().validate(*this);
 }
 
 std::vector<OrderMove> enumerate_moves(int n, const NeighbourhoodOptions& options) {

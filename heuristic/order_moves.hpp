@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "candidate_orders.hpp"  // SplitMix64
+#include "option_table.hpp"
 
 namespace multigoal {
 
@@ -47,6 +48,8 @@ struct NeighbourhoodOptions {
 
   void validate() const;  // throws InputError naming the option
 };
+// The moves as one list ("2opt,oropt,swap": any non-empty subset) and max_run.
+const OptionTable<NeighbourhoodOptions>& neighbourhood_option_table();
 
 // Every move of the enabled kinds on an order of n visits: C(n, 2) reversals, for each
 // run length L <= max_run (n - L + 1) (n - L) run moves, twice that for L >= 2 (both

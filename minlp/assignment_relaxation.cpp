@@ -4,9 +4,19 @@
 #include <cmath>
 #include <string>
 
+#include "fixed_order_solver.hpp"  // fixed_order_option_table
 #include "robot_model.hpp"
 
 namespace multigoal {
+
+const OptionTable<RelaxationSetup>& relaxation_setup_option_table() {
+  const auto& fixed = fixed_order_option_table();
+  static const OptionTable<RelaxationSetup> table =
+      OptionTable<RelaxationSetup>()
+          .same_as(fixed.spec("segments"), &RelaxationSetup::segments)
+          .same_as(fixed.spec("min_phase_duration"), &RelaxationSetup::min_phase_duration);
+  return table;
+}
 
 namespace {
 

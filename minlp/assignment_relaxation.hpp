@@ -30,6 +30,7 @@
 
 #include "instance.hpp"
 #include "nlp_problem.hpp"
+#include "option_table.hpp"
 #include "transcription.hpp"
 
 namespace multigoal {
@@ -38,6 +39,8 @@ struct RelaxationSetup {
   int segments = 3;                  // S, as FixedOrderOptions::segments
   double min_phase_duration = 0.02;  // as FixedOrderOptions::min_phase_duration
 };
+// The same two options (keys, flags, ranges) as FixedOrderOptions'.
+const OptionTable<RelaxationSetup>& relaxation_setup_option_table();
 
 // b_{visit, waypoint} fixed to value (0 or 1) by a branch-and-bound node.
 struct AssignmentFixing {

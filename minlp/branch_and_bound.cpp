@@ -34,48 +34,46 @@ const char* to_string(Options::NodeSelection s) {
 }
 const char* to_string(Options::IncumbentSource s) { return s == Options::IncumbentSource::None ? "none" : "multistart"; }
 
-Options::Branching branching_from_string(const std::string& name) {
-  for (auto b : {Options::Branching::NextVisit, Options::Branching::MostFractional})
-    if (name == to_string(b)) return b;
-  throw InputError("branching must be next-visit or most-fractional, got '" + name + "'");
-}
-Options::NodeSelection node_selection_from_string(const std::string& name) {
-  for (auto s : {Options::NodeSelection::DepthFirst, Options::NodeSelection::BestBound, Options::NodeSelection::Dive})
-    if (name == to_string(s)) return s;
-  throw InputError("node-selection must be depth-first, best-bound or dive, got '" + name + "'");
-}
-Options::IncumbentSource incumbent_source_from_string(const std::string& name) {
-  for (auto s : {Options::IncumbentSource::None, Options::IncumbentSource::Multistart})
-    if (name == to_string(s)) return s;
-  throw InputError("incumbent must be none or multistart, got '" + name + "'");
+const OptionTable<BranchAndBoundOptions>& branch_and_bound_option_table() {
+  using namespace option_range;
+  using B = Options::Branching;
+  using N = Options::NodeSelection;
+  using I = Options::IncumbentSource;
+  static const OptionTable<Options> table =
+      OptionTable<Options>()
+          .nested(&Options::setup, relaxation_setup_option_table(), "")
+          .nested(&Options::mesh, mesh_option_table(), "mesh")
+          .choice("branching", "--branching", &Options::branching,
+                  {{to_string(B::NextVisit), B::NextVisit}, {to_string(B::MostFractional), B::MostFractional}},
+                  "next-visit (fix the next visit: nodes are partial orders) or most-fractional (b_kj nearest 0.5)")
+          .choice("node_selection", "--node-selection", &Options::node_selection,
+                  {{to_string(N::DepthFirst), N::DepthFirst},
+                   {to_string(N::BestBound), N::BestBound},
+                   {to_string(N::Dive), N::Dive}},
+                  "depth-first, best-bound, or dive (favourite child of the last expanded node, else best bound)")
+          .choice("incumbent", "--incumbent", &Options::incumbent,
+                  {{to_string(I::None), I::None}, {to_string(I::Multistart), I::Multistart}},
+                  "none, or multistart (run the heuristic first; its time counts)")
+          .number("time_limit_s", "--time-limit", &Options::time_limit_s, at_least(0),
+                  "Wall-clock limit for the whole run [s]", "none")
+          .number("node_limit", "--node-limit", &Options::node_limit, closed(1, 1e15), "Nodes processed", "none")
+          .number("jobs", "--jobs", &Options::jobs, closed(1, 256), "Worker processes solving relaxations and orders",
+                  "number of cores")
+          .number("log_interval_s", "--log-interval", &Options::log_interval_s, above(0), "Seconds between progress lines")
+          .nested(&Options::multistart, multistart_option_table(), "multistart", FlagFilter::only({"seed"}));
+  return table;
 }
 
 void BranchAndBoundOptions::validate(const Instance& instance) const {
-  if (!(std::isfinite(time_limit_s) && time_limit_s >= 0.0))
-    throw InputError("time-limit must be finite and >= 0 (0 = none), got " + std::to_string(time_limit_s));
-  if (node_limit < 0) throw InputError("node-limit must be >= 0 (0 = none), got " + std::to_string(node_limit));
-  if (jobs < 1 || jobs > 256) throw InputError("jobs must be in [1, 256], got " + std::to_string(jobs));
-  if (!(std::isfinite(log_interval_s) && log_interval_s > 0.0))
-    throw InputError("log-interval must be finite and > 0, got " + std::to_string(log_interval_s));
-  FixedOrderOptions fixed;
-  fixed.segments = setup.segments;
-  fixed.min_phase_duration = setup.min_phase_duration;
-  fixed.mesh = mesh;
-  fixed.validate(instance);
+  branch_and_bound_option_table().validate(*this);
+  check_min_phase_duration(instance, setup.min_phase_duration);
   if (incumbent == IncumbentSource::Multistart) multistart.validate(instance);
 }
 
 nlohmann::json BranchAndBoundOptions::to_json() const {
-  nlohmann::json j = {{"segments", setup.segments},
-                      {"mesh", mesh.to_json()},
-                      {"min_phase_duration", setup.min_phase_duration},
-                      {"branching", to_string(branching)},
-                      {"node_selection", to_string(node_selection)},
-                      {"incumbent", to_string(incumbent)},
-                      {"time_limit_s", time_limit_s},
-                      {"node_limit", node_limit},
-                      {"jobs", jobs}};
-  if (incumbent == IncumbentSource::Multistart) j["multistart"] = multistart.to_json();
+  nlohmann::json j = branch_and_bound_option_table().to_json(*this);
+  j["jobs"] = resolve_jobs(jobs);
+  if (incumbent != IncumbentSource::Multistart) j.erase("multistart");
   return j;
 }
 
@@ -275,6 +273,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
 
   if (options.incumbent == Options::IncumbentSource::Multistart) {
     MultistartOptions mo = options.multistart;
+    mo.jobs = options.jobs;
     mo.solve.segments = options.setup.segments;
     mo.solve.min_phase_duration = options.setup.min_phase_duration;
     mo.solve.mesh = options.mesh;
@@ -338,7 +337,8 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     say(buf);
   };
 
-  WorkerPool pool(options.jobs, [&](const nlohmann::json& task) { return run_task(instance, relax, fixed_options, task); });
+  const int workers = resolve_jobs(options.jobs);
+  WorkerPool pool(workers, [&](const nlohmann::json& task) { return run_task(instance, relax, fixed_options, task); });
   // A worker overrunning the deadline by this much is killed (Ipopt checks its limit
   // once per iteration; a hung solve must not hold the run).
   const double budget = deadline > 0 ? options.time_limit_s + kDrainAfterTimeLimit_s + 1.0 : 0.0;
@@ -350,7 +350,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   };
 
   auto dispatch = [&]() {
-    while (static_cast<int>(flight.size()) < options.jobs && !open.empty()) {
+    while (static_cast<int>(flight.size()) < workers && !open.empty()) {
       long relaxations_in_flight = 0;
       for (const auto& [ticket, f] : flight) relaxations_in_flight += f.node.has_value();
       if (options.node_limit > 0 && nodes + relaxations_in_flight >= options.node_limit) return;

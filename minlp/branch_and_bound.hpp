@@ -48,21 +48,21 @@ struct BranchAndBoundOptions {
   MultistartOptions multistart;  // when incumbent == Multistart; its time counts against time_limit_s
   double time_limit_s = 0;   // wall clock; 0 = none. Also bounds every NLP solve.
   long node_limit = 0;       // nodes processed; 0 = none
-  int jobs = 1;              // worker processes solving node relaxations and orders
+  int jobs = 0;              // worker processes solving node relaxations and orders; 0 = cores
   double log_interval_s = 5; // seconds between progress lines
 
   // Throws InputError naming the option when a value is out of its range.
   void validate(const Instance& instance) const;
-  nlohmann::json to_json() const;
+  nlohmann::json to_json() const;  // jobs as resolved (resolve_jobs)
 };
+// The setup's options beside its own, the mesh's under "mesh", the multi-start's under
+// "multistart" (only its seed on the command line: its jobs, mesh and limits are the
+// search's).
+const OptionTable<BranchAndBoundOptions>& branch_and_bound_option_table();
 
 const char* to_string(BranchAndBoundOptions::Branching b);
 const char* to_string(BranchAndBoundOptions::NodeSelection s);
 const char* to_string(BranchAndBoundOptions::IncumbentSource s);
-// Parse the names to_string gives; throw InputError listing the accepted names.
-BranchAndBoundOptions::Branching branching_from_string(const std::string& name);
-BranchAndBoundOptions::NodeSelection node_selection_from_string(const std::string& name);
-BranchAndBoundOptions::IncumbentSource incumbent_source_from_string(const std::string& name);
 
 // The incumbent as a Result (method "bnb", from solve_fixed_order), with extra fields
 // "nodes", "best_bound", "gap", "termination" ("tree exhausted", "time limit",

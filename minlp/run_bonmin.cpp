@@ -491,49 +491,54 @@ const std::vector<std::string>& bonmin_variable_selections() {
   return names;
 }
 
-BonminOptions::Heuristics bonmin_heuristics_from_string(const std::string& name) {
-  if (name == "bonmin") return BonminOptions::Heuristics::BonminDefault;
-  if (name == "none") return BonminOptions::Heuristics::None;
-  throw InputError("bonmin: heuristics must be bonmin or none, got '" + name + "'");
-}
-
 const char* to_string(BonminOptions::Heuristics heuristics) {
   return heuristics == BonminOptions::Heuristics::None ? "none" : "bonmin";
 }
 
+const OptionTable<BonminOptions>& bonmin_option_table() {
+  using namespace option_range;
+  using O = BonminOptions;
+  using H = BonminOptions::Heuristics;
+  using A = AssignmentStart;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .text("algorithm", "--algorithm", &O::algorithm,
+                "Bonmin's algorithm; all but B-BB use outer approximation, which assumes convexity: on this problem "
+                "they may fail or stop at a wrong order",
+                bonmin_algorithms())
+          .text("variable_selection", "--variable-selection", &O::variable_selection,
+                "Bonmin's branching variable selection", bonmin_variable_selections())
+          .choice("heuristics", "--heuristics", &O::heuristics,
+                  {{to_string(H::BonminDefault), H::BonminDefault}, {to_string(H::None), H::None}},
+                  "bonmin (Bonmin's own for the algorithm; B-BB: feasibility pump and MIP dive at the root, which "
+                  "can take minutes on 12 waypoints) or none")
+          .number("time_limit_s", "--time-limit", &O::time_limit_s, at_least(0),
+                  "Wall-clock limit for Bonmin's search [s]; the re-solve of its order comes after", "none")
+          .number("node_limit", "--node-limit", &O::node_limit, closed(1, INT_MAX), "Bonmin's node limit", "none")
+          .nested(&O::setup, relaxation_setup_option_table(), "")
+          .nested(&O::mesh, mesh_option_table(), "mesh")
+          .choice("start_assignment", "--start-assignment", &O::start_assignment,
+                  {{"uniform", A::Uniform}, {"permutation", A::Permutation}},
+                  "b of the root NLP's start: uniform (1/N) or the permutation of --start-order");
+  return table;
+}
+
 void BonminOptions::validate(const Instance& instance) const {
-  const auto& algorithms = bonmin_algorithms();
-  if (std::find(algorithms.begin(), algorithms.end(), algorithm) == algorithms.end())
-    throw InputError("bonmin: algorithm must be one of " + join(algorithms) + ", got '" + algorithm + "'");
-  const auto& selections = bonmin_variable_selections();
-  if (std::find(selections.begin(), selections.end(), variable_selection) == selections.end())
-    throw InputError("bonmin: variable_selection must be one of " + join(selections) + ", got '" +
-                     variable_selection + "'");
-  if (!(std::isfinite(time_limit_s) && time_limit_s >= 0.0))
-    throw InputError("bonmin: time_limit must be finite and >= 0 (0 = none), got " + std::to_string(time_limit_s));
-  if (node_limit < 0 || node_limit > INT_MAX)
-    throw InputError("bonmin: node_limit must be in [0, " + std::to_string(INT_MAX) + "] (0 = none), got " +
-                     std::to_string(node_limit));
-  if (start_assignment != AssignmentStart::Uniform && start_assignment != AssignmentStart::Permutation)
-    throw InputError("bonmin: start_assignment is not a known value");
-  if (heuristics != Heuristics::BonminDefault && heuristics != Heuristics::None)
-    throw InputError("bonmin: heuristics is not a known value");
+  bonmin_option_table().validate(*this);
   if (!start_order.empty()) {
     try {
       check_visit_order(instance, start_order);
     } catch (const InputError& e) {
-      throw InputError(std::string("bonmin: start_order: ") + e.what());
+      throw InputError(std::string("start_order (--start-order): ") + e.what());
     }
   }
-  FixedOrderOptions fixed;
-  fixed.segments = setup.segments;
-  fixed.min_phase_duration = setup.min_phase_duration;
-  fixed.mesh = mesh;
-  try {
-    fixed.validate(instance);
-  } catch (const InputError& e) {
-    throw InputError(std::string("bonmin: ") + e.what());
-  }
+  check_min_phase_duration(instance, setup.min_phase_duration);
+}
+
+nlohmann::json BonminOptions::to_json() const {
+  nlohmann::json j = bonmin_option_table().to_json(*this);
+  j["start_order"] = start_order;
+  return j;
 }
 
 Result run_bonmin(const Instance& instance, const BonminOptions& options,
@@ -659,6 +664,7 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
                           "relaxation, not certificates; energy is the re-solve of its best order"}};
   if (resolved) bonmin["resolved_energy"] = has_solution(r.status) ? json(r.energy) : json(nullptr);
   r.extra["bonmin"] = bonmin;
+  r.extra["params"] = options.to_json();
 
   json history = json::array();
   for (const json& e : known.history)

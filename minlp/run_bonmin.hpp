@@ -53,13 +53,16 @@ struct BonminOptions {
 
   // Throws InputError naming the option when a value is out of its range.
   void validate(const Instance& instance) const;
+  nlohmann::json to_json() const;
 };
+// The setup's options beside its own, the mesh's under "mesh". Not in it: start_order
+// (a visit order, checked against the instance) and bonmin_log (the command line's
+// --quiet).
+const OptionTable<BonminOptions>& bonmin_option_table();
 
 // The names accepted for BonminOptions::algorithm and ::variable_selection.
 const std::vector<std::string>& bonmin_algorithms();
 const std::vector<std::string>& bonmin_variable_selections();
-// "bonmin" and "none"; throws InputError naming the option otherwise.
-BonminOptions::Heuristics bonmin_heuristics_from_string(const std::string& name);
 const char* to_string(BonminOptions::Heuristics heuristics);
 
 // Runs Bonmin and returns a Result with method "bonmin": order, energy, trajectory and

@@ -1,7 +1,7 @@
 add_subdirectory(bench)
 
 add_library(multigoal_reports
-  summary_table.cpp
+  results_table.cpp
   report_data.cpp
   report_figures.cpp
   report_write.cpp

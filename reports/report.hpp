@@ -3,10 +3,10 @@
 // DIR/index.html (self-contained, figures inline), DIR/index.md (figures linked from
 // DIR/figures/), DIR/results.csv.
 //
-// Every result is checked with verify_result (default VerifyOptions). One row per
-// (instance, method label); several files for one pair: the best energy is kept and a
-// note says so. The best known energy of an instance is the lowest energy among its
-// results that have a solution and pass verify; gaps are relative to it, in %.
+// The files are read, verified and given their gaps by the results table
+// (results_table.hpp, the rule kGapRule, shared with `multigoal summary`). One row per
+// (instance, method label); several files for one pair: the best is kept and a note says
+// so.
 // Figures are drawn by gnuplot (svg terminal) run as a subprocess; without it the
 // report is still written, with a note where the figures would be.
 
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "result.hpp"
+#include "results_table.hpp"
 #include "verify.hpp"
 
 namespace multigoal {
@@ -65,18 +66,13 @@ std::string csv_field(const std::string& s);  // quoted when it holds , " or a l
 
 // ---- The data behind the report (exposed for tests and for other commands) ----
 
-// One (instance, method label). `present` is false for a label that other instances have
-// and this one does not (a missing method).
-struct ReportEntry {
+// One (instance, method label): the results-table row of the file kept for the pair, with
+// its gap as the table gave it. `present` is false for a label that other instances have
+// and this one does not (a missing method; the row is empty).
+struct ReportEntry : ResultRow {
   std::string instance, label;
   bool present = false;
-  std::string file;             // the file kept for this pair
-  Result result;
-  bool solved = false;          // status carries a solution (optimal/acceptable)
-  bool verified = false;        // solved and the replay passed
-  std::string verify_note;      // why it is not verified (empty when verified)
-  std::optional<double> gap_percent;  // (E - E_best) / E_best * 100, verified results only
-  std::optional<double> nodes;        // the result's "nodes" field, if any
+  std::optional<double> nodes;  // the result's "nodes" field, if any
   int files = 0;                // how many files gave this pair
 };
 
@@ -84,10 +80,11 @@ struct InstanceReport {
   std::string name;
   Instance instance;                 // as embedded in the first result read for it
   std::vector<ReportEntry> entries;  // one per label of ReportData::labels, same order
-  std::optional<double> best_energy; // best known: lowest verified energy
-  int best_entry = -1;               // the virtual best in entries, or -1; among ties (1e-6
-                                     // relative) a method without "order_source"
-  std::vector<std::string> winners;  // labels within 1e-6 relative of the best
+  std::optional<double> best_energy; // best known, by kGapRule (ResultsTable::best_energy)
+  int best_entry = -1;               // the virtual best in entries (one of the winners), or -1;
+                                     // among ties a method without "order_source"
+  std::vector<std::string> winners;  // labels of accurate verified results within 1e-6 relative
+                                     // of the best
   int figure_entry = -1;             // the result drawn: the virtual best, else the
                                      // lowest-energy solved (unverified) result, or -1
 };
@@ -97,7 +94,7 @@ struct MethodSummary {
   int results = 0;    // instances with a result of this method (any status)
   int solved = 0;     // of those, with a solution
   int verified = 0;   // of those, passing verify
-  int wins = 0;       // instances where its verified energy is within 1e-6 rel. of the best
+  int wins = 0;       // instances where its accurate verified energy is within 1e-6 rel. of the best
   std::optional<double> sgm_time_s;  // shifted geometric mean of wall time, shift 1 s,
                                      // over the instances with a result of this method
 };

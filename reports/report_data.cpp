@@ -23,19 +23,15 @@ constexpr double kWinTolerance = 1e-6;   // relative, for wins and ties to the b
 constexpr double kTimeShift = 1.0;       // [s], shifted geometric mean
 constexpr double kTimeFloor = 1e-3;      // [s], time ratios use max(t, this)
 
-struct Loaded {
-  std::string file;
-  Result result;
-  bool solved = false, verified = false;
-  std::string verify_note;
-};
-
-// Lower is better: verified before merely solved before failed, then by energy.
-bool better(const Loaded& a, const Loaded& b) {
-  auto rank = [](const Loaded& x) { return x.verified ? 0 : x.solved ? 1 : 2; };
-  if (rank(a) != rank(b)) return rank(a) < rank(b);
-  if (a.solved && b.solved) return a.result.energy < b.result.energy;
-  return false;
+// Which of several files of one (instance, label) the report keeps; lower is better:
+// verified before merely solved before failed, then as a search picks its best (an
+// accurate energy before an inaccurate one, then the lower), so that whenever any file of
+// the pair holds the instance's best known energy (kGapRule) the kept one does.
+bool better(const ResultRow* a, const ResultRow* b) {
+  auto rank = [](const ResultRow& x) { return x.verified ? 0 : x.solved ? 1 : 2; };
+  if (rank(*a) != rank(*b)) return rank(*a) < rank(*b);
+  return a->solved && b->solved &&
+         ranks_before(a->result.status, a->result.energy, b->result.status, b->result.energy);
 }
 
 std::optional<double> shifted_geometric_mean(const std::vector<double>& times) {
@@ -43,25 +39,6 @@ std::optional<double> shifted_geometric_mean(const std::vector<double>& times) {
   double sum = 0.0;
   for (double t : times) sum += std::log(std::max(t, 0.0) + kTimeShift);
   return std::exp(sum / times.size()) - kTimeShift;
-}
-
-Loaded load_and_verify(const std::string& file, const VerifyOptions& verify) {
-  Loaded l;
-  l.file = file;
-  l.result = load_result(file);  // InputError: the caller skips the file
-  l.solved = has_solution(l.result.status) && std::isfinite(l.result.energy);
-  if (!l.solved) {
-    l.verify_note = std::string("no solution (status ") + to_string(l.result.status) + ")";
-    return l;
-  }
-  try {
-    const VerifyReport rep = verify_result(l.result, verify);
-    l.verified = rep.passed;
-    if (!rep.passed) l.verify_note = "verify failed: " + (rep.failures.empty() ? "" : rep.failures.front());
-  } catch (const std::exception& e) {
-    l.verify_note = std::string("verify failed: ") + e.what();
-  }
-  return l;
 }
 
 PaperEnergy paper_energy(const InstanceReport& inst, const std::string& label) {
@@ -163,32 +140,27 @@ ReportData build_report_data(const std::vector<std::string>& files, const Verify
   ReportData data;
   data.files = static_cast<int>(files.size());
 
-  // instance -> label -> files of that pair, in input order
-  std::map<std::string, std::map<std::string, std::vector<Loaded>>> groups;
+  ResultsTable table = load_results_table(files, verify);
+  data.results = static_cast<int>(table.rows.size());
+  data.skipped = table.skipped;
+
+  // instance -> label -> rows of that pair, in input order
+  std::map<std::string, std::map<std::string, std::vector<ResultRow*>>> groups;
   std::map<std::string, Instance> first_instance;
   std::map<std::string, std::string> first_file;
   std::set<std::string> labels;
-  for (const auto& file : files) {
-    Loaded l;
-    try {
-      l = load_and_verify(file, verify);
-    } catch (const std::exception& e) {
-      const std::string why = e.what();
-      data.skipped.push_back(why.find(file) != std::string::npos ? why : file + ": " + why);
-      continue;
-    }
-    ++data.results;
-    const std::string name = l.result.instance.name;
-    auto [it, fresh] = first_instance.try_emplace(name, l.result.instance);
+  for (auto& row : table.rows) {
+    const std::string name = row.result.instance.name;
+    auto [it, fresh] = first_instance.try_emplace(name, row.result.instance);
     if (fresh) {
-      first_file[name] = file;
-    } else if (instance_to_json(it->second) != instance_to_json(l.result.instance)) {
-      data.notes.push_back("instance " + name + ": " + file + " embeds different instance data than " +
+      first_file[name] = row.file;
+    } else if (instance_to_json(it->second) != instance_to_json(row.result.instance)) {
+      data.notes.push_back("instance " + name + ": " + row.file + " embeds different instance data than " +
                            first_file[name] + " (the report uses the latter's)");
     }
-    const std::string label = label_of(l.result);
+    const std::string label = label_of(row.result);
     labels.insert(label);
-    groups[name][label].push_back(std::move(l));
+    groups[name][label].push_back(&row);
   }
   data.labels.assign(labels.begin(), labels.end());
 
@@ -207,22 +179,18 @@ ReportData build_report_data(const std::vector<std::string>& files, const Verify
         inst.entries.push_back(std::move(e));
         continue;
       }
-      auto& list = found->second;
-      const auto best = std::min_element(list.begin(), list.end(), better);
+      const auto& list = found->second;
+      ResultRow* const best = *std::min_element(list.begin(), list.end(), better);
       if (list.size() > 1) {
         std::string others;
-        for (const auto& l : list)
-          if (&l != &*best) others += (others.empty() ? "" : ", ") + l.file;
+        for (const ResultRow* row : list)
+          if (row != best) others += (others.empty() ? "" : ", ") + row->file;
         data.notes.push_back(name + " / " + label + ": " + std::to_string(list.size()) +
                              " result files; kept the best energy, " + best->file + " (dropped: " + others + ")");
       }
+      static_cast<ResultRow&>(e) = std::move(*best);
       e.present = true;
       e.files = static_cast<int>(list.size());
-      e.file = best->file;
-      e.solved = best->solved;
-      e.verified = best->verified;
-      e.verify_note = best->verify_note;
-      e.result = std::move(best->result);
       const auto nodes = e.result.extra.find("nodes");
       if (nodes != e.result.extra.end() && nodes->is_number()) e.nodes = nodes->get<double>();
       if (!e.solved)
@@ -231,26 +199,28 @@ ReportData build_report_data(const std::vector<std::string>& files, const Verify
         data.notes.push_back(name + " / " + label + ": " + e.verify_note + " (" + e.file + ")");
       inst.entries.push_back(std::move(e));
     }
-    // best known energy: lowest among the verified solutions whose mesh met its tolerance
-    for (int i = 0; i < static_cast<int>(inst.entries.size()); ++i) {
-      const auto& e = inst.entries[i];
-      if (!e.verified || !is_accurate(e.result.status)) continue;
-      if (inst.best_entry < 0 || e.result.energy < inst.entries[inst.best_entry].result.energy) inst.best_entry = i;
-    }
-    if (inst.best_entry >= 0) {
-      const double best = inst.entries[inst.best_entry].result.energy;
+    const auto best_known = table.best_energy.find(name);
+    if (best_known != table.best_energy.end()) {
+      const double best = best_known->second;
       inst.best_energy = best;
-      for (auto& e : inst.entries) {
-        if (!e.verified) continue;
-        e.gap_percent = 100.0 * (e.result.energy - best) / best;
-        if (e.result.energy <= best + kWinTolerance * std::fabs(best)) inst.winners.push_back(e.label);
+      // the entry that holds it: one does, as the kept file of each pair ranks accurate first
+      for (int i = 0; i < static_cast<int>(inst.entries.size()) && inst.best_entry < 0; ++i) {
+        const auto& e = inst.entries[i];
+        if (e.verified && is_accurate(e.result.status) && e.result.energy == best) inst.best_entry = i;
       }
+      // Only a result that could be the best known reaches it: an inaccurate energy below
+      // it neither wins nor becomes the virtual best, whose energy the report calls the
+      // best known.
+      auto reaches_best = [best](const ReportEntry& e) {
+        return e.verified && is_accurate(e.result.status) && e.result.energy <= best + kWinTolerance * std::fabs(best);
+      };
+      for (const auto& e : inst.entries)
+        if (reaches_best(e)) inst.winners.push_back(e.label);
       // Among ties, the virtual best is a method that chose its order itself rather than
       // one handed a reference order, so that "our best order" is one we found.
       for (int i = 0; i < static_cast<int>(inst.entries.size()); ++i) {
         const auto& e = inst.entries[i];
-        if (e.verified && e.result.energy <= best + kWinTolerance * std::fabs(best) &&
-            !e.result.extra.contains("order_source")) {
+        if (reaches_best(e) && !e.result.extra.contains("order_source")) {
           inst.best_entry = i;
           break;
         }

@@ -350,10 +350,9 @@ std::string definitions(const ReportOptions& o) {
          format_number("%g", v.waypoint_tolerance) + " m, goal " + format_number("%g", v.goal_tolerance) +
          " m, final speed " + format_number("%g", v.final_speed_tolerance) + " rad/s, energy " +
          format_number("%g", v.energy_relative_tolerance) +
-         " relative). The best known energy of an instance is the lowest energy among its results that have a "
-         "solution (optimal/acceptable) and pass verify; gap = (E - E_best) / E_best. A failed or unverified "
-         "result has no gap. A method wins an instance when its verified energy is within 1e-6 (relative) of "
-         "the best. The virtual best takes, per instance, the best verified result of any method. Wall times "
+         " relative). " + kGapRule +
+         " A method wins an instance when its accurate verified energy is within 1e-6 (relative) of the best "
+         "known. The virtual best takes, per instance, the winning result of any method. Wall times "
          "are summarised by the shifted geometric mean exp(mean(ln(t + 1 s))) - 1 s over the instances where "
          "the method has a result (any status).";
 }

@@ -5,6 +5,7 @@ add_library(multigoal_core
   result.cpp
   file_write.cpp
   number_format.cpp
+  option_table.cpp
   clamped_spline.cpp
   gauss_lobatto.cpp
   torque_effort.cpp

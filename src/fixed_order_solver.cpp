@@ -10,45 +10,56 @@
 #include <string>
 
 #include "mesh_refinement.hpp"
+#include "number_format.hpp"
 #include "transcription.hpp"
 
 namespace multigoal {
 
+const OptionTable<MeshOptions>& mesh_option_table() {
+  using namespace option_range;
+  static const OptionTable<MeshOptions> table = OptionTable<MeshOptions>()
+      .flag("refine", "!--uniform-mesh", &MeshOptions::refine,
+            "No mesh refinement: one solve on --segments per phase (results say status optimal only as Ipopt's "
+            "word, with no accuracy check)")
+      .number("tolerance", "--mesh-tol", &MeshOptions::tolerance, closed(1e-10, 0.1),
+              "Mesh refinement tolerance, relative: drift per phase / arm reach, energy gap / energy")
+      .number("max_passes", "--mesh-max-passes", &MeshOptions::max_passes, closed(1, 20),
+              "Solves per order, the first included")
+      .number("max_segments", "--mesh-max-segments", &MeshOptions::max_segments, closed(1, 256),
+              "Most segments per phase refinement may use");
+  return table;
+}
+
+void MeshOptions::validate() const { mesh_option_table().validate(*this); }
+nlohmann::json MeshOptions::to_json() const { return mesh_option_table().to_json(*this); }
+
+const OptionTable<FixedOrderOptions>& fixed_order_option_table() {
+  using namespace option_range;
+  static const OptionTable<FixedOrderOptions> table = OptionTable<FixedOrderOptions>()
+      .number("segments", "--segments", &FixedOrderOptions::segments, closed(1, 64),
+              "Collocation segments per phase (of the first pass)")
+      .number("min_phase_duration", "--min-phase", &FixedOrderOptions::min_phase_duration, above(0),
+              "Shortest time between two visits [s], below t_final / phases")
+      .number("samples", "--samples", &FixedOrderOptions::samples, closed(2, 1000000),
+              "Trajectory samples in the result", "from the mesh")
+      .nested(&FixedOrderOptions::mesh, mesh_option_table(), "mesh")
+      .nested(&FixedOrderOptions::nlp, nlp_option_table(), "");
+  return table;
+}
+
 void FixedOrderOptions::validate(const Instance& instance) const {
-  if (segments < 1 || segments > 64) throw InputError("segments must be in [1, 64], got " + std::to_string(segments));
-  if (samples != 0 && (samples < 2 || samples > 1000000))
-    throw InputError("samples must be 0 (automatic) or in [2, 1000000], got " + std::to_string(samples));
-  const int phases = static_cast<int>(instance.waypoints.size()) + 1;
-  if (!(min_phase_duration > 0.0) || !(min_phase_duration * phases < instance.t_final))
-    throw InputError("min_phase_duration must be > 0 and below t_final / phases = " +
-                     std::to_string(instance.t_final / phases) + ", got " + std::to_string(min_phase_duration));
-  mesh.validate();
+  fixed_order_option_table().validate(*this);
   nlp.validate();
+  check_min_phase_duration(instance, min_phase_duration);
 }
 
-void MeshOptions::validate() const {
-  if (!(tolerance >= 1e-10 && tolerance <= 0.1))
-    throw InputError("mesh-tol must be in [1e-10, 0.1], got " + std::to_string(tolerance));
-  if (max_passes < 1 || max_passes > 20)
-    throw InputError("mesh-max-passes must be in [1, 20], got " + std::to_string(max_passes));
-  if (max_segments < 1 || max_segments > 256)
-    throw InputError("mesh-max-segments must be in [1, 256], got " + std::to_string(max_segments));
-}
+nlohmann::json FixedOrderOptions::to_json() const { return fixed_order_option_table().to_json(*this); }
 
-nlohmann::json MeshOptions::to_json() const {
-  return {{"refine", refine}, {"tolerance", tolerance}, {"max_passes", max_passes}, {"max_segments", max_segments}};
-}
-
-nlohmann::json FixedOrderOptions::to_json() const {
-  return {{"segments", segments},
-          {"min_phase_duration", min_phase_duration},
-          {"samples", samples},
-          {"mesh", mesh.to_json()},
-          {"tolerance", nlp.tolerance},
-          {"acceptable_tolerance", nlp.acceptable_tolerance},
-          {"max_iterations", nlp.max_iterations},
-          {"time_limit_s", nlp.time_limit_s},
-          {"exact_hessian", nlp.exact_hessian}};
+void check_min_phase_duration(const Instance& instance, double min_phase_duration) {
+  const int phases = static_cast<int>(instance.waypoints.size()) + 1;
+  if (!(min_phase_duration * phases < instance.t_final))
+    throw InputError("min_phase_duration (--min-phase) must be below t_final / phases = " +
+                     format_number(instance.t_final / phases) + ", got " + format_number(min_phase_duration));
 }
 
 double monotonic_seconds() {

@@ -9,6 +9,7 @@
 
 #include "instance.hpp"
 #include "nlp_solve.hpp"
+#include "option_table.hpp"
 #include "result.hpp"
 #include "transcription.hpp"
 
@@ -28,6 +29,7 @@ struct MeshOptions {
   void validate() const;
   nlohmann::json to_json() const;
 };
+const OptionTable<MeshOptions>& mesh_option_table();
 
 struct FixedOrderOptions {
   int segments = 3;                 // S, collocation segments per phase of the first pass
@@ -43,6 +45,11 @@ struct FixedOrderOptions {
   void validate(const Instance& instance) const;
   nlohmann::json to_json() const;
 };
+// Its own options, the mesh's under "mesh" and the NLP's beside them.
+const OptionTable<FixedOrderOptions>& fixed_order_option_table();
+
+// Throws InputError unless every phase of `instance` fits min_phase_duration.
+void check_min_phase_duration(const Instance& instance, double min_phase_duration);
 
 // Seconds on the monotonic clock, which every process of the machine shares: a deadline
 // computed in a parent means the same instant in its worker processes.

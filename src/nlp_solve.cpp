@@ -10,6 +10,7 @@
 #include <IpTNLP.hpp>
 
 #include "instance.hpp"  // InputError
+#include "number_format.hpp"
 
 namespace multigoal {
 
@@ -18,18 +19,30 @@ std::atomic<bool>& interrupt_requested() {
   return flag;
 }
 
-void NlpOptions::validate() const {
-  auto require = [](bool ok, const std::string& what) {
-    if (!ok) throw InputError("NLP option " + what);
-  };
-  require(std::isfinite(tolerance) && tolerance > 0.0, "tolerance must be > 0, got " + std::to_string(tolerance));
-  require(std::isfinite(acceptable_tolerance) && acceptable_tolerance >= tolerance,
-          "acceptable_tolerance must be >= tolerance, got " + std::to_string(acceptable_tolerance));
-  require(max_iterations >= 0, "max_iterations must be >= 0, got " + std::to_string(max_iterations));
-  require(std::isfinite(time_limit_s) && time_limit_s >= 0.0,
-          "time_limit must be >= 0 (0 = none), got " + std::to_string(time_limit_s));
-  require(print_level >= 0 && print_level <= 12, "print_level must be in [0, 12], got " + std::to_string(print_level));
+const OptionTable<NlpOptions>& nlp_option_table() {
+  using namespace option_range;
+  static const OptionTable<NlpOptions> table = OptionTable<NlpOptions>()
+      .number("tolerance", "--nlp-tol", &NlpOptions::tolerance, above(0), "Ipopt's convergence tolerance (tol)")
+      .number("acceptable_tolerance", "--nlp-acceptable-tol", &NlpOptions::acceptable_tolerance, above(0),
+              "Ipopt's acceptable tolerance (acceptable_tol), >= --nlp-tol")
+      .number("max_iterations", "--nlp-max-iter", &NlpOptions::max_iterations, closed(0, 1e8),
+              "Ipopt iterations per solve")
+      .number("time_limit_s", "--time-limit", &NlpOptions::time_limit_s, at_least(0), "Wall-clock limit [s]", "none")
+      .flag("exact_hessian", "--exact-hessian,!--quasi-newton", &NlpOptions::exact_hessian,
+            "Exact Hessian (default), or Ipopt's limited-memory quasi-Newton approximation")
+      .number("print_level", "--ipopt-print-level", &NlpOptions::print_level, closed(0, 12),
+              "Ipopt's own output on stdout (print_level)");
+  return table;
 }
+
+void NlpOptions::validate() const {
+  nlp_option_table().validate(*this);
+  if (!(acceptable_tolerance >= tolerance))
+    throw InputError("acceptable_tolerance (--nlp-acceptable-tol) must be >= tolerance, got " +
+                     format_number(acceptable_tolerance));
+}
+
+nlohmann::json NlpOptions::to_json() const { return nlp_option_table().to_json(*this); }
 
 namespace {
 

@@ -6,7 +6,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "nlp_problem.hpp"
+#include "option_table.hpp"
 #include "status.hpp"
 
 namespace multigoal {
@@ -23,7 +26,10 @@ struct NlpOptions {
 
   // Throws InputError naming the option when a value is out of its range.
   void validate() const;
+  nlohmann::json to_json() const;
 };
+// The options above but warm_start (set by the callers that have a point to start from).
+const OptionTable<NlpOptions>& nlp_option_table();
 
 // Primal and dual point of a solve, enough to warm-start a related one.
 struct NlpPoint {

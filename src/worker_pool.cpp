@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 
 #include <poll.h>
 #include <signal.h>
@@ -70,6 +71,12 @@ std::string describe_exit(int wstatus) {
 }
 
 }  // namespace
+
+int resolve_jobs(int jobs) {
+  if (jobs > 0) return jobs;
+  const unsigned cores = std::thread::hardware_concurrency();
+  return cores == 0 ? 1 : static_cast<int>(cores);
+}
 
 WorkerPool::WorkerPool(int workers, Handler handler) : handler_(std::move(handler)) {
   if (workers < 1) throw std::invalid_argument("WorkerPool: workers must be >= 1");

@@ -16,6 +16,9 @@
 
 namespace multigoal {
 
+// Worker processes for a `jobs` option: jobs itself when > 0; 0 means one per core.
+int resolve_jobs(int jobs);
+
 class WorkerPool {
  public:
   using Handler = std::function<nlohmann::json(const nlohmann::json& task)>;

@@ -267,9 +267,14 @@ TEST(OrderBaselines, RefusalsNameTheSizeAndTheLimit) {
   m = message_of([&] { run_baseline(nine, o); });
   EXPECT_NE(m.find("exhaustive"), std::string::npos) << m;
   o.method = "min-turn";
-  o.memory_limit_bytes = 1000;
-  m = message_of([&] { run_baseline(six, o); });
+  o.memory_limit_mib = 1;  // the least accepted; 14 waypoints need about 7 MB
+  const Instance fourteen = random_point_set(14, 14);
+  m = message_of([&] { run_baseline(fourteen, o); });
   EXPECT_NE(m.find("memory limit"), std::string::npos) << m;
+  EXPECT_NE(m.find("14 waypoints"), std::string::npos) << m;
+  o.memory_limit_mib = 0.5;
+  m = message_of([&] { run_baseline(six, o); });
+  EXPECT_NE(m.find("--memory-limit"), std::string::npos) << m;
   o = BaselineOptions{};
   o.method = "cleverest";
   m = message_of([&] { o.validate(six); });

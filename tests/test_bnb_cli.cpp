@@ -95,7 +95,7 @@ TEST(BnbCommand, BadOptionsExitTwoNamingTheOption) {
       {"--node-selection random", "node-selection"},
       {"--incumbent oracle", "incumbent"},
       {"--time-limit -1", "time-limit"},
-      {"--jobs 0", "jobs"},
+      {"--jobs 257", "jobs"},  // 0 is all cores, as for every method
       {"--node-limit -3", "node-limit"},
       {"--out /nonexistent-dir/x.json", "nonexistent-dir"},
   };

@@ -167,8 +167,6 @@ TEST(Bonmin, BadOptionsAreRefusedBeforeAnyWork) {
   refused([](BonminOptions& o) { o.setup.segments = 0; }, "segments");
   refused([](BonminOptions& o) { o.setup.min_phase_duration = 1.0; }, "min_phase_duration");
   refused([](BonminOptions& o) { o.start_order = {1, 2, 2, 4}; }, "start_order");
-  EXPECT_THROW(bonmin_heuristics_from_string("all"), InputError);
-  EXPECT_EQ(bonmin_heuristics_from_string("none"), BonminOptions::Heuristics::None);
 }
 
 // --- the command line

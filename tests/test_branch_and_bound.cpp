@@ -145,7 +145,7 @@ TEST(BranchAndBound, OptionsValidated) {
   o.node_limit = -2;
   EXPECT_NE(message(o).find("node-limit"), std::string::npos);
   o = {};
-  o.jobs = 0;
+  o.jobs = -1;  // 0 is all cores
   EXPECT_NE(message(o).find("jobs"), std::string::npos);
   o = {};
   o.setup.segments = 0;

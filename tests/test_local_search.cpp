@@ -366,10 +366,6 @@ TEST(LocalSearch, OptionsAreValidated) {
   o = {};
   o.batch = 0;
   rejects(o, "ls-batch");
-  EXPECT_THROW(neighbour_ranking_from_string("best"), InputError);
-  EXPECT_THROW(initial_guess_from_string("hot"), InputError);
-  EXPECT_EQ(initial_guess_from_string("warm"), InitialGuess::Warm);
-  EXPECT_EQ(neighbour_ranking_from_string("length"), NeighbourRanking::Length);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -6,11 +6,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -22,6 +24,7 @@
 #include "report.hpp"
 #include "report_figures.hpp"
 #include "result.hpp"
+#include "results_table.hpp"
 
 namespace multigoal {
 namespace {
@@ -111,6 +114,20 @@ class Report : public ::testing::Test {
             tiny_fixed_.file,  tiny_heur_a_.file,   tiny_heur_b_.file,
             (kFixtures / "failed-bnb.json").string(), (kFixtures / "not-a-result.json").string(),
             (kFixtures / "broken.json").string()};
+  }
+
+  // A copy of a solved file with another status, method and energy (energy * factor): a
+  // factor within verify's energy tolerance (1%) still passes verify, 0.5 does not.
+  static Solved variant(const Solved& from, Status status, double factor, const std::string& method,
+                        const std::string& name) {
+    Result r = load_result(from.file);
+    r.status = status;
+    r.method = method;
+    r.energy *= factor;
+    const std::string file = (dir_ / "variants" / name).string();
+    fs::create_directories(dir_ / "variants");
+    write_json_file(file, result_to_json(r));
+    return {file, r.energy};
   }
 
   static const ReportEntry& entry(const ReportData& d, const std::string& instance, const std::string& label) {
@@ -258,6 +275,131 @@ TEST_F(Report, CsvHasOneRowPerInstanceAndMethod) {
   EXPECT_EQ(bnb[7], "40");
   EXPECT_EQ(bnb[8], "false");
   EXPECT_EQ((rows[{"TINY-2", "bnb"}][2]), "missing");
+}
+
+// The gap column of a CSV with a header line, keyed by the "file" column: empty when the
+// row has no gap.
+std::map<std::string, std::string> gaps_by_file(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  const auto head = split_csv(line);
+  const auto column = [&head](const std::string& name) {
+    return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+  };
+  const std::size_t gap = column("gap_percent"), file = column("file");
+  std::map<std::string, std::string> out;
+  while (std::getline(in, line)) {
+    const auto f = split_csv(line);
+    if (file < f.size() && !f[file].empty()) out[f[file]] = f.at(gap);
+  }
+  return out;
+}
+
+TEST_F(Report, SummaryAndReportGiveTheSameGaps) {
+  // TINY-2: two accurate verified results, and below both an inaccurate one that passes
+  // verify and an optimal one that does not (its energy halved): neither may be the best
+  // known. LIN-18B: a failed result only, so no best known and no gaps.
+  const Solved& lower = tiny_heur_a_.energy <= tiny_heur_b_.energy ? tiny_heur_a_ : tiny_heur_b_;
+  const Solved& higher = &lower == &tiny_heur_a_ ? tiny_heur_b_ : tiny_heur_a_;
+  const Solved capped = variant(lower, Status::Inaccurate, 0.995, "capped", "capped.json");
+  const Solved tampered = variant(lower, Status::Optimal, 0.5, "tampered", "tampered.json");
+  const std::string failed = (kFixtures / "failed-bnb.json").string();
+  const std::vector<std::string> files = {tiny_fixed_.file, higher.file, capped.file, tampered.file, failed,
+                                          (kFixtures / "broken.json").string()};
+  const double best = std::min(tiny_fixed_.energy, higher.energy);
+  ASSERT_LT(capped.energy, best);
+  ASSERT_LT(tampered.energy, capped.energy);
+  auto gap = [best](double e) { return 100.0 * (e - best) / best; };
+  const std::map<std::string, std::optional<double>> expected = {{tiny_fixed_.file, gap(tiny_fixed_.energy)},
+                                                                 {higher.file, gap(higher.energy)},
+                                                                 {capped.file, gap(capped.energy)},
+                                                                 {tampered.file, std::nullopt},
+                                                                 {failed, std::nullopt}};
+
+  // the table the summary prints
+  const ResultsTable table = load_results_table(files, VerifyOptions{});
+  ASSERT_EQ(table.rows.size(), 5u);
+  EXPECT_EQ(table.skipped.size(), 1u);
+  ASSERT_EQ(table.best_energy.count("TINY-2"), 1u);
+  EXPECT_DOUBLE_EQ(table.best_energy.at("TINY-2"), best);
+  EXPECT_EQ(table.best_energy.count("LIN-18B"), 0u);
+  for (const auto& row : table.rows) {
+    const auto& want = expected.at(row.file);
+    ASSERT_EQ(row.gap_percent.has_value(), want.has_value()) << row.file;
+    if (want) {
+      EXPECT_NEAR(*row.gap_percent, *want, 1e-9) << row.file;
+    }
+  }
+  EXPECT_NE(results_markdown(table).find("gap to best verified accurate"), std::string::npos);
+
+  // the report: same best known, same gap per file, the inaccurate result neither wins nor
+  // stands as the virtual best
+  const ReportData d = build_report_data(files, VerifyOptions{});
+  const InstanceReport& tiny = d.instances.at(1);
+  ASSERT_EQ(tiny.name, "TINY-2");
+  ASSERT_TRUE(tiny.best_energy.has_value());
+  EXPECT_DOUBLE_EQ(*tiny.best_energy, best);
+  ASSERT_GE(tiny.best_entry, 0);
+  EXPECT_DOUBLE_EQ(tiny.entries[tiny.best_entry].result.energy, best);
+  EXPECT_EQ(std::count(tiny.winners.begin(), tiny.winners.end(), "capped"), 0);
+  EXPECT_FALSE(d.instances.at(0).best_energy.has_value());
+  for (const auto& inst : d.instances)
+    for (const auto& e : inst.entries) {
+      if (!e.present) continue;
+      const auto& want = expected.at(e.file);
+      ASSERT_EQ(e.gap_percent.has_value(), want.has_value()) << e.file;
+      if (want) {
+        EXPECT_NEAR(*e.gap_percent, *want, 1e-9) << e.file;
+      }
+    }
+
+  // the files written: `multigoal summary --csv` and the report's results.csv
+  ReportOptions options;
+  options.gnuplot.clear();
+  write_report(files, (dir_ / "same-gaps").string(), options);
+  const fs::path summary_csv = dir_ / "same-gaps" / "summary.csv";
+  std::string args;
+  for (const auto& f : files) args += " " + f;
+  const std::string bin = MULTIGOAL_BINARY;
+  ASSERT_EQ(std::system((bin + " summary" + args + " --csv " + summary_csv.string() + " > /dev/null 2>&1").c_str()), 0);
+  const auto from_summary = gaps_by_file(read_text(summary_csv));
+  const auto from_report = gaps_by_file(read_text(dir_ / "same-gaps" / "results.csv"));
+  for (const auto& [file, want] : expected) {
+    ASSERT_EQ(from_summary.count(file), 1u) << file;
+    ASSERT_EQ(from_report.count(file), 1u) << file;
+    EXPECT_EQ(from_summary.at(file), from_report.at(file)) << file;
+    if (want)
+      EXPECT_NEAR(std::stod(from_summary.at(file)), *want, 1e-5) << file;
+    else
+      EXPECT_EQ(from_summary.at(file), "") << file;
+  }
+}
+
+TEST_F(Report, KeptFileOfAMethodHoldsTheBestKnownEnergy) {
+  // Three multistart files of TINY-2: the two accurate ones, and an inaccurate one that
+  // passes verify with an energy below both. The report keeps the accurate lower one, so
+  // that its best known energy is the summary's (the lower accurate energy).
+  const Solved& lower = tiny_heur_a_.energy <= tiny_heur_b_.energy ? tiny_heur_a_ : tiny_heur_b_;
+  const Solved inaccurate = variant(lower, Status::Inaccurate, 0.995, "multistart", "multistart-inaccurate.json");
+  const std::vector<std::string> files = {tiny_fixed_.file, tiny_heur_a_.file, tiny_heur_b_.file, inaccurate.file};
+  const double best = std::min({tiny_fixed_.energy, tiny_heur_a_.energy, tiny_heur_b_.energy});
+
+  const ResultsTable table = load_results_table(files, VerifyOptions{});
+  EXPECT_DOUBLE_EQ(table.best_energy.at("TINY-2"), best);
+  ASSERT_EQ(table.rows.at(3).file, inaccurate.file);
+  ASSERT_TRUE(table.rows[3].gap_percent.has_value());
+  EXPECT_NEAR(*table.rows[3].gap_percent, 100.0 * (inaccurate.energy - best) / best, 1e-9);
+
+  const ReportData d = build_report_data(files, VerifyOptions{});
+  ASSERT_TRUE(d.instances.at(0).best_energy.has_value());
+  EXPECT_DOUBLE_EQ(*d.instances[0].best_energy, best);
+  const ReportEntry& ms = entry(d, "TINY-2", "multistart");
+  EXPECT_EQ(ms.files, 3);
+  EXPECT_EQ(ms.file, lower.file);
+  ASSERT_TRUE(ms.gap_percent.has_value());
+  EXPECT_NEAR(*ms.gap_percent, 100.0 * (lower.energy - best) / best, 1e-9);
+  EXPECT_NEAR(*entry(d, "TINY-2", "fixed-order").gap_percent, 100.0 * (tiny_fixed_.energy - best) / best, 1e-9);
 }
 
 TEST_F(Report, HtmlHasOneWorkspaceFigurePerInstance) {

@@ -438,7 +438,9 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
   } cleanup{work};
   std::string result_dir = work;
   if (!options.results_dir.empty()) {
-    result_dir = (fs::path(options.results_dir) / ("run-" + std::to_string(run.id))).string();
+    result_dir = options.results_per_run
+                     ? (fs::path(options.results_dir) / ("run-" + std::to_string(run.id))).string()
+                     : options.results_dir;
     fs::create_directories(result_dir);
   }
   const std::vector<std::string> files = instance_files(suite, work);

@@ -42,6 +42,7 @@ struct BenchOptions {
   int jobs = 1;
   bool resume = false;
   std::string results_dir;      // keep each result as DIR/run-ID/TASK.json; empty: keep none
+  bool results_per_run = true;  // false: DIR/TASK.json (`paper`: DIR is the report's, one run's)
   double kill_grace_s = 10.0;
   ShardSpec shard;              // default: the whole suite
   std::string batch;            // names the shards of one sweep (bench slurm sets it)

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "option_flags.hpp"
 #include "order_baselines.hpp"
 
 namespace multigoal::cli {
@@ -11,7 +12,6 @@ namespace {
 struct BaselineArgs {
   std::string instance_path, out;
   BaselineOptions options;
-  double memory_limit_mib = static_cast<double>(kDefaultMinTurnMemoryLimit >> 20);
   bool quiet = false;
 };
 
@@ -45,35 +45,15 @@ void print_summary(const Result& r) {
 
 Action register_baseline(CLI::App& root) {
   auto args = std::make_shared<BaselineArgs>();
-  auto& o = args->options;
   CLI::App* cmd = root.add_subcommand("baseline", "Ordering baselines, each order solved by the fixed-order optimiser");
   cmd->add_option("instance", args->instance_path, "Instance JSON file")->required();
-  cmd->add_option("--method", o.method,
-                  "shortest-path (Held-Karp, <= 20 waypoints), min-turn (least total turning angle), nearest, "
-                  "reference:NAME (an order stored in the instance), random (--count seeded orders: a floor), "
-                  "exhaustive (every order, <= 8 waypoints)")
-      ->required();
-  cmd->add_option("--seed", o.seed, "Random seed (random)")->capture_default_str();
-  cmd->add_option("--count", o.count, "Random orders drawn and solved (random)")->capture_default_str();
-  cmd->add_option("--jobs", o.jobs, "Worker processes for random and exhaustive (0: number of cores)")
-      ->capture_default_str();
-  cmd->add_option("--time-limit", o.time_limit_s, "Wall-clock limit for the whole run [s] (0: none)")
-      ->capture_default_str();
-  cmd->add_option("--segments", o.solve.segments, "Collocation segments per phase")->capture_default_str();
-  add_mesh_options(cmd, o.solve.mesh);
-  cmd->add_option("--memory-limit", args->memory_limit_mib, "Memory for the min-turn table [MiB]")
-      ->capture_default_str();
-  cmd->add_option("--progress-interval", o.progress_interval_s, "Seconds between progress lines (exhaustive)")
-      ->capture_default_str();
+  add_option_flags(cmd, baseline_option_table(), args->options);
+  cmd->get_option("--method")->required();
   cmd->add_option("--out", args->out, "Write the result JSON here");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr and no summary on stdout");
 
   return [args]() {
     const Instance instance = load_instance(args->instance_path);
-    const double mib = args->memory_limit_mib;
-    if (!(mib >= 1.0 && mib <= 1048576.0))
-      throw InputError("memory-limit must be in [1, 1048576] MiB, got " + std::to_string(mib));
-    args->options.memory_limit_bytes = static_cast<std::size_t>(mib * 1048576.0);
     args->options.validate(instance);
     if (!args->out.empty()) check_writable(args->out);
     BaselineProgress progress;

@@ -4,22 +4,17 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "option_flags.hpp"
 #include "run_bonmin.hpp"
 
 namespace multigoal::cli {
 
 namespace {
 struct BonminArgs {
-  std::string instance_path, out, start_order, heuristics = "bonmin";
+  std::string instance_path, out, start_order;
   BonminOptions options;
   bool quiet = false;
 };
-
-std::string choices(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s;
-}
 
 void print_summary(const Result& r) {
   const auto& b = r.extra["bonmin"];
@@ -50,28 +45,10 @@ void print_summary(const Result& r) {
 
 Action register_bonmin(CLI::App& root) {
   auto args = std::make_shared<BonminArgs>();
-  auto& o = args->options;
   CLI::App* cmd = root.add_subcommand(
       "bonmin", "The real Bonmin on the same MINLP as bnb (its best order re-solved by the fixed-order optimiser)");
   cmd->add_option("instance", args->instance_path, "Instance JSON file")->required();
-  cmd->add_option("--algorithm", o.algorithm,
-                  choices(bonmin_algorithms()) +
-                      " (all but B-BB use outer approximation, which assumes convexity: on this problem they may "
-                      "fail or stop at a wrong order)")
-      ->capture_default_str();
-  cmd->add_option("--variable-selection", o.variable_selection,
-                  "Bonmin's branching variable selection: " + choices(bonmin_variable_selections()))
-      ->capture_default_str();
-  cmd->add_option("--heuristics", args->heuristics,
-                  "bonmin (Bonmin's own for the algorithm; B-BB: feasibility pump and MIP dive at the root, which "
-                  "can take minutes on 12 waypoints) or none")
-      ->capture_default_str();
-  cmd->add_option("--time-limit", o.time_limit_s,
-                  "Wall-clock limit for Bonmin's search [s] (0: none); the re-solve of its order comes after")
-      ->capture_default_str();
-  cmd->add_option("--node-limit", o.node_limit, "Bonmin's node limit (0: none)")->capture_default_str();
-  cmd->add_option("--segments", o.setup.segments, "Collocation segments per phase")->capture_default_str();
-  add_mesh_options(cmd, o.mesh);
+  add_option_flags(cmd, bonmin_option_table(), args->options);
   cmd->add_option("--start-order", args->start_order,
                   "Order (e.g. 3,1,2 or reference:NAME) whose spline guess starts the root NLP (default: ascending ids)");
   cmd->add_option("--out", args->out, "Write the result JSON here (also on a time limit or SIGINT)");
@@ -88,7 +65,6 @@ Action register_bonmin(CLI::App& root) {
         throw InputError("--start-order: " + (what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what));
       }
     }
-    o.heuristics = bonmin_heuristics_from_string(args->heuristics);
     o.bonmin_log = !args->quiet;
     o.validate(instance);
     if (!args->out.empty()) check_writable(args->out);

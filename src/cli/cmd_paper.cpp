@@ -1,43 +1,67 @@
-#include <algorithm>
-#include <chrono>
+#include <unistd.h>
+
+#include <climits>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 
-#include "branch_and_bound.hpp"
+#include "bench_runner.hpp"
 #include "commands.hpp"
-#include "local_search.hpp"
-#include "fixed_order_solver.hpp"
-#include "multistart.hpp"
-#include "nlp_solve.hpp"
-#include "order_baselines.hpp"
 #include "report.hpp"
-#include "run_bonmin.hpp"
 
 namespace multigoal::cli {
 
 namespace {
 
-const char* const kPaperInstances[] = {"LIN-12A", "LIN-12B", "LIN-18A", "LIN-18B", "LIN-18C", "LAT-12", "LAT-18"};
-// Geometric baselines run on every instance; the paper's own orders come from the
-// instance's reference_orders.
-const char* const kBaselines[] = {"shortest-path", "min-turn", "nearest", "random"};
+// What the main job runs is data, instances/suites/paper.json, run by the benchmark
+// runner: `paper` only sets the suite's time limits and workers from its flags and
+// writes the report over the results.
 
 struct PaperArgs {
   std::string out = "out/paper";
   std::string instances_dir = "instances";
-  double time_limit_s = 60.0;
-  double minlp_time_limit_s = 30.0;
+  std::string suite;  // default: INSTANCES/suites/paper.json
+  double time_limit_s = 0.0;        // when given: every method but bnb and bonmin
+  double minlp_time_limit_s = 0.0;  // when given: bnb and bonmin
   int jobs = 0;
   bool no_plots = false;
+  bool list = false;
 };
 
-std::string file_name(const std::string& instance, const std::string& label) {
-  std::string s = instance + "--" + label + ".json";
-  for (char& c : s)
-    if (c == ':' || c == '/' || c == ' ') c = '_';
-  return s;
+// The branch-and-bound solvers take --minlp-time-limit, every other method --time-limit,
+// as the two flags meant before the experiment was a suite.
+bool is_minlp(const SuiteMethod& m) { return m.command.front() == "bnb" || m.command.front() == "bonmin"; }
+
+// The flags given on the command line replace the suite's limits (per method class) and
+// every --jobs value in its commands; the task keys are made again so that the history
+// says what ran.
+void apply_flags(BenchSuite& suite, const PaperArgs& a, bool time_given, bool minlp_given) {
+  // One task runs at a time and uses the workers (0: every core, in every method).
+  const std::string workers = std::to_string(a.jobs);
+  for (SuiteMethod& m : suite.methods) {
+    if (is_minlp(m) && minlp_given) m.time_limit_s = a.minlp_time_limit_s;
+    if (!is_minlp(m) && time_given) m.time_limit_s = a.time_limit_s;
+    for (std::size_t k = 0; k + 1 < m.command.size(); ++k)
+      if (m.command[k] == "--jobs") m.command[k + 1] = workers;
+  }
+  for (BenchTask& t : suite.tasks) t.key = task_key(suite.instances[t.instance].name, suite.methods[t.method], t.seed);
+}
+
+// This very executable runs the tasks, so that they measure the build being run.
+std::string own_executable() {
+  char buf[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("paper: cannot find the multigoal executable (/proc/self/exe)");
+  return std::string(buf, static_cast<std::size_t>(n));
+}
+
+// The runner's task lines start "DONE/TOTAL": padded to three columns, so that they line
+// up as the paper's lines always did.
+void say(const std::string& line) {
+  const std::size_t slash = line.find('/');
+  const bool counted = slash > 0 && slash < 3 && line.find_first_not_of("0123456789") == slash;
+  std::fprintf(stderr, "[paper] %*s%s\n", counted ? static_cast<int>(3 - slash) : 0, "", line.c_str());
 }
 
 }  // namespace
@@ -45,112 +69,83 @@ std::string file_name(const std::string& instance, const std::string& label) {
 Action register_paper(CLI::App& root) {
   auto args = std::make_shared<PaperArgs>();
   CLI::App* cmd = root.add_subcommand(
-      "paper", "The main job: every method on the paper's seven instances, verified, into a report");
-  cmd->add_option("--out", args->out, "Report folder (results in OUT/results/)")->capture_default_str();
-  cmd->add_option("--instances", args->instances_dir, "Folder with the paper's instance files")->capture_default_str();
-  cmd->add_option("--time-limit", args->time_limit_s, "Wall-clock limit per method and instance [s]")
+      "paper", "The main job: the suite paper.json (every method on the paper's seven instances) run one task at a "
+               "time into OUT/history.db and OUT/results/, then the report over the results");
+  cmd->add_option("--out", args->out, "Report folder (results in OUT/results/, the run in OUT/history.db)")
       ->capture_default_str();
-  cmd->add_option("--minlp-time-limit", args->minlp_time_limit_s,
-                  "Wall-clock limit of the branch-and-bound runs (bnb, bonmin) per instance [s]")
+  cmd->add_option("--instances", args->instances_dir, "Folder with the paper's instances and suites/paper.json")
       ->capture_default_str();
-  cmd->add_option("--jobs", args->jobs, "Worker processes (0: number of cores)")->capture_default_str();
+  cmd->add_option("--suite", args->suite, "Suite file to run (default: INSTANCES/suites/paper.json)");
+  CLI::Option* time_flag =
+      cmd->add_option("--time-limit", args->time_limit_s,
+                      "Wall-clock limit per method and instance [s], except bnb and bonmin (default: the suite's; "
+                      "paper.json: 60)");
+  CLI::Option* minlp_flag =
+      cmd->add_option("--minlp-time-limit", args->minlp_time_limit_s,
+                      "Wall-clock limit of the branch-and-bound runs (bnb, bonmin) per instance [s] (default: the "
+                      "suite's; paper.json: 30)");
+  cmd->add_option("--jobs", args->jobs, "Worker processes of each task (0: number of cores)")->capture_default_str();
   cmd->add_flag("--no-plots", args->no_plots, "Do not draw figures");
+  cmd->add_flag("--list", args->list, "Print the tasks (with the flags applied) and exit");
 
-  return [args]() {
+  return [args, time_flag, minlp_flag]() {
     namespace fs = std::filesystem;
-    if (!(args->time_limit_s > 0)) throw InputError("--time-limit must be > 0");
-    if (!(args->minlp_time_limit_s > 0)) throw InputError("--minlp-time-limit must be > 0");
+    const bool time_given = time_flag->count() > 0, minlp_given = minlp_flag->count() > 0;
+    if (time_given && !(args->time_limit_s > 0)) throw InputError("--time-limit must be > 0");
+    if (minlp_given && !(args->minlp_time_limit_s > 0)) throw InputError("--minlp-time-limit must be > 0");
     if (args->jobs < 0) throw InputError("--jobs must be >= 0");
-    std::vector<Instance> instances;
-    for (const char* name : kPaperInstances)
-      instances.push_back(load_instance((fs::path(args->instances_dir) / (std::string(name) + ".json")).string()));
+    const std::string suite_path = args->suite.empty()
+                                       ? (fs::path(args->instances_dir) / "suites" / "paper.json").string()
+                                       : args->suite;
+    BenchSuite suite = load_suite(suite_path);
+    apply_flags(suite, *args, time_given, minlp_given);
+    if (args->list) {
+      for (const BenchTask& t : suite.tasks) std::printf("%s\n", t.key.c_str());
+      std::printf("suite %s (hash %s): %zu instances, %zu methods, %zu tasks\n", suite.name.c_str(),
+                  suite.hash.c_str(), suite.instances.size(), suite.methods.size(), suite.tasks.size());
+      return kExitSolved;
+    }
+
     const fs::path results_dir = fs::path(args->out) / "results";
     std::error_code ec;
     fs::create_directories(results_dir, ec);
     if (ec) throw InputError("cannot create '" + results_dir.string() + "': " + ec.message());
-    check_writable((results_dir / "probe.json").string());
+    // The report is over OUT/results/: results of an earlier run (another suite, another
+    // build) left there would enter it beside this run's. Every run stays in the history.
+    for (const auto& e : fs::directory_iterator(results_dir, ec))
+      if (e.is_regular_file() && e.path().extension() == ".json") fs::remove(e.path(), ec);
 
-    const auto began = std::chrono::steady_clock::now();
-    auto elapsed = [&]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count(); };
-    const int runs_per_instance = 1 + 2 + static_cast<int>(std::size(kBaselines)) + 3;
-    const int total = runs_per_instance * static_cast<int>(instances.size());
-    int done = 0;
-    auto record = [&](const Result& r, const std::string& label) {
-      write_json_file((results_dir / file_name(r.instance.name, label)).string(), result_to_json(r));
-      ++done;
-      std::fprintf(stderr, "[paper] %3d/%d %-8s %-40s %-17s %12s  %6.1f s  (elapsed %.0f s)\n", done, total,
-                   r.instance.name.c_str(), label.c_str(), to_string(r.status),
-                   has_solution(r.status) ? std::to_string(r.energy).c_str() : "-", r.wall_time_s, elapsed());
-    };
+    BenchOptions bo;
+    bo.db_path = (fs::path(args->out) / "history.db").string();
+    bo.binary = own_executable();
+    bo.jobs = 1;  // the tasks use the workers (--jobs); two at once would share them
+    bo.results_dir = results_dir.string();
+    bo.results_per_run = false;
+    bo.time_repeats = 1;  // the report shows each method's own time, from one run
+    const BenchOutcome run = run_bench(suite, bo, say);
+    std::fprintf(stderr, "[paper] run %lld of suite '%s' (hash %s, commit %s) in %s: %d of %d tasks, %d failed\n",
+                 static_cast<long long>(run.run_id), suite.name.c_str(), suite.hash.c_str(),
+                 describe_commit(fs::path(suite_path).parent_path().string()).c_str(), bo.db_path.c_str(),
+                 run.recorded, run.total, run.failed);
+    if (run.failed > 0)
+      std::fprintf(stderr, "[paper] the failed tasks left no result (their errors are in the lines above and in the "
+                           "history); the report has the rest\n");
+    if (run.interrupted) std::fprintf(stderr, "[paper] interrupted: reporting what has finished\n");
 
-    for (const Instance& instance : instances) {
-      if (interrupt_requested().load()) break;
-      MultistartOptions ms;
-      ms.jobs = args->jobs;
-      ms.time_limit_s = args->time_limit_s;
-      const Result multistart = run_multistart(instance, ms);
-      record(multistart, "multistart");
-      if (interrupt_requested().load()) break;
-      // The improved heuristic (issue 7): local search from the paper-faithful result, so
-      // the report shows both stages side by side.
-      LocalSearchOptions ls;
-      ls.jobs = args->jobs;
-      ls.time_limit_s = std::min(ls.time_limit_s, args->time_limit_s);
-      ls.seed = ms.candidates.seed;
-      ls.solve = ms.solve;
-      Result improved = improve_multistart(instance, multistart, ls);
-      record(improved, "multistart+ls");
-
-      for (const char* ref : {"paper-multistart", "paper-bonmin"}) {
-        if (interrupt_requested().load() || !instance.reference_orders.count(ref)) continue;
-        FixedOrderOptions fo;
-        fo.nlp.time_limit_s = args->time_limit_s;
-        Result r = solve_fixed_order(instance, instance.reference_orders.at(ref), fo);
-        r.extra["order_source"] = std::string("reference:") + ref;
-        record(r, std::string("fixed-order reference:") + ref);
-      }
-
-      for (const char* method : kBaselines) {
-        if (interrupt_requested().load()) break;
-        BaselineOptions bo;
-        bo.method = method;
-        bo.jobs = args->jobs;
-        bo.time_limit_s = args->time_limit_s;
-        try {
-          bo.validate(instance);
-        } catch (const InputError& e) {  // a refusal (too large for this method) is a note
-          std::fprintf(stderr, "[paper] %s %s refused: %s\n", instance.name.c_str(), method, e.what());
-          ++done;
-          continue;
-        }
-        record(run_baseline(instance, bo), std::string("baseline:") + method);
-      }
-
-      if (interrupt_requested().load()) break;
-      BranchAndBoundOptions bb;
-      bb.time_limit_s = args->minlp_time_limit_s;
-      bb.jobs = args->jobs > 0 ? args->jobs : MultistartOptions{}.resolved_jobs();
-      record(run_branch_and_bound(instance, bb), "bnb");
-
-      if (interrupt_requested().load()) break;
-      BonminOptions bm;
-      bm.time_limit_s = args->minlp_time_limit_s;
-      // Bonmin's root heuristics found nothing within 60 s on any paper instance; without
-      // them its tree search finds orders on some (README, "Bonmin reference").
-      bm.heuristics = BonminOptions::Heuristics::None;
-      bm.bonmin_log = false;
-      record(run_bonmin(instance, bm), "bonmin");
+    bool any = false;  // the report refuses an empty folder
+    for (const auto& e : fs::directory_iterator(results_dir, ec)) any = any || e.path().extension() == ".json";
+    if (!any) {
+      std::fprintf(stderr, "[paper] no task left a result: no report\n");
+      return kExitNoSolution;
     }
-    if (interrupt_requested().load()) std::fprintf(stderr, "[paper] interrupted: reporting what has finished\n");
-
     ReportOptions ro;
     if (args->no_plots) ro.gnuplot.clear();
-    ro.title = "multigoal: the paper's seven instances";
+    ro.title = suite.name == "paper" ? "multigoal: the paper's seven instances" : "multigoal: suite " + suite.name;
     const ReportSummary s = write_report({results_dir.string()}, args->out, ro);
     for (const auto& k : s.skipped) std::fprintf(stderr, "[paper] skipped %s\n", k.c_str());
     if (!s.figures_note.empty()) std::fprintf(stderr, "[paper] %s\n", s.figures_note.c_str());
     std::printf("report: %s (also %s, %s); %d results, %.0f s\n", s.html_path.c_str(), s.markdown_path.c_str(),
-                s.csv_path.c_str(), s.results, elapsed());
+                s.csv_path.c_str(), s.results, run.elapsed_s);
     return kExitSolved;
   };
 }

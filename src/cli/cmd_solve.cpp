@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "fixed_order_solver.hpp"
+#include "option_flags.hpp"
 
 namespace multigoal::cli {
 
@@ -37,15 +38,7 @@ Action register_solve(CLI::App& root) {
   cmd->add_option("instance", args->instance_path, "Instance JSON file")->required();
   cmd->add_option("--order", args->order, "Visit order: waypoint ids, comma-separated (12,11,10,...), or reference:NAME")
       ->required();
-  cmd->add_option("--segments", args->options.segments, "Collocation segments per phase")
-      ->capture_default_str();
-  cmd->add_option("--time-limit", args->options.nlp.time_limit_s, "Wall-clock limit in seconds (0: none)")
-      ->capture_default_str();
-  cmd->add_option("--samples", args->options.samples, "Trajectory samples in the result (0: from the mesh)")
-      ->capture_default_str();
-  add_mesh_options(cmd, args->options.mesh);
-  cmd->add_option("--min-phase", args->options.min_phase_duration, "Shortest time between two visits [s]")
-      ->capture_default_str();
+  add_option_flags(cmd, fixed_order_option_table(), args->options);
   cmd->add_option("--out", args->out, "Write the result JSON here");
   cmd->add_flag("--quiet", args->quiet, "No summary on stdout");
 

@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "summary_table.hpp"
+#include "results_table.hpp"
 
 namespace multigoal::cli {
 
@@ -17,20 +17,23 @@ struct SummaryArgs {
 Action register_summary(CLI::App& root) {
   auto args = std::make_shared<SummaryArgs>();
   CLI::App* cmd = root.add_subcommand(
-      "summary", "Verify result files and tabulate them (Markdown on stdout): energy, gap to the best, time");
+      "summary",
+      "Verify result files and tabulate them (Markdown on stdout): energy, gap to the best verified accurate "
+      "energy, time");
   cmd->add_option("results", args->files, "Result JSON files")->required();
   cmd->add_option("--csv", args->csv, "Also write the table as CSV here");
 
   return [args]() {
     if (!args->csv.empty()) check_writable(args->csv);
-    const auto rows = summarize_results(args->files, VerifyOptions{});
-    std::cout << summary_markdown(rows);
+    const ResultsTable table = load_results_table(args->files, VerifyOptions{});
+    std::cout << results_markdown(table);
     if (!args->csv.empty()) {
       std::ofstream out(args->csv);
-      out << summary_csv(rows);
+      out << results_csv(table);
       if (!out) throw InputError("cannot write '" + args->csv + "'");
     }
-    for (const auto& row : rows)
+    for (const auto& s : table.skipped) std::cerr << "multigoal summary: skipped: " << s << '\n';
+    for (const auto& row : table.rows)
       if (!row.verified) std::cerr << "multigoal summary: " << row.file << ": " << row.verify_note << '\n';
     return kExitSolved;
   };

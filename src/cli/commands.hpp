@@ -37,8 +37,6 @@ Action register_bench(CLI::App& root);
 
 // "12,11,10" or "reference:NAME" (an order stored in the instance). Throws InputError.
 std::vector<int> parse_order(const Instance& instance, const std::string& text);
-// --mesh-tol, --uniform-mesh, --mesh-max-passes, --mesh-max-segments on `cmd`.
-void add_mesh_options(CLI::App* cmd, MeshOptions& mesh);
 
 using multigoal::format_order;  // "12 11 10", from instance.hpp
 

@@ -7,18 +7,6 @@
 
 namespace multigoal::cli {
 
-void add_mesh_options(CLI::App* cmd, MeshOptions& mesh) {
-  cmd->add_option("--mesh-tol", mesh.tolerance,
-                  "Mesh refinement tolerance, relative: drift per phase / arm reach, energy gap / energy")
-      ->capture_default_str();
-  cmd->add_flag("!--uniform-mesh", mesh.refine,
-                "No mesh refinement: one solve on --segments per phase (results say status optimal only "
-                "as Ipopt's word, with no accuracy check)");
-  cmd->add_option("--mesh-max-passes", mesh.max_passes, "Solves per order, the first included")->capture_default_str();
-  cmd->add_option("--mesh-max-segments", mesh.max_segments, "Most segments per phase refinement may use")
-      ->capture_default_str();
-}
-
 std::vector<int> parse_order(const Instance& instance, const std::string& text) {
   std::vector<int> order;
   const std::string prefix = "reference:";

@@ -1,0 +1,104 @@
+#include "local_search_options.hpp"
+
+#include <algorithm>
+
+#include "worker_pool.hpp"  // resolve_jobs
+
+namespace multigoal {
+
+const char* to_string(NeighbourRanking ranking) {
+  switch (ranking) {
+    case NeighbourRanking::Surrogate: return "surrogate";
+    case NeighbourRanking::Turning: return "turning";
+    case NeighbourRanking::Length: return "length";
+    case NeighbourRanking::Enumeration: return "enumeration";
+  }
+  return "unknown";
+}
+
+const char* to_string(InitialGuess guess) {
+  switch (guess) {
+    case InitialGuess::Surrogate: return "surrogate";
+    case InitialGuess::Warm: return "warm";
+    case InitialGuess::Spline: return "spline";
+  }
+  return "unknown";
+}
+
+const OptionTable<LocalSearchOptions>& local_search_option_table() {
+  using namespace option_range;
+  using O = LocalSearchOptions;
+  using R = NeighbourRanking;
+  using G = InitialGuess;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .nested(&O::neighbourhoods, neighbourhood_option_table(), "")
+          .choice("ranking", "--ls-ranking", &O::ranking,
+                  {{to_string(R::Surrogate), R::Surrogate},
+                   {to_string(R::Length), R::Length},
+                   {to_string(R::Turning), R::Turning},
+                   {to_string(R::Enumeration), R::Enumeration}},
+                  "Neighbour ranking")
+          .number("surrogate_pool", "--ls-surrogate-pool", &O::surrogate_pool, closed(1, 100000),
+                  "Neighbours per step estimated by the surrogate, shortest paths first", "1100 / N within [20, 60]")
+          .number("surrogate_searches", "--ls-surrogate-searches", &O::surrogate_searches, closed(0, 64),
+                  "Surrogate-only iterated local searches before the NLP perturbations (0: none)")
+          .number("surrogate_budget", "--ls-surrogate-budget", &O::surrogate_budget, closed(1, 100000000),
+                  "Surrogate evaluations per such search", "360000 / N^2 within [100, 2000]")
+          .number("starts", "--ls-starts", &O::starts, closed(1, 1000), "Distinct multi-start orders improved, best first")
+          .number("restarts", "--ls-restarts", &O::restarts, closed(0, 1000000),
+                  "Perturbations in a row without a new best before stopping")
+          .number("max_neighbours", "--ls-max-neighbours", &O::max_neighbours, closed(1, 100000000),
+                  "Neighbours tried per step, best ranked first", "all")
+          .number("batch", "--ls-batch", &O::batch, closed(1, 64),
+                  "Neighbours solved before the first decision of a step (then 2x, 4x, 8x); not tied to --jobs")
+          .number("kick_candidates", "--ls-kick-candidates", &O::kick_candidates, closed(1, 10000),
+                  "Random double bridges drawn per perturbation; the surrogate's best is kept (surrogate ranking)")
+          .number("min_improvement", "--ls-min-improvement", &O::min_improvement, closed_open(0, 0.5),
+                  "Relative energy decrease that counts as better")
+          .number("time_limit_s", "--improve-time", &O::time_limit_s, at_least(0),
+                  "Wall-clock limit for the local search [s]", "none")
+          .choice("guess", "--ls-guess", &O::guess,
+                  {{to_string(G::Surrogate), G::Surrogate}, {to_string(G::Warm), G::Warm},
+                   {to_string(G::Spline), G::Spline}},
+                  "Initial guess of each NLP: surrogate (its durations), warm (the current solution), spline")
+          .flag("dual_warm_start", "--ls-dual-warm-start,!--ls-primal-warm-start", &O::dual_warm_start,
+                "With --ls-guess warm: primal and dual point (default), or the primal point only")
+          .number("seed", "", &O::seed, any(), "Random seed of the perturbations")
+          .number("jobs", "", &O::jobs, closed(1, 256), "Worker processes", "number of cores")
+          .nested(&O::solve, fixed_order_option_table(), "solve", FlagFilter::none());
+  return table;
+}
+
+void LocalSearchOptions::validate(const Instance& instance) const {
+  local_search_option_table().validate(*this);
+  neighbourhoods.validate();
+  solve.validate(instance);
+  surrogate_options().validate(instance);
+}
+
+int LocalSearchOptions::resolved_surrogate_budget(int waypoints) const {
+  if (surrogate_budget > 0) return surrogate_budget;
+  // An estimate costs about N^2 (3 ms at N = 18): about 3 s per search at any size.
+  const int n = std::max(waypoints, 1);
+  return std::clamp(360000 / (n * n), 100, 2000);
+}
+
+int LocalSearchOptions::resolved_surrogate_pool(int waypoints) const {
+  if (surrogate_pool > 0) return surrogate_pool;
+  return std::clamp(1100 / std::max(waypoints, 1), 20, 60);
+}
+
+SurrogateOptions LocalSearchOptions::surrogate_options() const {
+  SurrogateOptions o;
+  o.min_phase_duration = solve.min_phase_duration;
+  return o;
+}
+
+nlohmann::json LocalSearchOptions::to_json() const {
+  nlohmann::json j = local_search_option_table().to_json(*this);
+  j["jobs"] = resolve_jobs(jobs);
+  return j;
+}
+
+}  // namespace multigoal
