@@ -252,6 +252,9 @@ Result batch_result(const Instance& instance, const std::vector<std::vector<int>
   }
   r.instance = instance;
   r.nlp_solves = b.solves_run;
+  r.search = complete ? SearchOutcome::Complete
+             : b.interrupted || interrupt_requested().load() ? SearchOutcome::Interrupted
+                                                              : SearchOutcome::TimeLimit;
 
   std::vector<int> solved;
   for (int i = 0; i < total; ++i)

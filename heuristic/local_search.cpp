@@ -266,12 +266,16 @@ class Search {
         ++in_a_row;
       }
     }
-    if (interrupt_requested().load()) stop_reason_ = "interrupted";
-    else if (out_of_time()) stop_reason_ = "time limit";
+    outcome_ = interrupt_requested().load() ? SearchOutcome::Interrupted
+               : out_of_time()                ? SearchOutcome::TimeLimit
+                                              : SearchOutcome::Complete;
+    if (outcome_ != SearchOutcome::Complete) stop_reason_ = to_string(outcome_);
     else stop_reason_ = best ? "local optimum and " + std::to_string(options_.restarts) + " perturbations without improvement"
                              : "no start solved";
     return best;
   }
+
+  SearchOutcome outcome() const { return outcome_; }
 
   json statistics() const {
     return {{"nlp_solves", nlp_solves_},      {"orders_solved", static_cast<int>(cache_.size())},
@@ -626,6 +630,7 @@ class Search {
   json improvements_ = json::array();
   std::vector<int> accepted_ranks_;  // place of each accepted neighbour in its ranked list
   std::string stage_, last_move_, stop_reason_;
+  SearchOutcome outcome_ = SearchOutcome::Complete;
   int nlp_solves_ = 0, steps_ = 0, local_optima_ = 0, perturbations_ = 0, last_rank_ = 0;
   int surrogate_search_orders_ = 0;  // distinct new orders the surrogate searches ended at
   double last_report_;
@@ -678,6 +683,7 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
 
   std::optional<Solution> best;
   json statistics, improvements = json::array();
+  SearchOutcome outcome = SearchOutcome::Interrupted;
   int solves = 0, surrogate_evaluations = 0;
   if (!interrupt_requested().load()) {
     const std::vector<Order> starts = start_orders(multistart, options.starts);
@@ -688,6 +694,7 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
     Search search(instance, options, progress, deadline, began, incumbent);
     best = search.run(starts);
     statistics = search.statistics();
+    outcome = search.outcome();
     improvements = search.improvements();
     solves = search.nlp_solves();
     surrogate_evaluations = search.surrogate_evaluations();
@@ -713,6 +720,9 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
   }
   result.instance = instance;
   result.method = "multistart+ls";
+  // The first stage cut short says more than the second: the starts were incomplete.
+  const bool first_complete = !multistart.search || *multistart.search == SearchOutcome::Complete;
+  result.search = first_complete ? outcome : *multistart.search;
   result.nlp_solves = multistart.nlp_solves + solves;
   result.wall_time_s = multistart.wall_time_s + (monotonic_seconds() - began);
   statistics["options"] = options.to_json();

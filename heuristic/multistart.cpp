@@ -125,22 +125,26 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   int best_rank = -1;
   nlohmann::json evaluated = nlohmann::json::array();
   int solves = 0;
+  int cut_short = 0;  // candidates the run's deadline or an interrupt left unsolved
   for (int i = 0; i < K; ++i) {
     const auto& o = outcomes[i];
     nlohmann::json c = {{"rank", i + 1},         {"order", candidates[i].order},
                         {"turning_angle", candidates[i].turning_angle},
                         {"energy", nullptr},     {"solve_time_s", nullptr}};
     if (o.ticket < 0) {
+      ++cut_short;
       c["status"] = to_string(interrupt_requested().load() ? Status::Interrupted : Status::NotRun);
     } else if (!o.ok) {
       c["status"] = to_string(Status::NumericalFailure);
       c["failure"] = o.failure;
     } else if (o.reply.contains("skipped")) {
+      ++cut_short;
       c["status"] = to_string(Status::TimeLimit);
       c["failure"] = o.reply["skipped"];
     } else {
       Result r = result_from_json(o.reply);
       solves += r.nlp_solves;
+      if (r.status == Status::TimeLimit || r.status == Status::Interrupted) ++cut_short;
       c["status"] = to_string(r.status);
       c["energy"] = has_solution(r.status) ? nlohmann::json(r.energy) : nlohmann::json(nullptr);
       c["iterations"] = r.solver.value("iterations", 0);
@@ -166,6 +170,9 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   Result result = best;
   result.instance = instance;
   result.method = "multistart";
+  result.search = interrupt_requested().load() ? SearchOutcome::Interrupted
+                  : cut_short > 0             ? SearchOutcome::TimeLimit
+                                              : SearchOutcome::Complete;
   if (best_rank < 0) {
     if (outcomes.empty() || outcomes[0].ticket < 0 || !outcomes[0].ok || outcomes[0].reply.contains("skipped"))
       result.status = interrupt_requested().load() ? Status::Interrupted

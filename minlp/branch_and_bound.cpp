@@ -523,12 +523,12 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   const double best_bound = exhausted ? incumbent_energy : std::min(lowest_open_bound(), incumbent_energy);
   const double gap = (std::isfinite(incumbent_energy) && std::isfinite(best_bound) && incumbent_energy != 0)
                          ? (incumbent_energy - best_bound) / std::abs(incumbent_energy) : kInf;
-  const char* termination = exhausted                   ? "tree exhausted"
-                            : stop == Stop::TimeLimit   ? "time limit"
-                            : stop == Stop::NodeLimit   ? "node limit"
-                            : stop == Stop::Interrupted ? "interrupted"
-                                                        : "tree exhausted";
-  progress_line((std::string("done (") + termination + "): ").c_str());
+  const SearchOutcome outcome = exhausted                   ? SearchOutcome::Complete
+                                : stop == Stop::TimeLimit   ? SearchOutcome::TimeLimit
+                                : stop == Stop::NodeLimit   ? SearchOutcome::NodeLimit
+                                : stop == Stop::Interrupted ? SearchOutcome::Interrupted
+                                                            : SearchOutcome::Complete;
+  progress_line((std::string("done (") + (exhausted ? "tree exhausted" : to_string(outcome)) + "): ").c_str());
 
   Result result;
   if (have_incumbent) {
@@ -542,6 +542,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   }
   result.instance = instance;
   result.method = "bnb";
+  result.search = outcome;
   result.wall_time_s = elapsed();
   result.nlp_solves = static_cast<int>(nlp_solves);
   result.extra = nlohmann::json::object();  // drop a multistart incumbent's own fields
@@ -553,7 +554,6 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   result.extra["orders_solved"] = solved.size();
   result.extra["best_bound"] = finite_or_null(best_bound);
   result.extra["gap"] = finite_or_null(gap);
-  result.extra["termination"] = termination;
   result.extra["incumbent_history"] = history;
   result.extra["time_to_incumbent_s"] = history.empty() ? nlohmann::json(nullptr) : history.back()["time_s"];
   result.extra["bound_note"] =

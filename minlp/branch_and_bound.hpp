@@ -64,10 +64,10 @@ const char* to_string(BranchAndBoundOptions::Branching b);
 const char* to_string(BranchAndBoundOptions::NodeSelection s);
 const char* to_string(BranchAndBoundOptions::IncumbentSource s);
 
-// The incumbent as a Result (method "bnb", from solve_fixed_order), with extra fields
-// "nodes", "best_bound", "gap", "termination" ("tree exhausted", "time limit",
-// "node limit", "interrupted") and "incumbent_history" ([{time_s, energy, order, source,
-// nodes}]). "nodes" counts processed nodes (a relaxation solved, or a leaf's order
+// The incumbent as a Result (method "bnb", from solve_fixed_order; its status is that
+// order's solve) with search_outcome complete (tree exhausted), time_limit, node_limit
+// or interrupted, and extra fields "nodes", "best_bound", "gap" and "incumbent_history"
+// ([{time_s, energy, order, source, nodes}]). "nodes" counts processed nodes (a relaxation solved, or a leaf's order
 // solved), not those pruned on their parent's value; "open_nodes", "pruned_nodes",
 // "infeasible_nodes", "relaxation_failures" and "orders_solved" (distinct orders given
 // to solve_fixed_order) say more. Without any incumbent the status is that of the way

@@ -445,35 +445,41 @@ struct Known {
   bool interrupted = false;      // SIGINT/SIGTERM in the parent
 };
 
-std::string termination_of(const Known& k, const BonminOptions& o) {
-  if (k.interrupted) return "interrupted";
-  if (!k.reply) return k.failed_past_deadline ? "time limit" : "failed";
+SearchOutcome outcome_of(const Known& k, const BonminOptions& o) {
+  using O = SearchOutcome;
+  if (k.interrupted) return O::Interrupted;
+  if (!k.reply) return k.failed_past_deadline ? O::TimeLimit : O::Failed;
   const json& r = *k.reply;
   const std::string stopped_by = r["stopped_by"].is_string() ? r["stopped_by"].get<std::string>() : "";
-  if (stopped_by == "interrupt") return "interrupted";
-  if (stopped_by == "time limit") return "time limit";
-  if (!r["error"].is_null()) return "failed";
+  if (stopped_by == "interrupt") return O::Interrupted;
+  if (stopped_by == "time limit") return O::TimeLimit;
+  if (!r["error"].is_null()) return O::Failed;
   const std::string status = r.value("status", "none");
-  if (status == "success" || status == "infeasible") return "tree exhausted";
+  if (status == "success" || status == "infeasible") return O::Complete;
   if (status == "limit_exceeded") {
     const long nodes = r["nodes"].is_number() ? r["nodes"].get<long>() : 0;
-    if (o.node_limit > 0 && nodes >= o.node_limit) return "node limit";
+    if (o.node_limit > 0 && nodes >= o.node_limit) return O::NodeLimit;
     // bonmin.time_limit counts CPU seconds.
     const double cpu = r["cpu_time_s"].is_number() ? r["cpu_time_s"].get<double>() : 0.0;
-    if (o.time_limit_s > 0 && cpu >= 0.95 * o.time_limit_s) return "time limit";
+    if (o.time_limit_s > 0 && cpu >= 0.95 * o.time_limit_s) return O::TimeLimit;
     // A limit of Bonmin's own: B-Ecp, for one, says "Exiting on maximum time" within
     // a second whatever the time limit.
-    return "bonmin limit";
+    return O::SolverLimit;
   }
-  if (status == "user_interrupt") return "interrupted";
-  return "failed";
+  if (status == "user_interrupt") return O::Interrupted;
+  return O::Failed;
 }
 
-Status status_without_order(const std::string& termination) {
-  if (termination == "interrupted") return Status::Interrupted;
-  if (termination == "time limit") return Status::TimeLimit;
-  if (termination == "node limit" || termination == "bonmin limit") return Status::IterationLimit;
-  if (termination == "tree exhausted") return Status::Infeasible;
+// The status of a result without an order: why there is none.
+Status status_without_order(SearchOutcome outcome) {
+  switch (outcome) {
+    case SearchOutcome::Interrupted: return Status::Interrupted;
+    case SearchOutcome::TimeLimit: return Status::TimeLimit;
+    case SearchOutcome::NodeLimit:
+    case SearchOutcome::SolverLimit: return Status::IterationLimit;
+    case SearchOutcome::Complete: return Status::Infeasible;
+    case SearchOutcome::Failed: return Status::NumericalFailure;
+  }
   return Status::NumericalFailure;
 }
 
@@ -620,7 +626,7 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
         break;
       }
   }
-  const std::string termination = termination_of(known, options);
+  const SearchOutcome outcome = outcome_of(known, options);
   const double search_time = monotonic_seconds() - began;
 
   Result r;
@@ -630,11 +636,12 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
     resolved = true;
   } else {
     r.instance = instance;
-    r.status = best_order ? Status::Interrupted : status_without_order(termination);
+    r.status = best_order ? Status::Interrupted : status_without_order(outcome);
     if (best_order) r.order = *best_order;
     r.energy = std::numeric_limits<double>::quiet_NaN();
   }
   r.method = "bonmin";
+  r.search = outcome;
 
   // --- extras
   const json reply = known.reply ? *known.reply : json::object();
@@ -675,13 +682,12 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
   r.extra["gap"] = std::isfinite(bonmin_objective) && best_bound.is_number() && bonmin_objective != 0
                        ? json((bonmin_objective - best_bound.get<double>()) / std::abs(bonmin_objective))
                        : json(nullptr);
-  r.extra["termination"] = termination;
   r.extra["time_to_incumbent_s"] = known.history.empty() ? json(nullptr) : known.history.back()["time_s"];
   r.extra["incumbent_history"] = history;
   r.nlp_solves = (bonmin["nlp_calls"].is_number() ? bonmin["nlp_calls"].get<int>() : 0) + (resolved ? 1 : 0);
   r.wall_time_s = monotonic_seconds() - began;
 
-  std::string line = "done (" + termination + ", Bonmin " + bonmin["status"].get<std::string>() + "): ";
+  std::string line = std::string("done (") + to_string(outcome) + ", Bonmin " + bonmin["status"].get<std::string>() + "): ";
   line += best_order ? "order " + format_order(*best_order) + ", Bonmin objective " + format_number(bonmin_objective)
                      : std::string("no order");
   if (resolved) line += ", re-solved " + std::string(to_string(r.status)) +

@@ -74,12 +74,12 @@ const char* to_string(BonminOptions::Heuristics heuristics);
 //     "nodes", "nlp_calls", "wall_time_s", "stopped_by", "worker_failure", "error",
 //     "options" (every Bonmin and Ipopt option set), "incumbent_history"
 //     [{time_s, objective, order, nodes}]}; values Bonmin did not report are null;
-//   "nodes", "best_bound", "gap", "termination" ("tree exhausted", "time limit",
-//     "node limit", "bonmin limit" (a limit of Bonmin's own, not one of ours),
-//     "interrupted", "failed"), "time_to_incumbent_s" and
+//   "nodes", "best_bound", "gap", "time_to_incumbent_s" and
 //     "incumbent_history" [{time_s, energy, order}] as the in-house search reports them
 //     ("energy" there is Bonmin's objective for that order, "best_bound" and "gap" are
 //     Bonmin's, relaxation values, not certificates).
+// search_outcome: complete (Bonmin's tree ended), time_limit, node_limit, solver_limit
+// (a limit of Bonmin's own, not one of ours), interrupted or failed.
 // Without an order the status says why (time_limit, iteration_limit for the node limit
 // or a limit of Bonmin's own, infeasible when its tree ended without one, interrupted,
 // numerical_failure when Bonmin failed or its process died), energy is null. After

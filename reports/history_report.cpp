@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "instance.hpp"
+#include "search_outcome.hpp"
 
 namespace multigoal {
 
@@ -31,6 +32,8 @@ bool stopped_by_time_limit(const std::string& result_json) {
   if (result_json.empty()) return false;
   const nlohmann::json r = nlohmann::json::parse(result_json, nullptr, false);
   if (!r.is_object()) return false;
+  if (r.value("search_outcome", "") == to_string(SearchOutcome::TimeLimit)) return true;
+  // Results recorded before search_outcome existed said it in their own words.
   if (r.value("termination", "") == "time limit") return true;
   const auto ls = r.find("local_search");
   return ls != r.end() && ls->is_object() && ls->value("stop_reason", "") == "time limit";

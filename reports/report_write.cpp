@@ -126,7 +126,7 @@ std::string gap_text(double g) { return format_number("%.2f%%", g); }
 std::string opt_time(const std::optional<double>& t) { return t ? time_text(*t) : ""; }
 
 std::string status_text(const ReportEntry& e) {
-  return e.present ? to_string(e.result.status) : "missing";
+  return e.present ? status_label(e.result) : "missing";
 }
 
 std::string verify_text(const ReportEntry& e) {
@@ -177,7 +177,7 @@ Table virtual_best_table(const ReportData& d) {
 Table results_table(const ReportData& d) {
   Table t;
   t.cls = "results";
-  t.head = {"instance", "method", "status", "energy", "gap to best", "wall time [s]", "NLP solves", "nodes",
+  t.head = {"instance", "method", "status", "energy", "gap to best verified accurate", "wall time [s]", "NLP solves", "nodes",
             "verify", "order"};
   for (const auto& inst : d.instances) {
     bool first = true;
@@ -350,7 +350,11 @@ std::string definitions(const ReportOptions& o) {
          format_number("%g", v.waypoint_tolerance) + " m, goal " + format_number("%g", v.goal_tolerance) +
          " m, final speed " + format_number("%g", v.final_speed_tolerance) + " rad/s, energy " +
          format_number("%g", v.energy_relative_tolerance) +
-         " relative). " + kGapRule +
+         " relative). Status is that of the NLP solve of the order a result returns; a search stopped "
+         "short (by its time or node limit, an interrupt, or a limit of Bonmin's own) shows how it stopped "
+         "first, e.g. \"time_limit (order optimal)\"; bnb's and Bonmin's trees count as complete when "
+         "exhausted, relative to relaxations solved locally (not a proof of optimality). " +
+         std::string(kGapRule) +
          " A method wins an instance when its accurate verified energy is within 1e-6 (relative) of the best "
          "known. The virtual best takes, per instance, the winning result of any method. Wall times "
          "are summarised by the shifted geometric mean exp(mean(ln(t + 1 s))) - 1 s over the instances where "

@@ -69,6 +69,11 @@ ResultsTable load_results_table(const std::vector<std::string>& files, const Ver
   return table;
 }
 
+std::string status_label(const Result& r) {
+  if (!r.search || *r.search == SearchOutcome::Complete) return to_string(r.status);
+  return std::string(to_string(*r.search)) + " (order " + to_string(r.status) + ")";
+}
+
 std::string results_markdown(const ResultsTable& table) {
   std::ostringstream out;
   out << "| instance | method | status | energy | gap to best verified accurate | wall time [s] | NLP solves | verify "
@@ -76,7 +81,7 @@ std::string results_markdown(const ResultsTable& table) {
       << "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& row : table.rows) {
     const Result& r = row.result;
-    out << "| " << r.instance.name << " | " << label_of(r) << " | " << to_string(r.status) << " | "
+    out << "| " << r.instance.name << " | " << label_of(r) << " | " << status_label(r) << " | "
         << (row.solved ? format_number("%.6f", r.energy) : "") << " | "
         << (row.gap_percent ? format_number("%.2f%%", *row.gap_percent) : "") << " | "
         << format_number("%.2f", r.wall_time_s) << " | " << r.nlp_solves << " | " << verify_text(row) << " | "
@@ -93,7 +98,7 @@ std::string results_csv(const ResultsTable& table) {
   out << "instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,verified,order,file\n";
   for (const auto& row : table.rows) {
     const Result& r = row.result;
-    out << r.instance.name << ',' << label_of(r) << ',' << to_string(r.status) << ','
+    out << r.instance.name << ',' << label_of(r) << ',' << status_label(r) << ','
         << (row.solved ? format_number("%.9g", r.energy) : "") << ','
         << (row.gap_percent ? format_number("%.6f", *row.gap_percent) : "") << ','
         << format_number("%.4f", r.wall_time_s) << ',' << r.nlp_solves << ',' << (row.verified ? "true" : "false")

@@ -6,6 +6,7 @@ add_library(multigoal_core
   file_write.cpp
   number_format.cpp
   option_table.cpp
+  search_outcome.cpp
   clamped_spline.cpp
   gauss_lobatto.cpp
   torque_effort.cpp

@@ -18,6 +18,7 @@ json result_to_json(const Result& r) {
   j["instance"] = instance_to_json(r.instance);
   j["method"] = r.method;
   j["status"] = to_string(r.status);
+  if (r.search) j["search_outcome"] = to_string(*r.search);
   j["order"] = r.order;
   j["energy"] = r.energy;
   j["passage_times"] = r.passage_times;
@@ -60,6 +61,13 @@ Result result_from_json(const json& j) {
   } catch (const std::invalid_argument& e) {
     throw InputError(std::string("result: status: ") + e.what());
   }
+  if (j.contains("search_outcome")) {
+    try {
+      r.search = search_outcome_from_string(get_as<std::string>(j, "search_outcome"));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("result: search_outcome: ") + e.what());
+    }
+  }
   r.order = get_as<std::vector<int>>(j, "order");
   // An unsolved result has no energy: written as null, read back as NaN.
   r.energy = field(j, "energy").is_null() ? std::nan("") : get_as<double>(j, "energy");
@@ -77,8 +85,8 @@ Result result_from_json(const json& j) {
   tr.dq2 = get_as<std::vector<double>>(tj, "dq2");
   tr.tau1 = get_as<std::vector<double>>(tj, "tau1");
   tr.tau2 = get_as<std::vector<double>>(tj, "tau2");
-  static const char* kKnown[] = {"instance", "method", "status", "order",      "energy", "passage_times",
-                                 "wall_time_s", "nlp_solves", "solver", "trajectory"};
+  static const char* kKnown[] = {"instance",    "method",     "status", "search_outcome", "order",     "energy",
+                                 "passage_times", "wall_time_s", "nlp_solves", "solver",   "trajectory"};
   for (const auto& [key, value] : j.items()) {
     bool known = false;
     for (const char* k : kKnown) known = known || key == k;

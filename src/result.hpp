@@ -2,12 +2,14 @@
 // One result type for every method, written as the JSON contract of the README
 // ("Result format"). Methods add their own fields under `extra`.
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "instance.hpp"
+#include "search_outcome.hpp"
 #include "status.hpp"
 
 namespace multigoal {
@@ -21,7 +23,9 @@ struct SampledTrajectory {
 struct Result {
   Instance instance;
   std::string method = "fixed-order";
-  Status status = Status::NotRun;
+  Status status = Status::NotRun;      // of the NLP solve of `order` (status.hpp)
+  // How the search that chose `order` ended; none for a single fixed-order solve.
+  std::optional<SearchOutcome> search;
   std::vector<int> order;              // waypoint ids in visit order
   double energy = 0.0;                 // integral of tau1^2 + tau2^2 [N^2 m^2 s]
   std::vector<double> passage_times;   // one per waypoint, in visit order [s]

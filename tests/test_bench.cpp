@@ -289,7 +289,7 @@ TEST_F(Bench, TimeLimitedTasksAreMarked) {
       db.record_task(t);
     };
     task(r1, "bnb", 10.0, R"({"termination": "time limit"})");
-    task(r2, "bnb", 11.0, R"({"termination": "time limit"})");
+    task(r2, "bnb", 11.0, R"({"search_outcome": "time_limit"})");  // the field results have now
     task(r1, "ls", 10.0, R"({"local_search": {"stop_reason": "local optimum"}})");
     task(r2, "ls", 11.0, R"({"local_search": {"stop_reason": "time limit"}})");
     task(r1, "plain", 10.0, R"({"termination": "exhausted"})");

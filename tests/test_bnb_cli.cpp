@@ -41,7 +41,7 @@ TEST(BnbCommand, TimeLimitWritesAValidResult) {
   ASSERT_TRUE(run.code == 0 || run.code == 3) << run.err;
   const Result r = load_result(out.string());
   EXPECT_EQ(r.method, "bnb");
-  EXPECT_EQ(r.extra["termination"], "time limit");
+  EXPECT_EQ(r.search, SearchOutcome::TimeLimit);
   EXPECT_LT(r.wall_time_s, 2.0 + 3.0);  // generous: the margin is reported above, not a target
   EXPECT_LT(run.seconds, 2.0 + 10.0);
   if (run.code == 0) {
@@ -80,7 +80,7 @@ TEST(BnbCommand, InterruptWritesTheBestSoFar) {
   ASSERT_NE(log.find("new incumbent"), std::string::npos) << log;
   EXPECT_EQ(WEXITSTATUS(status), 0) << log;
   const Result r = load_result(out.string());
-  EXPECT_EQ(r.extra["termination"], "interrupted");
+  EXPECT_EQ(r.search, SearchOutcome::Interrupted);
   EXPECT_TRUE(has_solution(r.status));
   EXPECT_EQ(r.order.size(), 12u);
   EXPECT_FALSE(r.extra["incumbent_history"].empty());

@@ -79,7 +79,7 @@ TEST_P(BonminExhaustive, FindsTheBestOfAllOrdersOnFourWaypoints) {
   // Bonmin's own account: the tree was searched to the end, and its objective for the
   // order is the fixed-order energy of that order (the same NLP, solved from another
   // start, so equal to a local-optimum tolerance).
-  EXPECT_EQ(r.extra["termination"], "tree exhausted");
+  EXPECT_EQ(r.search, SearchOutcome::Complete);
   EXPECT_EQ(b["status"], "success");
   EXPECT_EQ(b["mip_status"], "FeasibleOptimal");
   EXPECT_GT(b["nodes"].get<int>(), 0);
@@ -109,14 +109,14 @@ TEST(Bonmin, TimeLimitEndsTheRunWithAnHonestStatus) {
   const auto& b = r.extra["bonmin"];
   std::cout << "12 waypoints, 2 s limit: " << seconds << " s wall (margin " << seconds - o.time_limit_s
             << " s), Bonmin " << b["wall_time_s"] << " s wall, " << b["cpu_time_s"] << " s CPU, status "
-            << to_string(r.status) << ", termination " << r.extra["termination"] << ", nodes " << b["nodes"]
+            << to_string(r.status) << ", outcome " << (r.search ? to_string(*r.search) : "none") << ", nodes " << b["nodes"]
             << ", stopped by " << b["stopped_by"] << ", worker " << b["worker_failure"] << "\n";
 
   // Generous: the limit holds up to Bonmin's wrap-up, the worker guard and the re-solve
   // of an order it may have found. The measured margin is printed above.
   EXPECT_LT(seconds, o.time_limit_s + 10.0);
   // No 12-waypoint tree is exhausted in 2 s.
-  EXPECT_EQ(r.extra["termination"], "time limit");
+  EXPECT_EQ(r.search, SearchOutcome::TimeLimit);
   EXPECT_EQ(r.method, "bonmin");
   if (r.order.empty()) {
     EXPECT_EQ(r.status, Status::TimeLimit);
@@ -135,12 +135,12 @@ TEST(Bonmin, NodeLimitIsRespected) {
   o.node_limit = 3;
   const Result r = run_bonmin(in, o);
   const auto& b = r.extra["bonmin"];
-  std::cout << "node limit 3: nodes " << b["nodes"] << ", termination " << r.extra["termination"] << ", status "
+  std::cout << "node limit 3: nodes " << b["nodes"] << ", outcome " << (r.search ? to_string(*r.search) : "none") << ", status "
             << to_string(r.status) << "\n";
   ASSERT_TRUE(b["nodes"].is_number()) << b.dump();
   EXPECT_LE(b["nodes"].get<int>(), 3);
   // The 4-waypoint trees above take tens of nodes, so the limit is what ended this one.
-  EXPECT_EQ(r.extra["termination"], "node limit");
+  EXPECT_EQ(r.search, SearchOutcome::NodeLimit);
   if (r.order.empty()) EXPECT_EQ(r.status, Status::IterationLimit);
   else EXPECT_TRUE(has_solution(r.status)) << to_string(r.status);
 }
@@ -228,7 +228,7 @@ TEST(BonminCli, SigintWritesAValidResult) {
   EXPECT_EQ(r.method, "bonmin");
   EXPECT_EQ(r.status, Status::Interrupted);
   EXPECT_TRUE(std::isnan(r.energy));
-  EXPECT_EQ(r.extra["termination"], "interrupted");
+  EXPECT_EQ(r.search, SearchOutcome::Interrupted);
 }
 
 }  // namespace

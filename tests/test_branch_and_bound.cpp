@@ -63,7 +63,7 @@ void expect_best_of_all(const Instance& in, BranchAndBoundOptions::NodeSelection
             << ", nodes " << r.extra["nodes"] << ", orders solved " << r.extra["orders_solved"] << ", " << seconds
             << " s\n";
   expect_valid(in, r);
-  EXPECT_EQ(r.extra["termination"], "tree exhausted");
+  EXPECT_EQ(r.search, SearchOutcome::Complete);
   EXPECT_NEAR(r.energy, best->second, 1e-3 * best->second);
   // The order is the best one, or one within 0.1% of it (a near tie).
   EXPECT_LE(energies.at(r.order), best->second * (1 + 1e-3));
@@ -97,7 +97,7 @@ TEST(BranchAndBound, NodeLimit) {
   options.node_limit = 3;
   const Result r = run_branch_and_bound(in, options);
   expect_valid(in, r);
-  EXPECT_EQ(r.extra["termination"], "node limit");
+  EXPECT_EQ(r.search, SearchOutcome::NodeLimit);
   EXPECT_EQ(r.extra["nodes"].get<long>(), 3);
   EXPECT_GT(r.extra["open_nodes"].get<long>(), 0);
   ASSERT_TRUE(r.extra["best_bound"].is_number());
@@ -110,7 +110,7 @@ TEST(BranchAndBound, TimeLimitHoldsInsideTheSearch) {
   BranchAndBoundOptions options;
   options.time_limit_s = 0.3;
   const Result r = run_branch_and_bound(in, options);
-  EXPECT_EQ(r.extra["termination"], "time limit");
+  EXPECT_EQ(r.search, SearchOutcome::TimeLimit);
   std::cout << "0.3 s limit: returned after " << r.wall_time_s << " s\n";
   EXPECT_LT(r.wall_time_s, 0.3 + 5.0);  // a generous bound: the margin is measured, not asserted
   EXPECT_GT(r.extra["open_nodes"].get<long>(), 0);
@@ -121,7 +121,7 @@ TEST(BranchAndBound, InterruptStopsCleanly) {
   interrupt_requested() = true;
   const Result r = run_branch_and_bound(in, {});
   interrupt_requested() = false;
-  EXPECT_EQ(r.extra["termination"], "interrupted");
+  EXPECT_EQ(r.search, SearchOutcome::Interrupted);
   EXPECT_EQ(r.status, Status::Interrupted);
   EXPECT_TRUE(r.order.empty());
   EXPECT_EQ(r.extra["nodes"].get<long>(), 0);

@@ -286,7 +286,8 @@ TEST(LocalSearch, ATimeLimitEndsTheSearchWithAValidResult) {
   const Result r = improve_multistart(in, start, o);
   const double took = seconds_since(began);
   std::printf("[ measured ] improve-time 1 s took %.2f s\n", took);
-  EXPECT_EQ(r.extra["local_search"]["stop_reason"], "time limit");
+  EXPECT_EQ(r.extra["local_search"]["stop_reason"], "time_limit");
+  EXPECT_EQ(r.search, SearchOutcome::TimeLimit);
   ASSERT_TRUE(has_solution(r.status));
   EXPECT_LE(r.energy, start.energy);
 }
@@ -464,6 +465,7 @@ TEST_F(LocalSearchCli, InterruptWritesTheBestSoFar) {
   EXPECT_EQ(r.method, "multistart+ls");
   EXPECT_EQ(r.extra["interrupted"], true);
   EXPECT_EQ(r.extra["local_search"]["stop_reason"], "interrupted");
+  EXPECT_EQ(r.search, SearchOutcome::Interrupted);
   ASSERT_TRUE(has_solution(r.status));
   ASSERT_FALSE(r.extra["improvements"].empty()) << log;
   EXPECT_LT(r.energy, r.extra["paper_faithful"]["energy"].get<double>());

@@ -299,6 +299,7 @@ TEST(Multistart, ResultJsonFollowsTheContract) {
 
   EXPECT_EQ(j["method"], "multistart");
   EXPECT_TRUE(j["status"] == "optimal" || j["status"] == "acceptable") << j["status"];
+  EXPECT_EQ(j["search_outcome"], "complete") << "every candidate solved, no limit";
   ASSERT_TRUE(j["params"].is_object());
   for (const char* key : {"alpha", "beta", "segment_rounds", "join_rounds", "angle_tolerance_deg",
                           "include_sub_segments", "nlp_top", "jobs", "time_limit_s", "solve"})

@@ -402,6 +402,38 @@ TEST_F(Report, KeptFileOfAMethodHoldsTheBestKnownEnergy) {
   EXPECT_NEAR(*entry(d, "TINY-2", "fixed-order").gap_percent, 100.0 * (tiny_fixed_.energy - best) / best, 1e-9);
 }
 
+TEST_F(Report, ASearchStoppedByALimitIsNeverLabelledOptimal) {
+  // The same solved order as a bnb stopped by its time limit and as a bnb whose tree was
+  // exhausted: the NLP status is optimal in both, the label says how each search ended.
+  Result cut = load_result(tiny_heur_a_.file);
+  cut.method = "bnb";
+  cut.search = SearchOutcome::TimeLimit;
+  Result done = cut;
+  done.method = "bnb-exhausted";
+  done.search = SearchOutcome::Complete;
+  ASSERT_EQ(cut.status, Status::Optimal);
+  fs::create_directories(dir_ / "searches");
+  const std::string cut_file = (dir_ / "searches" / "cut.json").string(), done_file = (dir_ / "searches" / "done.json").string();
+  write_json_file(cut_file, result_to_json(cut));
+  write_json_file(done_file, result_to_json(done));
+  EXPECT_EQ(load_result(cut_file).search, SearchOutcome::TimeLimit) << "search_outcome survives the file";
+
+  EXPECT_EQ(status_label(cut), "time_limit (order optimal)");
+  EXPECT_EQ(status_label(done), "optimal");
+  EXPECT_EQ(status_label(load_result(tiny_fixed_.file)), "optimal") << "a single solve has no search outcome";
+
+  ReportOptions options;
+  options.gnuplot.clear();
+  write_report({cut_file, done_file}, (dir_ / "searches-report").string(), options);
+  const std::string csv = read_text(dir_ / "searches-report" / "results.csv");
+  const std::string md = read_text(dir_ / "searches-report" / "index.md");
+  EXPECT_NE(csv.find("TINY-2,bnb,time_limit (order optimal),"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("TINY-2,bnb-exhausted,optimal,"), std::string::npos) << csv;
+  EXPECT_NE(md.find("time_limit (order optimal)"), std::string::npos);
+  const std::string summary = results_markdown(load_results_table({cut_file}, VerifyOptions{}));
+  EXPECT_NE(summary.find("| time_limit (order optimal) |"), std::string::npos) << summary;
+}
+
 TEST_F(Report, HtmlHasOneWorkspaceFigurePerInstance) {
   if (!gnuplot_available()) GTEST_SKIP() << "gnuplot is not installed";
   const fs::path out = dir_ / "figures";

@@ -19,8 +19,9 @@ void print_summary(const Result& r) {
   const auto& e = r.extra;
   auto number = [&](const char* key) { return e[key].is_number() ? e[key].get<double>() : NAN; };
   std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
-  std::printf("termination:   %s\n", e.value("termination", "").c_str());
-  std::printf("status:        %s\n", to_string(r.status));
+  std::printf("search:        %s%s\n", r.search ? to_string(*r.search) : "-",
+              r.search == SearchOutcome::Complete ? " (tree exhausted; relaxations solved locally)" : "");
+  std::printf("status:        %s (the solve of its order)\n", to_string(r.status));
   if (has_solution(r.status)) {
     std::printf("order:         %s\n", format_order(r.order).c_str());
     std::printf("energy:        %.6f N^2 m^2 s (found at %.1f s)\n", r.energy, number("time_to_incumbent_s"));

@@ -22,9 +22,9 @@ void print_summary(const Result& r) {
   std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
   std::printf("algorithm:     Bonmin %s (%s, heuristics %s)\n", b.value("algorithm", "").c_str(),
               b.value("variable_selection", "").c_str(), b.value("heuristics", "").c_str());
-  std::printf("termination:   %s (Bonmin status %s, %s)\n", r.extra.value("termination", "").c_str(),
+  std::printf("search:        %s (Bonmin status %s, %s)\n", r.search ? to_string(*r.search) : "-",
               b.value("status", "").c_str(), b["mip_status"].is_string() ? b["mip_status"].get<std::string>().c_str() : "-");
-  std::printf("status:        %s\n", to_string(r.status));
+  std::printf("status:        %s (the solve of its order)\n", to_string(r.status));
   if (!r.order.empty()) std::printf("order:         %s\n", format_order(r.order).c_str());
   if (has_solution(r.status))
     std::printf("energy:        %.6f N^2 m^2 s (re-solved; Bonmin's objective %.6f, found at %.1f s)\n", r.energy,
