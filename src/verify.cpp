@@ -28,16 +28,6 @@ bool all_finite(const std::vector<double>& values) {
   return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
 }
 
-void check_options(const VerifyOptions& options) {
-  if (options.substeps < 1)
-    throw InputError("verify: substeps must be at least 1, got " + std::to_string(options.substeps));
-  const double tolerances[] = {options.waypoint_tolerance,        options.goal_tolerance,
-                               options.final_speed_tolerance,     options.energy_relative_tolerance,
-                               options.junction_angle_tolerance,  options.junction_speed_tolerance};
-  for (double tol : tolerances)
-    if (!(tol >= 0.0)) throw InputError("verify: tolerances must be non-negative numbers");
-}
-
 void check_result(const Result& result) {
   if (!has_solution(result.status))
     throw InputError(std::string("verify: result status '") + to_string(result.status) +
@@ -282,6 +272,33 @@ const char* to_string(ReplayMode mode) {
   return "?";
 }
 
+const OptionTable<VerifyOptions>& verify_option_table() {
+  using namespace option_range;
+  using O = VerifyOptions;
+  using R = ReplayMode;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .number("waypoint_tolerance", "--waypoint-tol", &O::waypoint_tolerance, at_least(0), "Largest waypoint miss [m]")
+          .number("goal_tolerance", "--goal-tol", &O::goal_tolerance, at_least(0), "Largest goal miss [m]")
+          .number("final_speed_tolerance", "--speed-tol", &O::final_speed_tolerance, at_least(0),
+                  "Largest final joint speed [rad/s]")
+          .number("energy_relative_tolerance", "--energy-tol", &O::energy_relative_tolerance, at_least(0),
+                  "Largest relative energy error")
+          .number("junction_angle_tolerance", "--junction-angle-tol", &O::junction_angle_tolerance, at_least(0),
+                  "Per-phase replay: largest joint-angle gap where two phases join [rad]")
+          .number("junction_speed_tolerance", "--junction-speed-tol", &O::junction_speed_tolerance, at_least(0),
+                  "Per-phase replay: largest joint-speed gap where two phases join [rad/s]")
+          .number("substeps", "--substeps", &O::substeps, closed(1, 10000), "RK4 steps per sample interval")
+          .choice("replay", "--replay", &O::replay,
+                  {{to_string(R::PerPhase), R::PerPhase}, {to_string(R::OpenLoop), R::OpenLoop}},
+                  "The judged replay: per-phase (each phase from the result's own state at its start) or "
+                  "open-loop (the whole horizon from the start at rest; always reported)");
+  return table;
+}
+
+void VerifyOptions::validate() const { verify_option_table().validate(*this); }
+nlohmann::json VerifyOptions::to_json() const { return verify_option_table().to_json(*this); }
+
 ReplayMode replay_mode_from_string(const std::string& name) {
   if (name == "per-phase") return ReplayMode::PerPhase;
   if (name == "open-loop") return ReplayMode::OpenLoop;
@@ -320,7 +337,7 @@ std::array<double, 4> sampled_state_at(const SampledTrajectory& traj, const Robo
 }
 
 VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
-  check_options(options);
+  options.validate();
   check_result(result);
   const Instance& instance = result.instance;
   const SampledTrajectory& traj = result.trajectory;

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "option_table.hpp"
 #include "result.hpp"
 #include "robot_model.hpp"
 
@@ -43,7 +44,11 @@ struct VerifyOptions {
   int substeps = 4;                       // RK4 steps per torque sample interval
   // The replay the waypoint, goal and final-speed tolerances judge.
   ReplayMode replay = ReplayMode::PerPhase;
+
+  void validate() const;  // throws InputError naming the option
+  nlohmann::json to_json() const;
 };
+const OptionTable<VerifyOptions>& verify_option_table();
 
 struct VerifyReport {
   ReplayMode replay = ReplayMode::PerPhase;  // the replay the figures below come from

@@ -14,6 +14,7 @@
 #include "heuristic.hpp"
 #include "order_baselines.hpp"
 #include "run_bonmin.hpp"
+#include "verify.hpp"
 
 using namespace multigoal;
 using nlohmann::json;
@@ -201,6 +202,7 @@ TEST(OptionTable, EveryMethodTableIsConsistent) {
   expect_consistent("relaxation_setup", relaxation_setup_option_table());
   expect_consistent("bnb", branch_and_bound_option_table());
   expect_consistent("bonmin", bonmin_option_table());
+  expect_consistent("verify", verify_option_table());
 }
 
 TEST(OptionTable, ARecordsValidateUsesItsTable) {

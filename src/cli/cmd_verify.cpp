@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "option_flags.hpp"
 #include "verify.hpp"
 
 namespace multigoal::cli {
@@ -12,7 +13,6 @@ namespace {
 struct VerifyArgs {
   std::string result_path;
   VerifyOptions options;
-  std::string replay = "per-phase";
   bool json = false;
 };
 
@@ -30,33 +30,12 @@ Action register_verify(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "verify", "Replay a result's torques through the forward dynamics (RK4) and check it independently");
   cmd->add_option("result", args->result_path, "Result JSON file")->required();
-  cmd->add_option("--waypoint-tol", args->options.waypoint_tolerance, "Largest waypoint miss [m]")
-      ->capture_default_str();
-  cmd->add_option("--goal-tol", args->options.goal_tolerance, "Largest goal miss [m]")->capture_default_str();
-  cmd->add_option("--speed-tol", args->options.final_speed_tolerance, "Largest final joint speed [rad/s]")
-      ->capture_default_str();
-  cmd->add_option("--energy-tol", args->options.energy_relative_tolerance, "Largest relative energy error")
-      ->capture_default_str();
-  cmd->add_option("--junction-angle-tol", args->options.junction_angle_tolerance,
-                  "Per-phase replay: largest joint-angle gap where two phases join [rad]")
-      ->capture_default_str();
-  cmd->add_option("--junction-speed-tol", args->options.junction_speed_tolerance,
-                  "Per-phase replay: largest joint-speed gap where two phases join [rad/s]")
-      ->capture_default_str();
-  cmd->add_option("--substeps", args->options.substeps, "RK4 steps per sample interval")->capture_default_str();
-  cmd->add_option("--replay", args->replay,
-                  "The judged replay: per-phase (each phase from the result's own state at its start) or "
-                  "open-loop (the whole horizon from the start at rest; always reported)")
-      ->capture_default_str();
+  add_option_flags(cmd, verify_option_table(), args->options);
   cmd->add_flag("--json", args->json, "Print the report as JSON");
 
   return [args]() {
     // Options before the file, so a bad option is named even when the file is bad too.
-    try {
-      args->options.replay = replay_mode_from_string(args->replay);
-    } catch (const InputError& e) {
-      throw InputError(std::string("--replay: ") + e.what());
-    }
+    args->options.validate();
     const Result r = load_result(args->result_path);
     const VerifyReport rep = verify_result(r, args->options);
     if (args->json) {
