@@ -15,6 +15,7 @@ add_library(multigoal_core
   mesh_refinement.cpp
   verify.cpp
   worker_pool.cpp
+  task_runner.cpp
   warm_start.cpp
   instance_families.cpp
 )

@@ -167,6 +167,17 @@ int WorkerPool::cancel_queued() {
   return n;
 }
 
+std::vector<int> WorkerPool::queued_tickets() const {
+  std::vector<int> tickets;
+  for (const Pending& p : queue_) tickets.push_back(p.ticket);
+  return tickets;
+}
+
+void WorkerPool::kill_running(const std::string& why) {
+  for (auto& w : workers_)
+    if (w.ticket >= 0) retire(w, why, finished_);
+}
+
 int WorkerPool::running() const {
   return static_cast<int>(std::count_if(workers_.begin(), workers_.end(), [](const Worker& w) { return w.ticket >= 0; }));
 }

@@ -45,6 +45,11 @@ class WorkerPool {
   std::optional<Outcome> wait_any(double timeout_s);
   // Drops queued tasks that no worker has started; returns how many.
   int cancel_queued();
+  // The tickets of the queued tasks, oldest first.
+  std::vector<int> queued_tickets() const;
+  // Kills the workers of the running tasks (replacing them); each task's outcome is
+  // failed with `why` and comes out of wait_any.
+  void kill_running(const std::string& why);
 
   int workers() const { return static_cast<int>(workers_.size()); }
   int running() const;

@@ -11,6 +11,7 @@
 #include <sys/types.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +28,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "fixed_order_solver.hpp"  // monotonic_seconds
+#include "task_runner.hpp"
 #include "worker_pool.hpp"
 
 namespace multigoal {
@@ -460,6 +463,139 @@ TEST(WorkerPoolDeathTest, OlderPoolCanBeDestroyedWhileANewerOneLives) {
         ::_exit(ok ? 0 : 1);
       },
       ::testing::ExitedWithCode(0), "");
+}
+
+// ---------------------------------------------------------------------------------------
+// TaskRunner (src/task_runner.hpp): the loop over a pool that every search uses.
+
+TEST(TaskRunner, EveryOutcomeReachesTheCallbackOnce) {
+  WorkerPool pool(2, handler);
+  TaskRunner runner(pool);
+  std::vector<int> tickets;
+  for (int i = 0; i < 7; ++i) tickets.push_back(runner.submit({{"x", i}}, 0.0));
+  std::multiset<int> seen;
+  long sum = 0;
+  int ticks = 0;
+  RunHooks hooks;
+  hooks.on_outcome = [&](WorkerPool::Outcome& o) {
+    EXPECT_TRUE(o.ok) << o.failure;
+    seen.insert(o.ticket);
+    sum += o.reply.value("square", 0L);
+  };
+  hooks.tick = [&] { ++ticks; };
+  const RunReport report = runner.run(RunLimits{}, hooks);
+  EXPECT_EQ(report.end, RunEnd::Finished);
+  EXPECT_EQ(report.cancelled, 0);
+  EXPECT_TRUE(report.killed.empty());
+  EXPECT_EQ(seen, std::multiset<int>(tickets.begin(), tickets.end()));
+  EXPECT_EQ(sum, 0 + 1 + 4 + 9 + 16 + 25 + 36);
+  EXPECT_GE(ticks, 7);
+  EXPECT_EQ(runner.outstanding(), 0);
+}
+
+TEST(TaskRunner, RefillKeepsAtMostMaxInFlightAndCallbacksMaySubmit) {
+  WorkerPool pool(2, handler);
+  TaskRunner runner(pool);
+  int handed_out = 0, follow_ups = 0, done = 0, most_in_flight = 0;
+  RunLimits limits;
+  limits.max_in_flight = 3;
+  RunHooks hooks;
+  hooks.refill = [&] {
+    if (handed_out == 10) return false;
+    runner.submit({{"x", handed_out++}}, 0.0);
+    most_in_flight = std::max(most_in_flight, runner.outstanding());
+    return true;
+  };
+  // Every even square asks for one follow-up task, as a search's node asks for its children.
+  hooks.on_outcome = [&](WorkerPool::Outcome& o) {
+    EXPECT_TRUE(o.ok) << o.failure;
+    ++done;
+    if (!o.reply.contains("follow_up") && o.reply.value("square", 1L) % 2 == 0) {
+      runner.submit({{"x", 1}, {"follow_up", true}}, 0.0);
+      ++follow_ups;
+    }
+  };
+  EXPECT_EQ(runner.run(limits, hooks).end, RunEnd::Finished);
+  EXPECT_EQ(handed_out, 10);
+  EXPECT_EQ(follow_ups, 5);
+  EXPECT_EQ(done, 15);
+  EXPECT_LE(most_in_flight, 3);
+}
+
+TEST(TaskRunner, DeadlineStopsHandingOutAndKillsWhatOverrunsTheGrace) {
+  WorkerPool pool(2, handler);
+  TaskRunner runner(pool);
+  RunLimits limits;
+  limits.deadline = monotonic_seconds() + 0.5;
+  limits.grace_s = 0.5;
+  limits.max_in_flight = 4;
+  int handed_out = 0, ok = 0, stops = 0;
+  RunHooks hooks;
+  // The first task sleeps far past deadline + grace; the others take 0.1 s each.
+  hooks.refill = [&] {
+    if (handed_out == 100) return false;
+    runner.submit({{"x", handed_out}, {"sleep", handed_out == 0 ? 60.0 : 0.1}}, 0.0);
+    ++handed_out;
+    return true;
+  };
+  hooks.on_outcome = [&](WorkerPool::Outcome& o) { ok += o.ok; };
+  hooks.on_stop = [&](RunEnd why) {
+    ++stops;
+    EXPECT_EQ(why, RunEnd::Deadline);
+  };
+  const auto began = std::chrono::steady_clock::now();
+  const RunReport report = runner.run(limits, hooks);
+  EXPECT_LT(seconds_since(began), 20.0);
+  EXPECT_EQ(report.end, RunEnd::Deadline);
+  EXPECT_EQ(stops, 1);
+  EXPECT_LT(handed_out, 100);  // one worker does about 5 tasks before the deadline
+  EXPECT_GT(report.cancelled, 0);
+  ASSERT_EQ(report.killed.size(), 1u);
+  EXPECT_FALSE(report.killed[0].ok);
+  EXPECT_NE(report.killed[0].failure.find("killed"), std::string::npos) << report.killed[0].failure;
+  EXPECT_EQ(ok + report.cancelled + 1, handed_out);  // every task: done, cancelled or killed
+  // The pool goes on with a fresh worker in place of the killed one.
+  expect_squares(pool.run_all(squares_tasks(4), 0.0), squares_tasks(4));
+}
+
+TEST(TaskRunner, StopFromACallbackDropsTheQueueAndOutcomesOfAbandonedTasks) {
+  WorkerPool pool(1, handler);
+  TaskRunner runner(pool);
+  for (int i = 0; i < 5; ++i) runner.submit({{"x", i}, {"sleep", 0.05}}, 0.0);
+  int seen = 0;
+  RunLimits limits;
+  limits.interrupt_grace_s = 0.0;  // abandon at once what still runs
+  RunHooks hooks;
+  hooks.on_outcome = [&](WorkerPool::Outcome&) {
+    ++seen;
+    runner.stop(RunEnd::Interrupt);
+  };
+  const RunReport report = runner.run(limits, hooks);
+  EXPECT_EQ(report.end, RunEnd::Interrupt);
+  EXPECT_EQ(seen, 1);
+  EXPECT_EQ(report.cancelled + static_cast<int>(report.killed.size()), 4);
+  // A later run on the same pool sees only its own tasks.
+  const int ticket = runner.submit({{"x", 9}}, 0.0);
+  std::vector<int> later;
+  hooks.on_outcome = [&](WorkerPool::Outcome& o) { later.push_back(o.ticket); };
+  EXPECT_EQ(runner.run(limits, hooks).end, RunEnd::Finished);
+  EXPECT_EQ(later, std::vector<int>{ticket});
+}
+
+TEST(TaskRunner, OverBudgetTaskIsAFailedOutcomeNotACrash) {
+  WorkerPool pool(1, handler);
+  TaskRunner runner(pool);
+  runner.submit({{"x", 1}, {"sleep", 30.0}}, 0.3);
+  runner.submit({{"x", 2}}, 0.3);
+  std::vector<WorkerPool::Outcome> outcomes;
+  RunHooks hooks;
+  hooks.on_outcome = [&](WorkerPool::Outcome& o) { outcomes.push_back(std::move(o)); };
+  EXPECT_EQ(runner.run(RunLimits{}, hooks).end, RunEnd::Finished);
+  ASSERT_EQ(outcomes.size(), 2u);
+  EXPECT_FALSE(outcomes[0].ok);
+  EXPECT_NE(outcomes[0].failure.find("budget"), std::string::npos) << outcomes[0].failure;
+  ASSERT_TRUE(outcomes[1].ok) << outcomes[1].failure;
+  EXPECT_EQ(outcomes[1].reply["square"].get<long>(), 4);
 }
 
 }  // namespace
