@@ -13,6 +13,7 @@
 #include "nlp_solve.hpp"
 #include "number_format.hpp"
 #include "order_baselines.hpp"
+#include "task_runner.hpp"
 #include "worker_pool.hpp"
 
 namespace multigoal {
@@ -121,80 +122,84 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
 
   {
     WorkerPool pool(workers, handler);
-    while (true) {
-      if (interrupt_requested().load()) {
-        b.interrupted = true;
-        break;  // the pool's destructor kills the solves still running
-      }
-      const bool past_deadline = deadline > 0 && monotonic_seconds() >= deadline;
-      if (past_deadline) pool.cancel_queued();
-      while (!past_deadline && submitted < total && pool.running() + pool.queued() < 2 * workers) {
-        json task = {{"order", orders[submitted]},
-                     {"deadline", deadline},
-                     {"ship_if_at_most", b.best >= 0 ? json(b.records[b.best].energy) : json(nullptr)}};
-        const int ticket = pool.submit(std::move(task), budget);
-        if (ticket >= static_cast<int>(index_of_ticket.size())) index_of_ticket.resize(ticket + 1, -1);
-        index_of_ticket[ticket] = submitted++;
-      }
-      // Finished outcomes come out of wait_any before it looks at running work, so the
-      // run ends only when it has nothing more to give.
-      std::optional<WorkerPool::Outcome> o = pool.wait_any(0.25);
-      if (!o && pool.running() == 0 && pool.queued() == 0 && (submitted == total || past_deadline)) break;
-      if (o) {
-        const int index = index_of_ticket.at(o->ticket);
-        Record& r = b.records[index];
-        const bool cut_by_deadline = deadline > 0 && monotonic_seconds() >= deadline;
-        if (!o->ok) {
-          ++b.solves_run;
-          r.failure = o->failure;
-          if (cut_by_deadline) {
-            r.status = Status::TimeLimit;
-          } else {
-            r.status = Status::NumericalFailure;
-            r.evaluated = true;
-          }
-        } else if (o->reply.contains("skipped")) {
+    TaskRunner runner(pool);
+    // At the deadline the queue is dropped and the running solves end by themselves (they
+    // have the deadline); an interrupt kills them at once.
+    RunLimits limits;
+    limits.deadline = deadline;
+    limits.interrupt_grace_s = 0.0;
+    limits.max_in_flight = 2 * workers;
+    RunHooks hooks;
+    hooks.refill = [&] {
+      if (submitted == total) return false;
+      json task = {{"order", orders[submitted]},
+                   {"deadline", deadline},
+                   {"ship_if_at_most", b.best >= 0 ? json(b.records[b.best].energy) : json(nullptr)}};
+      const int ticket = runner.submit(std::move(task), budget);
+      if (ticket >= static_cast<int>(index_of_ticket.size())) index_of_ticket.resize(ticket + 1, -1);
+      index_of_ticket[ticket] = submitted++;
+      return true;
+    };
+    hooks.on_stop = [&](RunEnd why) {
+      if (why == RunEnd::Interrupt) b.interrupted = true;
+    };
+    hooks.on_outcome = [&](WorkerPool::Outcome& o) {
+      const int index = index_of_ticket.at(o.ticket);
+      Record& r = b.records[index];
+      const bool cut_by_deadline = deadline > 0 && monotonic_seconds() >= deadline;
+      if (!o.ok) {
+        ++b.solves_run;
+        r.failure = o.failure;
+        if (cut_by_deadline) {
           r.status = Status::TimeLimit;
-          r.failure = o->reply["skipped"].get<std::string>();
         } else {
-          b.solves_run += o->reply.value("nlp_solves", 1);
-          r.status = status_from_string(o->reply.value("status", "not_run"));
-          r.iterations = o->reply.value("iterations", 0);
-          r.solve_time_s = o->reply.value("solve_time_s", 0.0);
-          if (has_solution(r.status)) {
-            r.energy = o->reply["energy"].get<double>();
-            r.evaluated = true;
-            // ranks_before, and among equals the earlier order.
-            const auto& held = b.best < 0 ? r : b.records[b.best];
-            const bool better = b.best < 0 || ranks_before(r.status, r.energy, held.status, held.energy) ||
-                                (!ranks_before(held.status, held.energy, r.status, r.energy) && index < b.best);
-            if (better) {
-              b.best = index;
-              b.best_result.reset();
-              if (o->reply.contains("result")) b.best_result = std::move(o->reply["result"]);
-            }
-          } else if (r.status == Status::Interrupted || (r.status == Status::TimeLimit && cut_by_deadline)) {
-            // stopped from outside: not this order's own outcome
-          } else {
-            r.evaluated = true;
+          r.status = Status::NumericalFailure;
+          r.evaluated = true;
+        }
+      } else if (o.reply.contains("skipped")) {
+        r.status = Status::TimeLimit;
+        r.failure = o.reply["skipped"].get<std::string>();
+      } else {
+        b.solves_run += o.reply.value("nlp_solves", 1);
+        r.status = status_from_string(o.reply.value("status", "not_run"));
+        r.iterations = o.reply.value("iterations", 0);
+        r.solve_time_s = o.reply.value("solve_time_s", 0.0);
+        if (has_solution(r.status)) {
+          r.energy = o.reply["energy"].get<double>();
+          r.evaluated = true;
+          // ranks_before, and among equals the earlier order.
+          const auto& held = b.best < 0 ? r : b.records[b.best];
+          const bool better = b.best < 0 || ranks_before(r.status, r.energy, held.status, held.energy) ||
+                              (!ranks_before(held.status, held.energy, r.status, r.energy) && index < b.best);
+          if (better) {
+            b.best = index;
+            b.best_result.reset();
+            if (o.reply.contains("result")) b.best_result = std::move(o.reply["result"]);
           }
-        }
-        if (r.evaluated) {
-          ++b.evaluated;
-          if (has_solution(r.status)) ++b.solved;
-          else ++b.failed;
-        }
-        if (line_per_solve) {
-          const std::string what = has_solution(r.status) ? " " + format_number(r.energy)
-                                   : r.failure.empty()       ? std::string()
-                                                             : ": " + r.failure;
-          std::snprintf(line, sizeof line, ", %s %d %s%s (%.2f s)", label == "random" ? "draw" : "order", index + 1,
-                        to_string(r.status), what.c_str(), o->wall_time_s);
-          report("", line);
+        } else if (r.status == Status::Interrupted || (r.status == Status::TimeLimit && cut_by_deadline)) {
+          // stopped from outside: not this order's own outcome
+        } else {
+          r.evaluated = true;
         }
       }
+      if (r.evaluated) {
+        ++b.evaluated;
+        if (has_solution(r.status)) ++b.solved;
+        else ++b.failed;
+      }
+      if (line_per_solve) {
+        const std::string what = has_solution(r.status) ? " " + format_number(r.energy)
+                                 : r.failure.empty()       ? std::string()
+                                                           : ": " + r.failure;
+        std::snprintf(line, sizeof line, ", %s %d %s%s (%.2f s)", label == "random" ? "draw" : "order", index + 1,
+                      to_string(r.status), what.c_str(), o.wall_time_s);
+        report("", line);
+      }
+    };
+    hooks.tick = [&] {
       if (!line_per_solve && monotonic_seconds() - last_line >= options.progress_interval_s) report("", "");
-    }
+    };
+    runner.run(limits, hooks);
   }
   if (!line_per_solve || b.evaluated < total) {
     final_line = true;

@@ -14,6 +14,7 @@
 #include "candidate_orders.hpp"
 #include "nlp_solve.hpp"
 #include "transcription.hpp"
+#include "task_runner.hpp"
 #include "warm_start.hpp"
 #include "worker_pool.hpp"
 
@@ -226,6 +227,7 @@ class Search {
         best_energy_(incumbent),
         rng_(options.seed),
         pool_(resolve_jobs(options.jobs), make_handler(instance, options)),
+        runner_(pool_),
         last_report_(began) {}
 
   // The multi-start's starts, then perturbations of the best while they pay off.
@@ -304,24 +306,20 @@ class Search {
     for (int k = 0; k < options_.surrogate_searches; ++k) {
       const json task = {{"surrogate_search", {{"start", best.order}, {"budget", budget}, {"seed", rng_.next()}}},
                          {"deadline", deadline_}};
-      search_of_ticket[pool_.submit(task, budget_s())] = k;
+      search_of_ticket[runner_.submit(task, budget_s())] = k;
     }
     const double began = monotonic_seconds();
     std::vector<Order> found(options_.surrogate_searches);
-    int waiting = options_.surrogate_searches;
-    while (waiting > 0 && !interrupt_requested().load()) {
-      std::optional<WorkerPool::Outcome> o = receive();
-      if (!o) {
-        if (pool_.running() == 0 && pool_.queued() == 0) break;
-        continue;
-      }
-      auto it = search_of_ticket.find(o->ticket);
-      if (it == search_of_ticket.end()) continue;
-      --waiting;
-      if (!o->ok) continue;  // a dead worker: that search found nothing
-      found[it->second] = o->reply.at("order").get<Order>();
-      surrogate_evaluations_ += o->reply.value("evaluations", 0);
-    }
+    // The searches have the deadline themselves; an interrupt abandons them.
+    RunLimits limits = batch_limits();
+    limits.deadline = 0.0;
+    RunHooks hooks;
+    hooks.on_outcome = [&](WorkerPool::Outcome& o) {
+      if (!o.ok) return;  // a dead worker: that search found nothing
+      found[search_of_ticket.at(o.ticket)] = o.reply.at("order").get<Order>();
+      surrogate_evaluations_ += o.reply.value("evaluations", 0);
+    };
+    runner_.run(limits, hooks);
     surrogate_time_s_ += monotonic_seconds() - began;
     std::set<Order> tried;
     for (const Order& order : found) {
@@ -446,36 +444,38 @@ class Search {
         members.push_back(missing[k]);
         list.push_back(orders[missing[k]]);
       }
-      chunk_of_ticket[pool_.submit({{"surrogate", list}}, budget_s())] = members;
+      chunk_of_ticket[runner_.submit({{"surrogate", list}}, budget_s())] = members;
     }
-    int left = chunks;
-    while (left > 0) {
-      std::optional<WorkerPool::Outcome> o = receive();
-      if (!o) {
-        if (pool_.running() == 0 && pool_.queued() == 0) break;
-        continue;
-      }
-      auto it = chunk_of_ticket.find(o->ticket);
-      if (it == chunk_of_ticket.end()) continue;
-      --left;
-      if (!o->ok) continue;  // a dead worker: its share ranks last, uncached
-      const json& energies = o->reply.at("energies");
-      for (std::size_t k = 0; k < it->second.size(); ++k) {
-        const int i = it->second[k];
+    // Estimates take milliseconds: they are always waited for.
+    RunLimits limits = batch_limits();
+    limits.deadline = 0.0;
+    limits.stop_on_interrupt = false;
+    RunHooks hooks;
+    hooks.on_outcome = [&](WorkerPool::Outcome& o) {
+      if (!o.ok) return;  // a dead worker: its share ranks last, uncached
+      const std::vector<int>& members = chunk_of_ticket.at(o.ticket);
+      const json& energies = o.reply.at("energies");
+      for (std::size_t k = 0; k < members.size(); ++k) {
+        const int i = members[k];
         out[i] = energies[k].is_number() ? energies[k].get<double>() : inf;
         surrogate_cache_[orders[i]] = out[i];
       }
-      surrogate_evaluations_ += static_cast<int>(it->second.size());
-    }
+      surrogate_evaluations_ += static_cast<int>(members.size());
+    };
+    runner_.run(limits, hooks);
     surrogate_time_s_ += monotonic_seconds() - began;
     return out;
   }
 
-  // The next finished task; NLP solves are counted here, whoever asked for them.
-  std::optional<WorkerPool::Outcome> receive() {
-    std::optional<WorkerPool::Outcome> o = pool_.wait_any(0.5);
-    if (o && o->ok && o->reply.contains("result")) ++nlp_solves_;
-    return o;
+  // A batch stops at the deadline or on an interrupt and abandons its running solves
+  // at once (what has arrived still counts).
+  RunLimits batch_limits() const {
+    RunLimits limits;
+    limits.deadline = deadline_;
+    limits.grace_s = 0.0;
+    limits.interrupt_grace_s = 0.0;
+    limits.poll_s = 0.5;
+    return limits;
   }
 
   // Solves one order, warm-started from `base` (with the warm guess) or not.
@@ -511,26 +511,16 @@ class Search {
       std::map<int, int> index_of_ticket;
       for (int i = begin; i < end; ++i) {
         task["order"] = orders[i];
-        index_of_ticket[pool_.submit(task, budget_s())] = i;
+        index_of_ticket[runner_.submit(task, budget_s())] = i;
       }
       std::vector<std::optional<WorkerPool::Outcome>> outcomes(end - begin);
-      int waiting = end - begin;
-      while (waiting > 0) {
-        if (should_stop()) {
-          pool_.cancel_queued();  // what has arrived still counts
-          break;
-        }
-        std::optional<WorkerPool::Outcome> o = receive();
-        report(base ? base->energy : best_energy_);
-        if (!o) {
-          if (pool_.running() == 0 && pool_.queued() == 0) break;  // nothing left to wait for
-          continue;
-        }
-        auto it = index_of_ticket.find(o->ticket);
-        if (it == index_of_ticket.end()) continue;  // left over from a stopped batch
-        outcomes[it->second - begin] = std::move(*o);
-        --waiting;
-      }
+      RunHooks hooks;
+      hooks.on_outcome = [&](WorkerPool::Outcome& o) {
+        if (o.ok && o.reply.contains("result")) ++nlp_solves_;
+        outcomes[index_of_ticket.at(o.ticket) - begin] = std::move(o);
+      };
+      hooks.tick = [&] { report(base ? base->energy : best_energy_); };
+      runner_.run(batch_limits(), hooks);
       std::optional<Solution> best;
       int best_index = -1;
       for (int i = begin; i < end; ++i) {
@@ -619,6 +609,7 @@ class Search {
   double deadline_, began_, best_energy_;
   SplitMix64 rng_;
   WorkerPool pool_;
+  TaskRunner runner_;  // every batch runs through it; a stopped batch's stragglers are dropped
   std::map<Order, double> cache_;  // energy of every order solved (NaN: no solution)
   std::map<Order, double> surrogate_cache_;
   int surrogate_evaluations_ = 0;

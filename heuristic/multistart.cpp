@@ -8,6 +8,7 @@
 
 #include "local_search.hpp"  // surrogate_initial_point
 #include "nlp_solve.hpp"
+#include "task_runner.hpp"
 #include "worker_pool.hpp"
 
 namespace multigoal {
@@ -86,37 +87,38 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   std::vector<WorkerPool::Outcome> outcomes;
   {
     WorkerPool pool(std::min(resolve_jobs(options.jobs), std::max(K, 1)), handler);
+    TaskRunner runner(pool);
     std::vector<int> tickets;
-    for (const auto& t : tasks) tickets.push_back(pool.submit(t, budget));
+    for (const auto& t : tasks) tickets.push_back(runner.submit(t, budget));
     outcomes.resize(K);
     int done = 0;
     double best = std::numeric_limits<double>::infinity();
-    while (done < K) {
-      if (interrupt_requested().load()) pool.cancel_queued();
-      std::optional<WorkerPool::Outcome> o = pool.wait_any(0.5);
-      if (!o) {
-        if (pool.running() == 0 && pool.queued() == 0) break;
-        continue;
-      }
-      const int index = static_cast<int>(std::find(tickets.begin(), tickets.end(), o->ticket) - tickets.begin());
+    // No deadline here: a task started past it skips itself, and says so. An interrupt
+    // drops the queue; the running solves see it too and end soon.
+    RunLimits limits;
+    limits.poll_s = 0.5;
+    RunHooks hooks;
+    hooks.on_outcome = [&](WorkerPool::Outcome& o) {
+      const int index = static_cast<int>(std::find(tickets.begin(), tickets.end(), o.ticket) - tickets.begin());
       ++done;
       std::string what;
-      if (!o->ok) {
-        what = "failed: " + o->failure;
-      } else if (o->reply.contains("skipped")) {
+      if (!o.ok) {
+        what = "failed: " + o.failure;
+      } else if (o.reply.contains("skipped")) {
         what = "skipped: time limit";
       } else {
-        const std::string status = o->reply.value("status", "");
-        const double e = o->reply["energy"].is_number() ? o->reply["energy"].get<double>() : NAN;
+        const std::string status = o.reply.value("status", "");
+        const double e = o.reply["energy"].is_number() ? o.reply["energy"].get<double>() : NAN;
         if (has_solution(status_from_string(status)) && e < best) best = e;
         std::snprintf(line, sizeof line, "%s %.6f", status.c_str(), e);
         what = line;
       }
       std::snprintf(line, sizeof line, "NLP %d/%d done: rank %d %s (%.2f s); best so far %.6f", done, K, index + 1,
-                    what.c_str(), o->wall_time_s, best);
+                    what.c_str(), o.wall_time_s, best);
       say(line);
-      outcomes[index] = std::move(*o);
-    }
+      outcomes[index] = std::move(o);
+    };
+    runner.run(limits, hooks);
   }
 
   // Lowest energy among the solved candidates; ties go to the better rank, so the

@@ -7,6 +7,7 @@
 
 #include "candidate_orders.hpp"
 #include "nlp_solve.hpp"
+#include "task_runner.hpp"
 #include "worker_pool.hpp"
 
 namespace multigoal {
@@ -130,8 +131,9 @@ SurrogateStudyResult run_surrogate_study(const Instance& instance, const Surroga
   };
   const double budget = nlp_options.nlp.time_limit_s > 0 ? nlp_options.nlp.time_limit_s + kGrace_s : 0.0;
   WorkerPool pool(std::min(resolve_jobs(options.jobs), n), handler);
+  TaskRunner runner(pool);
   std::vector<int> tickets;
-  for (const StudyRow& row : rows) tickets.push_back(pool.submit({{"order", row.order}}, budget));
+  for (const StudyRow& row : rows) tickets.push_back(runner.submit({{"order", row.order}}, budget));
 
   // The surrogate runs here while the workers solve.
   for (StudyRow& row : rows) row.surrogate = estimate_energy(instance, row.order, options.surrogate);
@@ -139,33 +141,32 @@ SurrogateStudyResult run_surrogate_study(const Instance& instance, const Surroga
 
   std::vector<bool> answered(n, false);
   int done = 0;
-  while (done < n) {
-    if (interrupt_requested().load()) pool.cancel_queued();
-    std::optional<WorkerPool::Outcome> o = pool.wait_any(0.5);
-    if (!o) {
-      if (pool.running() == 0 && pool.queued() == 0) break;
-      continue;
-    }
-    const int index = static_cast<int>(std::find(tickets.begin(), tickets.end(), o->ticket) - tickets.begin());
+  // An interrupt drops the queue; the running solves see it too and end soon.
+  RunLimits limits;
+  limits.poll_s = 0.5;
+  RunHooks hooks;
+  hooks.on_outcome = [&](WorkerPool::Outcome& o) {
+    const int index = static_cast<int>(std::find(tickets.begin(), tickets.end(), o.ticket) - tickets.begin());
     ++done;
     answered[index] = true;
     StudyNlp& nlp = rows[index].nlp;
-    if (o->ok) {
-      nlp.status = status_from_string(o->reply.at("status").get<std::string>());
-      const nlohmann::json& energy = o->reply.at("energy");
+    if (o.ok) {
+      nlp.status = status_from_string(o.reply.at("status").get<std::string>());
+      const nlohmann::json& energy = o.reply.at("energy");
       nlp.energy = energy.is_number() ? energy.get<double>() : std::numeric_limits<double>::quiet_NaN();
       nlp.replied = true;
-      nlp.iterations = o->reply.at("iterations").get<int>();
-      nlp.wall_time_s = o->reply.at("wall_time_s").get<double>();
+      nlp.iterations = o.reply.at("iterations").get<int>();
+      nlp.wall_time_s = o.reply.at("wall_time_s").get<double>();
     } else {
       nlp.status = Status::NumericalFailure;
       nlp.energy = std::numeric_limits<double>::quiet_NaN();
-      nlp.failure = o->failure;
+      nlp.failure = o.failure;
     }
     char line[160];
-    std::snprintf(line, sizeof line, "NLP %d/%d done (%.2f s)", done, n, o->wall_time_s);
+    std::snprintf(line, sizeof line, "NLP %d/%d done (%.2f s)", done, n, o.wall_time_s);
     say(line);
-  }
+  };
+  runner.run(limits, hooks);
 
   // Pairs with both energies, overall and per source.
   std::vector<double> surrogate_all, nlp_all, surrogate_candidate, nlp_candidate, surrogate_random, nlp_random;

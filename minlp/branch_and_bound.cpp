@@ -15,6 +15,7 @@
 #include "nlp_solve.hpp"
 #include "robot_model.hpp"
 #include "transcription.hpp"
+#include "task_runner.hpp"
 #include "worker_pool.hpp"
 
 namespace multigoal {
@@ -339,40 +340,48 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
 
   const int workers = resolve_jobs(options.jobs);
   WorkerPool pool(workers, [&](const nlohmann::json& task) { return run_task(instance, relax, fixed_options, task); });
+  TaskRunner runner(pool);
   // A worker overrunning the deadline by this much is killed (Ipopt checks its limit
   // once per iteration; a hung solve must not hold the run).
   const double budget = deadline > 0 ? options.time_limit_s + kDrainAfterTimeLimit_s + 1.0 : 0.0;
 
   auto submit_order = [&](const std::vector<int>& ids, const std::string& source, std::optional<Node> leaf) {
-    const int ticket = pool.submit({{"kind", "order"}, {"ids", ids}, {"deadline", deadline}}, budget);
+    const int ticket = runner.submit({{"kind", "order"}, {"ids", ids}, {"deadline", deadline}}, budget);
     pending_orders.insert(ids);
     flight[ticket] = InFlight{false, std::move(leaf), ids, source};
   };
 
-  auto dispatch = [&]() {
-    while (static_cast<int>(flight.size()) < workers && !open.empty()) {
-      long relaxations_in_flight = 0;
-      for (const auto& [ticket, f] : flight) relaxations_in_flight += f.node.has_value();
-      if (options.node_limit > 0 && nodes + relaxations_in_flight >= options.node_limit) return;
-      Node node = pick();
-      if (node.bound >= incumbent_energy) {  // pruned on the parent's relaxation value
-        ++pruned;
-        continue;
-      }
-      if (const auto perm = node.state.permutation()) {  // a leaf: its order is complete
-        const std::vector<int> ids = ids_of(*perm);
-        if (solved.count(ids) || pending_orders.count(ids)) {  // already solved as a rounding
-          ++nodes;
-          continue;
-        }
-        submit_order(ids, "leaf", std::move(node));
-        continue;
-      }
-      nlohmann::json task = {{"kind", "relaxation"}, {"cells", node.state.cells()}, {"deadline", deadline}};
-      if (node.start) task["start"] = *node.start;
-      const int ticket = pool.submit(std::move(task), budget);
-      flight[ticket] = InFlight{true, std::move(node), {}, ""};
+  // One open node handed out (the runner keeps `workers` tasks in flight), or pruned, or
+  // counted as solved; false when none may go now (none open, or the node limit).
+  auto dispatch_one = [&]() {
+    if (open.empty()) return false;
+    long relaxations_in_flight = 0;
+    for (const auto& [ticket, f] : flight) relaxations_in_flight += f.node.has_value();
+    if (options.node_limit > 0 && nodes + relaxations_in_flight >= options.node_limit) return false;
+    Node node = pick();
+    if (node.bound >= incumbent_energy) {  // pruned on the parent's relaxation value
+      ++pruned;
+      return true;
     }
+    if (const auto perm = node.state.permutation()) {  // a leaf: its order is complete
+      const std::vector<int> ids = ids_of(*perm);
+      if (solved.count(ids) || pending_orders.count(ids)) {  // already solved as a rounding
+        ++nodes;
+        return true;
+      }
+      submit_order(ids, "leaf", std::move(node));
+      return true;
+    }
+    nlohmann::json task = {{"kind", "relaxation"}, {"cells", node.state.cells()}, {"deadline", deadline}};
+    if (node.start) task["start"] = *node.start;
+    const int ticket = runner.submit(std::move(task), budget);
+    flight[ticket] = InFlight{true, std::move(node), {}, ""};
+    return true;
+  };
+  // A stop noticed while handling an outcome ends the run as the runner's own stops do.
+  auto stop_as = [&](Stop why) {
+    if (stop == Stop::None) stop = why;
+    runner.stop(stop == Stop::Interrupted ? RunEnd::Interrupt : RunEnd::Deadline);
   };
 
   // Children of an expanded node, pushed so that depth-first pops the favourite first.
@@ -424,7 +433,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     const bool skipped = o.ok && o.reply.contains("skipped");
     if (skipped || (!o.ok && stop != Stop::None)) {  // not run: the deadline had passed, or killed on stopping
       if (f.node) open.push_back(std::move(*f.node));
-      if (skipped && stop == Stop::None) stop = Stop::TimeLimit;
+      if (skipped) stop_as(Stop::TimeLimit);
       return;
     }
     if (!f.is_relaxation) {
@@ -434,7 +443,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
         ++nlp_solves;
         if (r.status == Status::Interrupted || (r.status == Status::TimeLimit && out_of_time())) {
           if (f.node) open.push_back(std::move(*f.node));  // cut short: not an answer for this order
-          if (stop == Stop::None) stop = r.status == Status::Interrupted ? Stop::Interrupted : Stop::TimeLimit;
+          stop_as(r.status == Status::Interrupted ? Stop::Interrupted : Stop::TimeLimit);
           return;
         }
       } else {
@@ -454,7 +463,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
       ++nlp_solves;
       if (s.status == Status::Interrupted || (s.status == Status::TimeLimit && out_of_time())) {
         open.push_back(std::move(node));  // not processed: stays open with its bound
-        if (stop == Stop::None) stop = s.status == Status::Interrupted ? Stop::Interrupted : Stop::TimeLimit;
+        stop_as(s.status == Status::Interrupted ? Stop::Interrupted : Stop::TimeLimit);
         return;
       }
     } else {
@@ -494,27 +503,32 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   };
 
   double next_log = elapsed() + options.log_interval_s;
-  if (stop == Stop::None) progress_line("start: ");
-  while (stop == Stop::None) {
-    if (interrupt_requested()) { stop = Stop::Interrupted; break; }
-    if (out_of_time()) { stop = Stop::TimeLimit; break; }
-    dispatch();
-    if (flight.empty()) {
-      if (open.empty()) break;  // exhausted
-      if (options.node_limit > 0 && nodes >= options.node_limit) { stop = Stop::NodeLimit; break; }
-    }
-    if (std::optional<WorkerPool::Outcome> o = pool.wait_any(0.25)) handle(std::move(*o));
-    if (elapsed() >= next_log) {
-      progress_line("");
-      next_log = elapsed() + options.log_interval_s;
-    }
+  if (stop == Stop::None) {
+    progress_line("start: ");
+    // On a stop the running solves may end (they have the deadline themselves) and what
+    // they found is kept; unfinished nodes go back among the open ones for the bound.
+    RunLimits limits;
+    limits.deadline = deadline;
+    limits.grace_s = kDrainAfterTimeLimit_s;
+    limits.interrupt_grace_s = kDrainAfterInterrupt_s;
+    limits.max_in_flight = workers;
+    RunHooks hooks;
+    hooks.refill = dispatch_one;
+    hooks.on_outcome = [&](WorkerPool::Outcome& o) { handle(std::move(o)); };
+    hooks.on_stop = [&](RunEnd why) {
+      if (stop == Stop::None) stop = why == RunEnd::Interrupt ? Stop::Interrupted : Stop::TimeLimit;
+    };
+    hooks.tick = [&] {
+      if (stop == Stop::None && elapsed() >= next_log) {
+        progress_line("");
+        next_log = elapsed() + options.log_interval_s;
+      }
+    };
+    runner.run(limits, hooks);
+    // Nothing in flight and nodes still open: the node limit held them back.
+    if (stop == Stop::None && !open.empty() && options.node_limit > 0 && nodes >= options.node_limit)
+      stop = Stop::NodeLimit;
   }
-  // Let the running solves end (they have the deadline themselves), keep what they found,
-  // and put unfinished nodes back among the open ones for the bound.
-  pool.cancel_queued();
-  const double drain_until = monotonic_seconds() + (stop == Stop::Interrupted ? kDrainAfterInterrupt_s : kDrainAfterTimeLimit_s);
-  while (pool.running() > 0 && monotonic_seconds() < drain_until)
-    if (std::optional<WorkerPool::Outcome> o = pool.wait_any(drain_until - monotonic_seconds())) handle(std::move(*o));
   for (auto& [ticket, f] : flight)
     if (f.node) open.push_back(std::move(*f.node));
   flight.clear();

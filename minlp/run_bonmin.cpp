@@ -42,6 +42,7 @@
 #include "fixed_order_solver.hpp"
 #include "nlp_solve.hpp"
 #include "number_format.hpp"
+#include "task_runner.hpp"
 #include "worker_pool.hpp"
 
 // Bonmin's own "stop everything" flag (libbonmin, BonCbc.cpp): its SIGINT handler sets
@@ -580,27 +581,25 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
     WorkerPool pool(1, [&instance, &options, began, deadline, note_fd](const json&) {
       return run_in_worker(instance, options, began, deadline, note_fd);
     });
-    pool.submit(json::object(), options.time_limit_s > 0 ? options.time_limit_s + kGuard_s : 0.0);
-    while (true) {
-      if (interrupt_requested().load()) {
-        known.interrupted = true;
-        break;  // the pool's destructor kills the worker
+    TaskRunner runner(pool);
+    runner.submit(json::object(), options.time_limit_s > 0 ? options.time_limit_s + kGuard_s : 0.0);
+    // No deadline here: the worker stops Bonmin itself, and the task's budget is the guard.
+    RunLimits limits;
+    limits.interrupt_grace_s = 0.0;  // an interrupt kills the worker at once
+    RunHooks hooks;
+    bool answered = false;
+    hooks.on_outcome = [&](WorkerPool::Outcome& outcome) {
+      answered = true;
+      if (outcome.ok) known.reply = std::move(outcome.reply);
+      else {
+        known.worker_failure = outcome.failure;
+        known.failed_past_deadline = deadline > 0 && monotonic_seconds() >= deadline;
       }
-      std::optional<WorkerPool::Outcome> outcome = pool.wait_any(0.25);
-      take_notes();
-      if (outcome) {
-        if (outcome->ok) known.reply = std::move(outcome->reply);
-        else {
-          known.worker_failure = outcome->failure;
-          known.failed_past_deadline = deadline > 0 && monotonic_seconds() >= deadline;
-        }
-        break;
-      }
-      if (pool.running() == 0 && pool.queued() == 0) {
-        known.worker_failure = "the worker ended without an answer";
-        break;
-      }
-    }
+    };
+    hooks.on_stop = [&](RunEnd) { known.interrupted = true; };
+    hooks.tick = take_notes;
+    runner.run(limits, hooks);
+    if (!answered && !known.interrupted) known.worker_failure = "the worker ended without an answer";
   }
   take_notes();
 
