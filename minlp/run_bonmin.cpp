@@ -22,6 +22,7 @@
 #include <iostream>
 #include <limits>
 #include <optional>
+#include <variant>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -265,6 +266,11 @@ struct OptionSetter {
     if (!list.SetIntegerValue(name, value, false)) refused.push_back(name + " " + std::to_string(value));
     record[name] = value;
   }
+  void ipopt(const IpoptOption& option) {
+    if (const auto* t = std::get_if<std::string>(&option.value)) text(option.name, *t);
+    else if (const auto* n = std::get_if<double>(&option.value)) number(option.name, *n);
+    else integer(option.name, std::get<int>(option.value));
+  }
 };
 
 void set_options(Bonmin::BonminSetup& setup, const BonminOptions& o, json& record, std::vector<std::string>& refused) {
@@ -284,18 +290,8 @@ void set_options(Bonmin::BonminSetup& setup, const BonminOptions& o, json& recor
   // A line every 10 nodes rather than 100: nodes take seconds here.
   set.integer("bonmin.bb_log_interval", 10);
   set.integer("bonmin.nlp_log_level", o.bonmin_log ? 1 : 0);
-  // Ipopt as src/nlp_solve.cpp sets it (the numbers from NlpOptions' defaults).
-  const NlpOptions nlp;
-  set.integer("print_level", 0);
-  set.text("sb", "yes");
-  set.text("linear_solver", "mumps");
-  set.number("tol", nlp.tolerance);
-  set.number("acceptable_tol", nlp.acceptable_tolerance);
-  set.integer("max_iter", nlp.max_iterations);
-  set.text("hessian_approximation", nlp.exact_hessian ? "exact" : "limited-memory");
-  set.text("mu_strategy", "monotone");
-  set.number("mu_init", 1e-3);
-  set.integer("mumps_scaling", 0);
+  // Ipopt as our own solves set it, for NlpOptions' defaults.
+  for (const IpoptOption& option : ipopt_options(NlpOptions{})) set.ipopt(option);
 }
 
 json run_in_worker(const Instance& instance, const BonminOptions& options, double began, double deadline,

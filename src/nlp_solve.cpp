@@ -206,36 +206,47 @@ const StatusName kStatusNames[] = {
 
 }  // namespace
 
+std::vector<IpoptOption> ipopt_options(const NlpOptions& options) {
+  std::vector<IpoptOption> list = {
+      {"print_level", options.print_level},
+      {"sb", std::string("yes")},
+      {"linear_solver", std::string("mumps")},
+      {"tol", options.tolerance},
+      {"acceptable_tol", options.acceptable_tolerance},
+      {"max_iter", options.max_iterations},
+      {"hessian_approximation", std::string(options.exact_hessian ? "exact" : "limited-memory")},
+      // Monotone barrier from a small mu: the initial guesses here are nearly feasible and
+      // smooth; on the paper instances and random orders this took ~15% fewer iterations
+      // than the adaptive strategy (README, "Solver settings"). A warm start begins
+      // closer still.
+      {"mu_strategy", std::string("monotone")},
+      {"mu_init", options.warm_start ? 1e-6 : 1e-3},
+      // MUMPS's own row/column scaling cost 13% of the instructions of a LAT-18 solve and
+      // changed no iteration count on the paper instances and random orders.
+      {"mumps_scaling", 0},
+  };
+  if (options.warm_start) {
+    list.push_back({"warm_start_init_point", std::string("yes")});
+    for (const char* name : {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
+                             "warm_start_slack_bound_frac", "warm_start_mult_bound_push"})
+      list.push_back({name, 1e-9});
+  }
+  return list;
+}
+
 NlpSummary solve_nlp(const NlpProblem& problem, const NlpOptions& options, const NlpPoint* start) {
   options.validate();
   const auto began = Clock::now();
   NlpSummary summary;
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  NlpOptions asked = options;
+  asked.warm_start = options.warm_start && start != nullptr;
   auto& o = *app->Options();
-  o.SetIntegerValue("print_level", options.print_level);
-  o.SetStringValue("sb", "yes");
-  o.SetStringValue("linear_solver", "mumps");
-  o.SetNumericValue("tol", options.tolerance);
-  o.SetNumericValue("acceptable_tol", options.acceptable_tolerance);
-  o.SetIntegerValue("max_iter", options.max_iterations);
-  o.SetStringValue("hessian_approximation", options.exact_hessian ? "exact" : "limited-memory");
-  // Monotone barrier from a small mu: the initial guesses here are nearly feasible and
-  // smooth; on the paper instances and random orders this took ~15% fewer iterations
-  // than the adaptive strategy (README, "Solver settings").
-  o.SetStringValue("mu_strategy", "monotone");
-  o.SetNumericValue("mu_init", 1e-3);
-  // MUMPS's own row/column scaling cost 13% of the instructions of a LAT-18 solve and
-  // changed no iteration count on the paper instances and random orders.
-  o.SetIntegerValue("mumps_scaling", 0);
-  if (options.warm_start && start != nullptr) {
-    o.SetStringValue("warm_start_init_point", "yes");
-    o.SetNumericValue("warm_start_bound_push", 1e-9);
-    o.SetNumericValue("warm_start_bound_frac", 1e-9);
-    o.SetNumericValue("warm_start_slack_bound_push", 1e-9);
-    o.SetNumericValue("warm_start_slack_bound_frac", 1e-9);
-    o.SetNumericValue("warm_start_mult_bound_push", 1e-9);
-    o.SetNumericValue("mu_init", 1e-6);
+  for (const IpoptOption& option : ipopt_options(asked)) {
+    if (const auto* text = std::get_if<std::string>(&option.value)) o.SetStringValue(option.name, *text);
+    else if (const auto* number = std::get_if<double>(&option.value)) o.SetNumericValue(option.name, *number);
+    else o.SetIntegerValue(option.name, std::get<int>(option.value));
   }
 
   // An ipopt.opt file in the working directory would silently change results.

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -45,6 +46,16 @@ struct NlpSummary {
   double wall_time_s = 0.0;
   NlpPoint solution;              // the last iterate (valid also when not converged)
 };
+
+// One Ipopt option: a string, a number or an integer value.
+struct IpoptOption {
+  std::string name;
+  std::variant<std::string, double, int> value;
+};
+// The Ipopt options of our solves for `options` (with the warm-start ones when
+// options.warm_start): the one list solve_nlp and Bonmin's Ipopt both set. The time limit
+// is not among them (solve_nlp checks it every iteration itself).
+std::vector<IpoptOption> ipopt_options(const NlpOptions& options);
 
 // Set by SIGINT/SIGTERM handlers; a running solve returns Status::Interrupted soon after.
 std::atomic<bool>& interrupt_requested();
