@@ -22,6 +22,7 @@
 #include <iostream>
 #include <limits>
 #include <optional>
+#include <variant>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -42,6 +43,7 @@
 #include "fixed_order_solver.hpp"
 #include "nlp_solve.hpp"
 #include "number_format.hpp"
+#include "task_runner.hpp"
 #include "worker_pool.hpp"
 
 // Bonmin's own "stop everything" flag (libbonmin, BonCbc.cpp): its SIGINT handler sets
@@ -264,6 +266,11 @@ struct OptionSetter {
     if (!list.SetIntegerValue(name, value, false)) refused.push_back(name + " " + std::to_string(value));
     record[name] = value;
   }
+  void ipopt(const IpoptOption& option) {
+    if (const auto* t = std::get_if<std::string>(&option.value)) text(option.name, *t);
+    else if (const auto* n = std::get_if<double>(&option.value)) number(option.name, *n);
+    else integer(option.name, std::get<int>(option.value));
+  }
 };
 
 void set_options(Bonmin::BonminSetup& setup, const BonminOptions& o, json& record, std::vector<std::string>& refused) {
@@ -283,18 +290,8 @@ void set_options(Bonmin::BonminSetup& setup, const BonminOptions& o, json& recor
   // A line every 10 nodes rather than 100: nodes take seconds here.
   set.integer("bonmin.bb_log_interval", 10);
   set.integer("bonmin.nlp_log_level", o.bonmin_log ? 1 : 0);
-  // Ipopt as src/nlp_solve.cpp sets it (the numbers from NlpOptions' defaults).
-  const NlpOptions nlp;
-  set.integer("print_level", 0);
-  set.text("sb", "yes");
-  set.text("linear_solver", "mumps");
-  set.number("tol", nlp.tolerance);
-  set.number("acceptable_tol", nlp.acceptable_tolerance);
-  set.integer("max_iter", nlp.max_iterations);
-  set.text("hessian_approximation", nlp.exact_hessian ? "exact" : "limited-memory");
-  set.text("mu_strategy", "monotone");
-  set.number("mu_init", 1e-3);
-  set.integer("mumps_scaling", 0);
+  // Ipopt as our own solves set it, for NlpOptions' defaults.
+  for (const IpoptOption& option : ipopt_options(NlpOptions{})) set.ipopt(option);
 }
 
 json run_in_worker(const Instance& instance, const BonminOptions& options, double began, double deadline,
@@ -586,27 +583,25 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
     WorkerPool pool(1, [&instance, &options, began, deadline, note_fd](const json&) {
       return run_in_worker(instance, options, began, deadline, note_fd);
     });
-    pool.submit(json::object(), options.time_limit_s > 0 ? options.time_limit_s + kGuard_s : 0.0);
-    while (true) {
-      if (interrupt_requested().load()) {
-        known.interrupted = true;
-        break;  // the pool's destructor kills the worker
+    TaskRunner runner(pool);
+    runner.submit(json::object(), options.time_limit_s > 0 ? options.time_limit_s + kGuard_s : 0.0);
+    // No deadline here: the worker stops Bonmin itself, and the task's budget is the guard.
+    RunLimits limits;
+    limits.interrupt_grace_s = 0.0;  // an interrupt kills the worker at once
+    RunHooks hooks;
+    bool answered = false;
+    hooks.on_outcome = [&](WorkerPool::Outcome& outcome) {
+      answered = true;
+      if (outcome.ok) known.reply = std::move(outcome.reply);
+      else {
+        known.worker_failure = outcome.failure;
+        known.failed_past_deadline = deadline > 0 && monotonic_seconds() >= deadline;
       }
-      std::optional<WorkerPool::Outcome> outcome = pool.wait_any(0.25);
-      take_notes();
-      if (outcome) {
-        if (outcome->ok) known.reply = std::move(outcome->reply);
-        else {
-          known.worker_failure = outcome->failure;
-          known.failed_past_deadline = deadline > 0 && monotonic_seconds() >= deadline;
-        }
-        break;
-      }
-      if (pool.running() == 0 && pool.queued() == 0) {
-        known.worker_failure = "the worker ended without an answer";
-        break;
-      }
-    }
+    };
+    hooks.on_stop = [&](RunEnd) { known.interrupted = true; };
+    hooks.tick = take_notes;
+    runner.run(limits, hooks);
+    if (!answered && !known.interrupted) known.worker_failure = "the worker ended without an answer";
   }
   take_notes();
 
