@@ -114,6 +114,7 @@ using BaselineProgress = std::function<void(const std::string&)>;
 // interrupt stops them before every order was solved, the status is time_limit or
 // interrupted (no energy, no trajectory: the answer is not the method's answer), "order"
 // is the best order found so far and "best_found" holds its energy.
-Result run_baseline(const Instance& instance, const BaselineOptions& options, const BaselineProgress& progress = {});
+Result run_baseline(const Instance& instance, const BaselineOptions& options, const BaselineProgress& progress = {},
+                    const StopToken& stop = StopToken::signals());
 
 }  // namespace multigoal

@@ -62,7 +62,7 @@ struct Batch {
 
 Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>& orders,
                   const BaselineOptions& options, double deadline, const BaselineProgress& progress,
-                  const std::string& label) {
+                  const std::string& label, const StopToken& stop) {
   const double began = monotonic_seconds();
   const int total = static_cast<int>(orders.size());
   const int workers = std::max(1, std::min(resolve_jobs(options.jobs), total));
@@ -71,10 +71,10 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
   };
 
   const FixedOrderOptions solve_options = options.solve;
-  auto handler = [&instance, solve_options](const json& task) -> json {
+  auto handler = [&instance, solve_options, stop](const json& task) -> json {
     FixedOrderOptions o = solve_options;
     if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit reached before this order started"}};
-    const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), o);
+    const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), o, stop);
     json reply = {{"status", to_string(r.status)},
                   {"energy", has_solution(r.status) ? json(r.energy) : json(nullptr)},
                   {"iterations", r.solver.value("iterations", 0)},
@@ -126,6 +126,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
     // At the deadline the queue is dropped and the running solves end by themselves (they
     // have the deadline); an interrupt kills them at once.
     RunLimits limits;
+    limits.stop = &stop;
     limits.deadline = deadline;
     limits.interrupt_grace_s = 0.0;
     limits.max_in_flight = 2 * workers;
@@ -230,7 +231,7 @@ double median(std::vector<double> v) {
 // otherwise (time limit, interrupt) status time_limit or interrupted with the best order
 // found so far, and its energy under "best_found".
 Result batch_result(const Instance& instance, const std::vector<std::vector<int>>& orders, Batch& b,
-                    const BaselineOptions& options, const BaselineProgress& progress) {
+                    const BaselineOptions& options, const BaselineProgress& progress, const StopToken& stop) {
   const int total = static_cast<int>(orders.size());
   const bool complete = b.evaluated == total;
   Result r;
@@ -238,7 +239,7 @@ Result batch_result(const Instance& instance, const std::vector<std::vector<int>
     // Not expected (see solve_batch); re-solving in this process is safe now that the
     // pool is gone.
     if (progress) progress("re-solving the best order to obtain its trajectory");
-    const Result again = solve_fixed_order(instance, orders[b.best], options.solve);
+    const Result again = solve_fixed_order(instance, orders[b.best], options.solve, stop);
     b.solves_run += again.nlp_solves;
     if (has_solution(again.status)) b.best_result = result_to_json(again);
   }
@@ -249,7 +250,7 @@ Result batch_result(const Instance& instance, const std::vector<std::vector<int>
     r = unsolved_result(instance, orders[shown], b.best >= 0 ? Status::NumericalFailure : b.records[0].status);
   } else {
     r = unsolved_result(instance, b.best >= 0 ? orders[b.best] : orders[0],
-                        b.interrupted || interrupt_requested().load() ? Status::Interrupted : Status::TimeLimit);
+                        b.interrupted || stop.stop_requested() ? Status::Interrupted : Status::TimeLimit);
     r.extra["best_found"] = b.best >= 0 ? json{{"order", orders[b.best]},
                                                {"energy", b.records[b.best].energy},
                                                {"status", to_string(b.records[b.best].status)}}
@@ -258,7 +259,7 @@ Result batch_result(const Instance& instance, const std::vector<std::vector<int>
   r.instance = instance;
   r.nlp_solves = b.solves_run;
   r.search = complete ? SearchOutcome::Complete
-             : b.interrupted || interrupt_requested().load() ? SearchOutcome::Interrupted
+             : b.interrupted || stop.stop_requested() ? SearchOutcome::Interrupted
                                                               : SearchOutcome::TimeLimit;
 
   std::vector<int> solved;
@@ -277,7 +278,7 @@ Result batch_result(const Instance& instance, const std::vector<std::vector<int>
   r.extra["failed"] = b.failed;
   r.extra["not_evaluated"] = total - b.evaluated;
   r.extra["best_orders"] = std::move(best_orders);
-  if (b.interrupted || interrupt_requested().load()) r.extra["interrupted"] = true;
+  if (b.interrupted || stop.stop_requested()) r.extra["interrupted"] = true;
 
   if (options.method == "random") {
     // The floor: what the fixed-order optimiser gives on orders chosen with no regard to
@@ -364,7 +365,8 @@ json BaselineOptions::to_json() const {
   return j;
 }
 
-Result run_baseline(const Instance& instance, const BaselineOptions& options, const BaselineProgress& progress) {
+Result run_baseline(const Instance& instance, const BaselineOptions& options, const BaselineProgress& progress,
+                    const StopToken& stop) {
   const double began = monotonic_seconds();
   options.validate(instance);
   const double deadline = options.time_limit_s > 0 ? began + options.time_limit_s : 0.0;
@@ -386,8 +388,8 @@ Result run_baseline(const Instance& instance, const BaselineOptions& options, co
     }
     say(method + ": " + std::to_string(orders.size()) + " orders to solve on " +
         std::to_string(std::min<int>(resolve_jobs(options.jobs), static_cast<int>(orders.size()))) + " worker processes");
-    Batch batch = solve_batch(instance, orders, options, deadline, progress, method);
-    r = batch_result(instance, orders, batch, options, progress);
+    Batch batch = solve_batch(instance, orders, options, deadline, progress, method, stop);
+    r = batch_result(instance, orders, batch, options, progress, stop);
   } else {
     std::vector<int> order;
     if (method == "shortest-path") {
@@ -417,9 +419,9 @@ Result run_baseline(const Instance& instance, const BaselineOptions& options, co
       if (left <= 0) out_of_time = true;
       else o.nlp.time_limit_s = o.nlp.time_limit_s > 0 ? std::min(o.nlp.time_limit_s, left) : left;
     }
-    if (interrupt_requested().load()) r = unsolved_result(instance, order, Status::Interrupted);
+    if (stop.stop_requested()) r = unsolved_result(instance, order, Status::Interrupted);
     else if (out_of_time) r = unsolved_result(instance, order, Status::TimeLimit);
-    else r = solve_fixed_order(instance, order, o);
+    else r = solve_fixed_order(instance, order, o, stop);
   }
 
   info["path_length"] = path_length(instance, r.order);

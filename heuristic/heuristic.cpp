@@ -43,16 +43,17 @@ nlohmann::json HeuristicOptions::to_json() const {
   return j;
 }
 
-Result run_heuristic(const Instance& instance, const HeuristicOptions& options, const HeuristicProgress& progress) {
+Result run_heuristic(const Instance& instance, const HeuristicOptions& options, const HeuristicProgress& progress,
+                     const StopToken& stop) {
   options.validate(instance);
   const double began = monotonic_seconds();
   MultistartOptions multistart = options.multistart;
   const double whole_limit = multistart.time_limit_s;
   if (options.improve && whole_limit > 0) multistart.time_limit_s = whole_limit * (1.0 - options.improve_share);
-  Result r = run_multistart(instance, multistart, progress.multistart);
+  Result r = run_multistart(instance, multistart, progress.multistart, stop);
   if (!options.improve) return r;
   return improve_multistart(instance, r, composed_local_search(options), progress.improve,
-                            whole_limit > 0 ? began + whole_limit : 0.0);
+                            whole_limit > 0 ? began + whole_limit : 0.0, stop);
 }
 
 }  // namespace multigoal

@@ -32,6 +32,7 @@ struct HeuristicProgress {
 
 // The multi-start's result (method "multistart") when options.improve is off, else the
 // improved one (method "multistart+ls", improve_multistart).
-Result run_heuristic(const Instance& instance, const HeuristicOptions& options, const HeuristicProgress& progress = {});
+Result run_heuristic(const Instance& instance, const HeuristicOptions& options, const HeuristicProgress& progress = {},
+                     const StopToken& stop = StopToken::signals());
 
 }  // namespace multigoal

@@ -156,14 +156,14 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const Order& st
 }
 
 // The worker: one fixed-order solve, cold or warm-started from the task's base point.
-WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOptions& options) {
+WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOptions& options, const StopToken& stop) {
   FixedOrderOptions solve = options.solve;
   solve.samples = kWorkerSamples;
   const bool duals = options.dual_warm_start;
   // The layout depends only on the number of visits and S, the same for every task.
   auto layout = std::make_shared<std::unique_ptr<FixedOrderTranscription>>();
   SurrogateOptions surrogate = options.surrogate_options();
-  return [&instance, &options, solve, duals, layout, surrogate](const json& task) -> json {
+  return [&instance, &options, solve, duals, layout, surrogate, stop](const json& task) -> json {
     if (task.contains("surrogate")) {
       json energies = json::array();
       int evaluations = 0;
@@ -205,7 +205,7 @@ WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOpti
     }
     NlpPoint solution;
     std::vector<double> final_x;
-    const Result r = solve_fixed_order(instance, order, o, have_start ? &start : nullptr, &solution, &final_x);
+    const Result r = solve_fixed_order(instance, order, o, have_start ? &start : nullptr, &solution, &final_x, stop);
     json reply = {{"result", result_to_json(r)}};
     if (has_solution(r.status)) {
       reply["point"] = point_to_json(solution);
@@ -218,15 +218,16 @@ WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOpti
 class Search {
  public:
   Search(const Instance& instance, const LocalSearchOptions& options, const ProgressSink& progress, double deadline,
-         double began, double incumbent)
+         double began, double incumbent, const StopToken& stop)
       : instance_(instance),
         options_(options),
         progress_(progress),
+        stop_(stop),
         deadline_(deadline),
         began_(began),
         best_energy_(incumbent),
         rng_(options.seed),
-        pool_(resolve_jobs(options.jobs), make_handler(instance, options)),
+        pool_(resolve_jobs(options.jobs), make_handler(instance, options, stop)),
         runner_(pool_),
         last_report_(began) {}
 
@@ -268,7 +269,7 @@ class Search {
         ++in_a_row;
       }
     }
-    outcome_ = interrupt_requested().load() ? SearchOutcome::Interrupted
+    outcome_ = stop_.stop_requested()         ? SearchOutcome::Interrupted
                : out_of_time()                ? SearchOutcome::TimeLimit
                                               : SearchOutcome::Complete;
     if (outcome_ != SearchOutcome::Complete) stop_reason_ = to_string(outcome_);
@@ -298,7 +299,7 @@ class Search {
   bool out_of_time() const { return deadline_ > 0 && monotonic_seconds() >= deadline_; }
   // With the surrogate guess every NLP solve starts from one surrogate estimate.
   int surrogate_guesses() const { return options_.guess == InitialGuess::Surrogate ? nlp_solves_ : 0; }
-  bool should_stop() const { return out_of_time() || interrupt_requested().load(); }
+  bool should_stop() const { return out_of_time() || stop_.stop_requested(); }
 
   // surrogate_searches surrogate-only searches from best's order, in the workers (a fixed
   // number, with seeds from the run's stream, so the outcome does not depend on --jobs);
@@ -453,7 +454,7 @@ class Search {
     // Estimates take milliseconds: they are always waited for.
     RunLimits limits = batch_limits();
     limits.deadline = 0.0;
-    limits.stop_on_interrupt = false;
+    limits.stop = nullptr;
     RunHooks hooks;
     hooks.on_outcome = [&](WorkerPool::Outcome& o) {
       if (!o.ok) return;  // a dead worker: its share ranks last, uncached
@@ -476,6 +477,7 @@ class Search {
   RunLimits batch_limits() const {
     RunLimits limits;
     limits.deadline = deadline_;
+    limits.stop = &stop_;
     limits.grace_s = 0.0;
     limits.interrupt_grace_s = 0.0;
     limits.poll_s = 0.5;
@@ -610,6 +612,7 @@ class Search {
   const Instance& instance_;
   const LocalSearchOptions& options_;
   const ProgressSink& progress_;
+  StopToken stop_;
   double deadline_, began_, best_energy_;
   SplitMix64 rng_;
   WorkerPool pool_;
@@ -664,7 +667,7 @@ std::vector<double> surrogate_initial_point(const Instance& instance, const std:
 }
 
 Result improve_multistart(const Instance& instance, const Result& multistart, const LocalSearchOptions& options,
-                          const ProgressSink& progress, double deadline) {
+                          const ProgressSink& progress, double deadline, const StopToken& stop) {
   const double began = monotonic_seconds();
   options.validate(instance);
   if (options.time_limit_s > 0) deadline = deadline > 0 ? std::min(deadline, began + options.time_limit_s)
@@ -676,13 +679,13 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
   json statistics, improvements = json::array();
   SearchOutcome outcome = SearchOutcome::Interrupted;
   int solves = 0, surrogate_evaluations = 0;
-  if (!interrupt_requested().load()) {
+  if (!stop.stop_requested()) {
     const std::vector<Order> starts = start_orders(multistart, options.starts);
     char line[128];
     std::snprintf(line, sizeof line, "local search from %zu start(s), %d worker(s)", starts.size(),
                   resolve_jobs(options.jobs));
     if (progress) progress(line);
-    Search search(instance, options, progress, deadline, began, incumbent);
+    Search search(instance, options, progress, deadline, began, incumbent, stop);
     best = search.run(starts);
     statistics = search.statistics();
     outcome = search.outcome();
@@ -726,7 +729,7 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
   result.extra["improvements"] = improvements;
   result.extra["local_search"] = statistics;
   result.extra["surrogate_evaluations"] = surrogate_evaluations;
-  if (interrupt_requested().load()) result.extra["interrupted"] = true;
+  if (stop.stop_requested()) result.extra["interrupted"] = true;
   return result;
 }
 

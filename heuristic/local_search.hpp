@@ -53,6 +53,7 @@ std::vector<double> surrogate_initial_point(const Instance& instance, const std:
 // "surrogate_evaluations". `deadline` (monotonic_seconds, 0 = none) bounds the stage
 // besides options.time_limit_s. nlp_solves and wall_time_s cover both stages.
 Result improve_multistart(const Instance& instance, const Result& multistart, const LocalSearchOptions& options,
-                          const ProgressSink& progress = {}, double deadline = 0.0);
+                          const ProgressSink& progress = {}, double deadline = 0.0,
+                          const StopToken& stop = StopToken::signals());
 
 }  // namespace multigoal

@@ -46,7 +46,8 @@ nlohmann::json MultistartOptions::to_json() const {
   return j;
 }
 
-Result run_multistart(const Instance& instance, const MultistartOptions& options, const ProgressSink& progress) {
+Result run_multistart(const Instance& instance, const MultistartOptions& options, const ProgressSink& progress,
+                      const StopToken& stop) {
   const double began = monotonic_seconds();
   options.validate(instance);
   const double deadline = options.time_limit_s > 0 ? began + options.time_limit_s : 0.0;
@@ -66,16 +67,16 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   // monotonic clock is shared by the processes) so a solve started late gets less time.
   const FixedOrderOptions solve_options = options.solve;
   const bool surrogate_guess = options.surrogate_guess;
-  auto handler = [&instance, solve_options, surrogate_guess](const nlohmann::json& task) -> nlohmann::json {
+  auto handler = [&instance, solve_options, surrogate_guess, stop](const nlohmann::json& task) -> nlohmann::json {
     FixedOrderOptions o = solve_options;
     if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit reached before this candidate started"}};
     const std::vector<int> order = task.at("order").get<std::vector<int>>();
-    if (!surrogate_guess) return result_to_json(solve_fixed_order(instance, order, o));
+    if (!surrogate_guess) return result_to_json(solve_fixed_order(instance, order, o, stop));
     SurrogateOptions surrogate;
     surrogate.min_phase_duration = o.min_phase_duration;
     NlpPoint start;
     start.x = surrogate_initial_point(instance, order, o, surrogate);
-    return result_to_json(solve_fixed_order(instance, order, o, &start, nullptr));
+    return result_to_json(solve_fixed_order(instance, order, o, &start, nullptr, nullptr, stop));
   };
 
   std::vector<nlohmann::json> tasks;
@@ -96,6 +97,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
     // No deadline here: a task started past it skips itself, and says so. An interrupt
     // drops the queue; the running solves see it too and end soon.
     RunLimits limits;
+    limits.stop = &stop;
     limits.poll_s = 0.5;
     RunHooks hooks;
     hooks.on_outcome = [&](WorkerPool::Outcome& o) {
@@ -135,7 +137,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
                         {"energy", nullptr},     {"solve_time_s", nullptr}};
     if (o.ticket < 0) {
       ++cut_short;
-      c["status"] = to_string(interrupt_requested().load() ? Status::Interrupted : Status::NotRun);
+      c["status"] = to_string(stop.stop_requested() ? Status::Interrupted : Status::NotRun);
     } else if (!o.ok) {
       c["status"] = to_string(Status::NumericalFailure);
       c["failure"] = o.failure;
@@ -172,12 +174,12 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   Result result = best;
   result.instance = instance;
   result.method = "multistart";
-  result.search = interrupt_requested().load() ? SearchOutcome::Interrupted
+  result.search = stop.stop_requested() ? SearchOutcome::Interrupted
                   : cut_short > 0             ? SearchOutcome::TimeLimit
                                               : SearchOutcome::Complete;
   if (best_rank < 0) {
     if (outcomes.empty() || outcomes[0].ticket < 0 || !outcomes[0].ok || outcomes[0].reply.contains("skipped"))
-      result.status = interrupt_requested().load() ? Status::Interrupted
+      result.status = stop.stop_requested() ? Status::Interrupted
                       : deadline > 0 && monotonic_seconds() >= deadline ? Status::TimeLimit
                                                                       : Status::NumericalFailure;
     result.energy = std::numeric_limits<double>::quiet_NaN();
@@ -195,7 +197,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
                                        {"distinct_orders", summary.distinct_orders},
                                        {"evaluated", K}};
   result.extra["candidates"] = std::move(evaluated);
-  if (interrupt_requested().load()) result.extra["interrupted"] = true;
+  if (stop.stop_requested()) result.extra["interrupted"] = true;
   return result;
 }
 

@@ -39,6 +39,8 @@ using ProgressSink = std::function<void(const std::string&)>;
 // "candidate_summary" and "candidates" (every evaluated order: rank, turning angle,
 // status, energy, solve time). Status: the best candidate's, or when none solved, the
 // first-ranked candidate's failure.
-Result run_multistart(const Instance& instance, const MultistartOptions& options, const ProgressSink& progress = {});
+// A stop requested on `stop` hands out no more candidates (search_outcome interrupted).
+Result run_multistart(const Instance& instance, const MultistartOptions& options, const ProgressSink& progress = {},
+                      const StopToken& stop = StopToken::signals());
 
 }  // namespace multigoal

@@ -85,15 +85,33 @@ nlohmann::json study_nlp_to_json(const StudyNlp& nlp) {
 
 }  // namespace
 
-// Messages name the options by the command line's flags, as `multigoal surrogate` showed
-// them before the study moved here.
+const OptionTable<SurrogateStudyOptions>& surrogate_study_option_table() {
+  using namespace option_range;
+  using O = SurrogateStudyOptions;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .number("orders", "--study", &O::orders, closed(2, 100000),
+                  "Rank study: N orders (half the multi-start's best candidates, half random), each by the "
+                  "surrogate and by the NLP",
+                  "no study")
+          .number("seed", "--seed", &O::seed, any(), "Seed of the study's orders")
+          .number("jobs", "--jobs", &O::jobs, closed(1, 256), "Worker processes for the study's NLPs",
+                  "number of cores")
+          .nested(&O::surrogate, surrogate_option_table(), "surrogate",
+                  FlagFilter::only({"min_phase_duration", "quadrature_points", "max_evaluations"}))
+          .nested(&O::nlp, fixed_order_option_table(), "nlp", FlagFilter::only({"segments", "time_limit_s"}));
+  return table;
+}
+
 void SurrogateStudyOptions::validate(const Instance& instance) const {
-  if (orders < 2 || orders > 100000) throw InputError("--study must be in [2, 100000], got " + std::to_string(orders));
+  const auto& table = surrogate_study_option_table();
+  table.validate(*this);
+  if (orders == 0) throw InputError(table.spec("orders").display_name() + ": a study needs at least 2 orders, got 0");
   const double permutations = factorial(instance.waypoints.size());
   if (orders > permutations)
-    throw InputError("--study: " + std::to_string(orders) + " orders asked, but the instance has only " +
+    throw InputError(table.spec("orders").display_name() + ": " + std::to_string(orders) +
+                     " orders asked, but the instance has only " +
                      std::to_string(static_cast<long long>(permutations)) + " orders");
-  if (jobs < 0 || jobs > 256) throw InputError("--jobs must be in [0, 256] (0 = cores), got " + std::to_string(jobs));
   surrogate.validate(instance);
   nlp.validate(instance);
 }
@@ -107,7 +125,7 @@ int SurrogateStudyResult::candidate_orders() const {
 }
 
 SurrogateStudyResult run_surrogate_study(const Instance& instance, const SurrogateStudyOptions& options,
-                                         const ProgressSink& progress) {
+                                         const ProgressSink& progress, const StopToken& stop) {
   options.validate(instance);
   auto say = [&](const std::string& line) {
     if (progress) progress(line);
@@ -122,8 +140,8 @@ SurrogateStudyResult run_surrogate_study(const Instance& instance, const Surroga
 
   // The pool is forked before any solver runs in this process.
   const FixedOrderOptions nlp_options = result.options.nlp;
-  auto handler = [&instance, nlp_options](const nlohmann::json& task) -> nlohmann::json {
-    const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), nlp_options);
+  auto handler = [&instance, nlp_options, stop](const nlohmann::json& task) -> nlohmann::json {
+    const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), nlp_options, stop);
     return {{"status", to_string(r.status)},
             {"energy", has_solution(r.status) ? nlohmann::json(r.energy) : nlohmann::json(nullptr)},
             {"iterations", r.solver.value("iterations", 0)},
@@ -143,6 +161,7 @@ SurrogateStudyResult run_surrogate_study(const Instance& instance, const Surroga
   int done = 0;
   // An interrupt drops the queue; the running solves see it too and end soon.
   RunLimits limits;
+  limits.stop = &stop;
   limits.poll_s = 0.5;
   RunHooks hooks;
   hooks.on_outcome = [&](WorkerPool::Outcome& o) {
@@ -174,7 +193,7 @@ SurrogateStudyResult run_surrogate_study(const Instance& instance, const Surroga
   for (int i = 0; i < n; ++i) {
     StudyRow& row = rows[i];
     if (!answered[i]) {
-      row.nlp.status = interrupt_requested().load() ? Status::Interrupted : Status::NotRun;
+      row.nlp.status = stop.stop_requested() ? Status::Interrupted : Status::NotRun;
       row.nlp.energy = std::numeric_limits<double>::quiet_NaN();
     }
     surrogate_times.push_back(row.surrogate.wall_time_s);

@@ -17,6 +17,7 @@
 #include "fixed_order_solver.hpp"
 #include "instance.hpp"
 #include "multistart.hpp"  // ProgressSink
+#include "option_table.hpp"
 #include "status.hpp"
 
 namespace multigoal {
@@ -33,6 +34,10 @@ struct SurrogateStudyOptions {
   // Throws InputError naming the option by its flag (the order count against N! included).
   void validate(const Instance& instance) const;
 };
+// orders is 0 only where no study is run (`multigoal surrogate --order`); a study refuses
+// it. The command line shows the surrogate's --min-phase, --quadrature-points and
+// --max-evaluations and the NLPs' --segments and --time-limit.
+const OptionTable<SurrogateStudyOptions>& surrogate_study_option_table();
 
 // One order's NLP as the study saw it.
 struct StudyNlp {
@@ -76,10 +81,11 @@ struct SurrogateStudyResult {
 };
 
 // Throws InputError on bad options. The NLPs' worker pool is forked before any solver
-// runs in this process; an interrupt (interrupt_requested) drops the NLPs not yet
-// started, which are reported as Interrupted.
+// runs in this process; a stop requested on `stop` drops the NLPs not yet started,
+// which are reported as Interrupted.
 SurrogateStudyResult run_surrogate_study(const Instance& instance, const SurrogateStudyOptions& options,
-                                         const ProgressSink& progress = {});
+                                         const ProgressSink& progress = {},
+                                         const StopToken& stop = StopToken::signals());
 
 // The study's JSON file (method "surrogate-study"): options, agreement, medians and
 // every row with its surrogate estimate and NLP outcome.

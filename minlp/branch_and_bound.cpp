@@ -193,12 +193,12 @@ std::vector<int> proximity_rounding(const AssignmentRelaxation& relax, const Ass
 
 // What a worker process does with one task: a node relaxation or an order.
 nlohmann::json run_task(const Instance& instance, AssignmentRelaxation& relax, const FixedOrderOptions& fixed,
-                        const nlohmann::json& task) {
+                        const nlohmann::json& task, const StopToken& stop) {
   const double deadline = task.value("deadline", 0.0);
   if (task.at("kind") == "order") {
     FixedOrderOptions o = fixed;
     if (deadline > 0 && !limit_to_deadline(o, deadline)) return {{"skipped", true}};
-    return {{"result", result_to_json(solve_fixed_order(instance, task.at("ids").get<std::vector<int>>(), o))}};
+    return {{"result", result_to_json(solve_fixed_order(instance, task.at("ids").get<std::vector<int>>(), o, stop))}};
   }
   const int n = relax.num_waypoints();
   const AssignmentState state = AssignmentState::from_cells(n, task.at("cells").get<std::vector<signed char>>());
@@ -217,7 +217,7 @@ nlohmann::json run_task(const Instance& instance, AssignmentRelaxation& relax, c
     nlp.time_limit_s = deadline - monotonic_seconds();
     if (nlp.time_limit_s <= 0) return {{"skipped", true}};
   }
-  const NlpSummary s = solve_nlp(relax, nlp, &start);
+  const NlpSummary s = solve_nlp(relax, nlp, &start, stop);
   nlohmann::json reply = {{"status", to_string(s.status)}, {"objective", s.objective}, {"iterations", s.iterations}};
   if (has_solution(s.status)) reply["x"] = s.solution.x;
   return reply;
@@ -226,7 +226,7 @@ nlohmann::json run_task(const Instance& instance, AssignmentRelaxation& relax, c
 }  // namespace
 
 Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOptions& options,
-                            const std::function<void(const std::string&)>& log) {
+                            const std::function<void(const std::string&)>& log, const StopToken& stop_token) {
   options.validate(instance);
   FixedOrderOptions fixed_options;
   fixed_options.segments = options.setup.segments;
@@ -280,13 +280,13 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     mo.solve.mesh = options.mesh;
     if (deadline > 0) mo.time_limit_s = mo.time_limit_s > 0 ? std::min(mo.time_limit_s, options.time_limit_s) : options.time_limit_s;
     say("running the multi-start heuristic for a first incumbent");
-    Result h = run_multistart(instance, mo, [&](const std::string& line) { say("multistart: " + line); });
+    Result h = run_multistart(instance, mo, [&](const std::string& line) { say("multistart: " + line); }, stop_token);
     nlp_solves += h.nlp_solves;
     for (const auto& c : h.extra.value("candidates", nlohmann::json::array()))
       if (c["energy"].is_number()) solved[c["order"].get<std::vector<int>>()] = c["energy"].get<double>();
     const std::vector<int> ids = h.order;
     offer(std::move(h), ids, "multistart");
-    if (interrupt_requested()) stop = Stop::Interrupted;
+    if (stop_token.stop_requested()) stop = Stop::Interrupted;
   }
 
   // --- the search
@@ -339,7 +339,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   };
 
   const int workers = resolve_jobs(options.jobs);
-  WorkerPool pool(workers, [&](const nlohmann::json& task) { return run_task(instance, relax, fixed_options, task); });
+  WorkerPool pool(workers, [&](const nlohmann::json& task) { return run_task(instance, relax, fixed_options, task, stop_token); });
   TaskRunner runner(pool);
   // A worker overrunning the deadline by this much is killed (Ipopt checks its limit
   // once per iteration; a hung solve must not hold the run).
@@ -508,6 +508,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     // On a stop the running solves may end (they have the deadline themselves) and what
     // they found is kept; unfinished nodes go back among the open ones for the bound.
     RunLimits limits;
+    limits.stop = &stop_token;
     limits.deadline = deadline;
     limits.grace_s = kDrainAfterTimeLimit_s;
     limits.interrupt_grace_s = kDrainAfterInterrupt_s;

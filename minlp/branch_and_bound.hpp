@@ -74,6 +74,7 @@ const char* to_string(BranchAndBoundOptions::IncumbentSource s);
 // the search ended (NotRun, TimeLimit, Interrupted) and order is empty. `log` gets a
 // line on every new incumbent, a progress line every log_interval_s and a final line.
 Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOptions& options,
-                            const std::function<void(const std::string&)>& log = {});
+                            const std::function<void(const std::string&)>& log = {},
+                            const StopToken& stop_token = StopToken::signals());
 
 }  // namespace multigoal

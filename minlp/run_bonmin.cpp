@@ -130,13 +130,14 @@ struct StopCheck {
   double deadline = 0.0;  // monotonic_seconds; 0 = none
   double began = 0.0;
   int note_fd = -1;
+  StopToken token;  // the worker's copy: the signal token sees the SIGINT it receives
   std::string stopped_by;
 
   bool check() {
     if (!stopped_by.empty()) return true;
     // The deadline first: the alarm below raises SIGINT at the deadline.
     if (deadline > 0 && monotonic_seconds() >= deadline) stopped_by = "time limit";
-    else if (interrupt_requested().load()) stopped_by = "interrupt";
+    else if (token.stop_requested()) stopped_by = "interrupt";
     if (stopped_by.empty()) return false;
     BonminAbortAll = true;
     send_note(note_fd, {{"stopping", {{"reason", stopped_by}, {"time_s", monotonic_seconds() - began}}}});
@@ -212,7 +213,7 @@ extern "C" void raise_interrupt(int) { ::kill(::getpid(), SIGINT); }
 // handler takes it: stop the main search at its next node, and the MILPs of outer
 // approximation too, in which nothing is evaluated, so StopCheck never runs there.
 // (Before the search it lands in the handler the worker inherited, which raises
-// interrupt_requested; StopCheck then still says "time limit".)
+// stop token; StopCheck then still says "time limit".)
 void arm_deadline_alarm(double deadline) {
   if (deadline <= 0) return;
   struct sigaction action {};
@@ -295,7 +296,7 @@ void set_options(Bonmin::BonminSetup& setup, const BonminOptions& o, json& recor
 }
 
 json run_in_worker(const Instance& instance, const BonminOptions& options, double began, double deadline,
-                   int note_fd) {
+                   int note_fd, const StopToken& stop) {
   redirect_output(options.bonmin_log);
   const double t0 = monotonic_seconds();
   const AssignmentRelaxation relax(instance, options.setup);
@@ -310,6 +311,7 @@ json run_in_worker(const Instance& instance, const BonminOptions& options, doubl
   state.stop.deadline = deadline;
   state.stop.began = began;
   state.stop.note_fd = note_fd;
+  state.stop.token = stop;
   state.last_progress = t0;
   Ipopt::SmartPtr<BonminMinlp> minlp = new BonminMinlp(relax, start, [&state] { return state.stop.check(); });
   arm_deadline_alarm(deadline);
@@ -545,7 +547,7 @@ nlohmann::json BonminOptions::to_json() const {
 }
 
 Result run_bonmin(const Instance& instance, const BonminOptions& options,
-                  const std::function<void(const std::string&)>& log) {
+                  const std::function<void(const std::string&)>& log, const StopToken& stop) {
   options.validate(instance);
   auto say = [&](const std::string& line) {
     if (log) log(line);
@@ -580,13 +582,14 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
 
   {
     const int note_fd = notes.write_end;
-    WorkerPool pool(1, [&instance, &options, began, deadline, note_fd](const json&) {
-      return run_in_worker(instance, options, began, deadline, note_fd);
+    WorkerPool pool(1, [&instance, &options, began, deadline, note_fd, stop](const json&) {
+      return run_in_worker(instance, options, began, deadline, note_fd, stop);
     });
     TaskRunner runner(pool);
     runner.submit(json::object(), options.time_limit_s > 0 ? options.time_limit_s + kGuard_s : 0.0);
     // No deadline here: the worker stops Bonmin itself, and the task's budget is the guard.
     RunLimits limits;
+    limits.stop = &stop;
     limits.interrupt_grace_s = 0.0;  // an interrupt kills the worker at once
     RunHooks hooks;
     bool answered = false;
@@ -627,7 +630,7 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
   Result r;
   bool resolved = false;
   if (best_order && !known.interrupted) {
-    r = solve_fixed_order(instance, *best_order, resolve);
+    r = solve_fixed_order(instance, *best_order, resolve, stop);
     resolved = true;
   } else {
     r.instance = instance;

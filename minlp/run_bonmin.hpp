@@ -87,6 +87,7 @@ const char* to_string(BonminOptions::Heuristics heuristics);
 // `log` receives a line per new incumbent and a final line. Throws InputError on bad
 // options, before starting anything.
 Result run_bonmin(const Instance& instance, const BonminOptions& options,
-                  const std::function<void(const std::string&)>& log = {});
+                  const std::function<void(const std::string&)>& log = {},
+                  const StopToken& stop = StopToken::signals());
 
 }  // namespace multigoal

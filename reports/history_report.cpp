@@ -162,15 +162,23 @@ void measure_run_noise(const RowMap& rows, const HistoryThresholds& t, HistoryDa
 
 }  // namespace
 
-void HistoryThresholds::validate() const {
-  auto check = [](double v, const char* name) {
-    if (!(v >= 0.0 && v <= 1e6)) throw InputError(std::string(name) + " must be in [0, 1e6], got " + std::to_string(v));
-  };
-  check(energy_relative, "--energy-threshold");
-  check(time_relative, "--time-threshold");
-  check(time_floor_s, "--time-floor");
-  check(spread_factor, "--spread-factor");
+const OptionTable<HistoryThresholds>& history_threshold_option_table() {
+  using namespace option_range;
+  using O = HistoryThresholds;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .number("energy_relative", "--energy-threshold", &O::energy_relative, closed(0, 1e6),
+                  "With --db: relative energy increase flagged as a regression")
+          .number("time_relative", "--time-threshold", &O::time_relative, closed(0, 1e6),
+                  "With --db: relative time increase flagged as a regression (with --time-floor)")
+          .number("time_floor_s", "--time-floor", &O::time_floor_s, closed(0, 1e6),
+                  "With --db: least time increase flagged as a regression [s]")
+          .number("spread_factor", "--spread-factor", &O::spread_factor, closed(0, 1e6),
+                  "With --db: a task's time threshold is at least this many times its measured relative spread");
+  return table;
 }
+
+void HistoryThresholds::validate() const { history_threshold_option_table().validate(*this); }
 
 HistoryData build_history(const BenchHistory& history, const std::string& suite, const HistoryThresholds& thresholds,
                           int max_runs) {

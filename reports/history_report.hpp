@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "bench_history.hpp"
+#include "option_table.hpp"
 #include "report.hpp"
 
 namespace multigoal {
@@ -45,6 +46,7 @@ struct HistoryThresholds {
   double spread_factor = 3.0;      // or, when larger, this many times the task's noise
   void validate() const;           // throws InputError naming the option
 };
+const OptionTable<HistoryThresholds>& history_threshold_option_table();
 
 struct HistoryCell {
   bool present = false;     // the run has a row for this task

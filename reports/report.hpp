@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "option_table.hpp"
 #include "result.hpp"
 #include "results_table.hpp"
 #include "verify.hpp"
@@ -34,7 +35,12 @@ struct ReportOptions {
   std::string title = "multigoal report";
   double gnuplot_timeout_s = 60.0;  // per figure; a gnuplot that takes longer is killed
   std::vector<ReportSection> sections;  // extra sections (see ReportSection)
+
+  void validate() const;            // throws InputError naming the option
 };
+// The report's options (the sections are content, not options; verify's tolerances have
+// no flags here).
+const OptionTable<ReportOptions>& report_option_table();
 
 // What was written, for the caller to print.
 struct ReportSummary {

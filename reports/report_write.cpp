@@ -412,8 +412,28 @@ std::string report_csv(const ReportData& d) {
   return o.str();
 }
 
+const OptionTable<ReportOptions>& report_option_table() {
+  using namespace option_range;
+  using O = ReportOptions;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .text("gnuplot", "--gnuplot", &O::gnuplot,
+                "The gnuplot program to draw figures with (PATH lookup, or a path; empty: no figures)")
+          .text("title", "", &O::title, "The report's title")
+          .number("gnuplot_timeout_s", "", &O::gnuplot_timeout_s, above(0),
+                  "Seconds per figure before gnuplot is stopped")
+          .nested(&O::verify, verify_option_table(), "verify", FlagFilter::none());
+  return table;
+}
+
+void ReportOptions::validate() const {
+  report_option_table().validate(*this);
+  verify.validate();
+}
+
 ReportSummary write_report(const std::vector<std::string>& inputs, const std::string& out_dir,
                            const ReportOptions& options) {
+  options.validate();
   if (out_dir.empty()) throw InputError("report: --out: no output folder given");
   const std::vector<std::string> files = expand_report_inputs(inputs);
   {
@@ -522,6 +542,7 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
 }
 
 ReportSummary write_sections_report(const std::string& out_dir, const ReportOptions& options) {
+  options.validate();
   if (out_dir.empty()) throw InputError("report: --out: no output folder given");
   std::error_code ec;
   fs::create_directories(out_dir, ec);

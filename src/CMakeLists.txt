@@ -7,6 +7,7 @@ add_library(multigoal_core
   number_format.cpp
   option_table.cpp
   search_outcome.cpp
+  run_control.cpp
   clamped_spline.cpp
   gauss_lobatto.cpp
   torque_effort.cpp

@@ -62,10 +62,6 @@ void check_min_phase_duration(const Instance& instance, double min_phase_duratio
                      format_number(instance.t_final / phases) + ", got " + format_number(min_phase_duration));
 }
 
-double monotonic_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 bool limit_to_deadline(FixedOrderOptions& options, double deadline) {
   if (deadline <= 0) return true;
   const double left = deadline - monotonic_seconds();
@@ -89,8 +85,9 @@ TranscriptionSetup fixed_order_setup(const Instance& instance, const std::vector
   return setup;
 }
 
-Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options) {
-  return solve_fixed_order(instance, order, options, nullptr, nullptr);
+Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
+                         const StopToken& stop) {
+  return solve_fixed_order(instance, order, options, nullptr, nullptr, nullptr, stop);
 }
 
 std::string describe_mesh(const nlohmann::json& mesh) {
@@ -128,7 +125,8 @@ std::string mesh_summary(const std::vector<int>& segments) {
 }  // namespace
 
 Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
-                         const NlpPoint* start, NlpPoint* solution, std::vector<double>* final_x) {
+                         const NlpPoint* start, NlpPoint* solution, std::vector<double>* final_x,
+                         const StopToken& stop) {
   const auto began = std::chrono::steady_clock::now();
   check_visit_order(instance, order);
   options.validate(instance);
@@ -140,7 +138,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   // One wall-clock budget for all passes.
   const double deadline = options.nlp.time_limit_s > 0 ? monotonic_seconds() + options.nlp.time_limit_s : 0.0;
 
-  NlpSummary summary = solve_nlp(*problem, options.nlp, start);
+  NlpSummary summary = solve_nlp(*problem, options.nlp, start, stop);
   if (solution != nullptr) *solution = summary.solution;
   int solves = 1, iterations = summary.iterations, cold_restarts = 0;
   double solve_time = summary.wall_time_s;
@@ -187,7 +185,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
       mesh_outcome = "time_limit";
       break;
     }
-    if (interrupt_requested()) {
+    if (stop.stop_requested()) {
       mesh_outcome = "interrupted";
       break;
     }
@@ -196,7 +194,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
     NlpPoint guess;
     guess.x = transfer_solution(*problem, x, *refined);
     pass_options.nlp.warm_start = false;  // the primal point only: the duals do not carry over
-    NlpSummary next_summary = solve_nlp(*refined, pass_options.nlp, &guess);
+    NlpSummary next_summary = solve_nlp(*refined, pass_options.nlp, &guess, stop);
     ++solves;
     iterations += next_summary.iterations;
     solve_time += next_summary.wall_time_s;
@@ -205,7 +203,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
       // gaps between collocation points (a joint spinning where the cost does not look), and
       // a fine mesh started from it stays in that basin. A cold start on the refined mesh
       // does not (README, "Mesh refinement"); the better of the two goes on.
-      NlpSummary cold = solve_nlp(*refined, pass_options.nlp, nullptr);
+      NlpSummary cold = solve_nlp(*refined, pass_options.nlp, nullptr, stop);
       ++solves;
       iterations += cold.iterations;
       solve_time += cold.wall_time_s;

@@ -10,6 +10,7 @@
 #include "instance.hpp"
 #include "nlp_solve.hpp"
 #include "option_table.hpp"
+#include "run_control.hpp"
 #include "result.hpp"
 #include "transcription.hpp"
 
@@ -51,16 +52,16 @@ const OptionTable<FixedOrderOptions>& fixed_order_option_table();
 // Throws InputError unless every phase of `instance` fits min_phase_duration.
 void check_min_phase_duration(const Instance& instance, double min_phase_duration);
 
-// Seconds on the monotonic clock, which every process of the machine shares: a deadline
-// computed in a parent means the same instant in its worker processes.
-double monotonic_seconds();
 // Shortens options.nlp.time_limit_s to what is left until `deadline` (monotonic_seconds;
 // 0 = none). Returns false, leaving the options alone, when the deadline has passed.
 bool limit_to_deadline(FixedOrderOptions& options, double deadline);
 
 // Solves the order (waypoint ids) and fills a Result with method "fixed-order". Throws
 // InputError on a bad order or options; a solver failure is a status, not an exception.
-Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options);
+// A stop requested on `stop` ends it with status interrupted (the last pass's point kept
+// when it had one).
+Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
+                         const StopToken& stop = StopToken::signals());
 
 // The same solve from `start` instead of the spline guess (its duals too when
 // options.nlp.warm_start is set; start = nullptr: the spline guess). When `solution` is
@@ -69,7 +70,8 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
 // did not converge. The result's energy and trajectory are those of the last pass, whose
 // primal point `final_x` receives when given (on the mesh of solver.mesh.segments).
 Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
-                         const NlpPoint* start, NlpPoint* solution, std::vector<double>* final_x = nullptr);
+                         const NlpPoint* start, NlpPoint* solution, std::vector<double>* final_x = nullptr,
+                         const StopToken& stop = StopToken::signals());
 
 // One line for people about a result's solver.mesh record, e.g. "tolerance 1e-05 met after
 // 2 passes, segments 3-6 per phase (worst phase at 0.41 of tolerance)".

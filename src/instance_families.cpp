@@ -5,6 +5,10 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
+#include <type_traits>
+
+#include "number_format.hpp"
 
 namespace multigoal {
 
@@ -215,16 +219,44 @@ Vec2 json_point(const json& v, const std::string& key) {
   return {json_number(v[0], key + "[0]"), json_number(v[1], key + "[1]")};
 }
 
-std::vector<std::string> family_keys(Family f) {
-  std::vector<std::string> keys{"family", "seed", "name", "start", "goal", "min_spacing", "noise", "t_final"};
-  auto add = [&keys](std::initializer_list<const char*> more) { keys.insert(keys.end(), more.begin(), more.end()); };
-  switch (f) {
-    case Family::Lattice: add({"centre", "rows", "cols", "spacing", "rotation_deg"}); break;
-    case Family::Lines: add({"centre", "lines", "points_per_line", "spacing", "spread"}); break;
-    case Family::Random: add({"points", "r_min", "r_max", "angle_min_deg", "angle_max_deg"}); break;
-    case Family::Ring: add({"centre", "points", "radius", "rotation_deg"}); break;
+// The options kept as points, by key.
+struct PointOption {
+  const char* key;
+  Vec2 FamilySpec::*member;
+};
+constexpr PointOption kPointOptions[] = {
+    {"start", &FamilySpec::start}, {"goal", &FamilySpec::goal}, {"centre", &FamilySpec::centre}};
+
+// The member of a point option; nullptr for the other keys.
+Vec2 FamilySpec::*point_member(const std::string& key) {
+  for (const auto& p : kPointOptions)
+    if (key == p.key) return p.member;
+  return nullptr;
+}
+
+std::string point_option_text(const Vec2& p) { return format_number(p[0], 15) + "," + format_number(p[1], 15); }
+
+// "x,y" -> point; throws InputError naming the option.
+Vec2 parse_point_option(const std::string& text, const std::string& option) {
+  const auto comma = text.find(',');
+  Vec2 p{};
+  try {
+    if (comma == std::string::npos) throw std::invalid_argument("no comma");
+    std::size_t used_x = 0, used_y = 0;
+    const std::string xs = text.substr(0, comma), ys = text.substr(comma + 1);
+    p = {std::stod(xs, &used_x), std::stod(ys, &used_y)};
+    if (used_x != xs.size() || used_y != ys.size()) throw std::invalid_argument("trailing text");
+  } catch (const std::exception&) {
+    throw InputError(option + ": expected two numbers x,y (e.g. 0.2,0.8), got '" + text + "'");
   }
-  return keys;
+  if (!std::isfinite(p[0]) || !std::isfinite(p[1])) throw InputError(option + ": must be finite, got '" + text + "'");
+  return p;
+}
+
+const OptionTable<FamilySpec>::Entry& option_entry(const std::string& key) {
+  for (const auto& e : family_spec_option_table().entries())
+    if (e.spec.key == key) return e;
+  throw std::out_of_range("no family option '" + key + "'");
 }
 
 }  // namespace
@@ -245,6 +277,70 @@ Family family_from_string(const std::string& name) {
   throw InputError("unknown instance family '" + name + "' (expected lattice, lines, random or ring)");
 }
 
+const OptionTable<FamilySpec>& family_spec_option_table() {
+  using namespace option_range;
+  using O = FamilySpec;
+  auto point = [](OptionTable<O>& t, const PointOption& p, const char* flag, const std::string& help) {
+    Vec2 O::*member = p.member;
+    const std::string option = std::string(p.key) + " (" + flag + ")";
+    t.custom(
+        p.key, flag, [member](const O& s) { return point_option_text(s.*member); },
+        [member, option](O& s, const std::string& text) { s.*member = parse_point_option(text, option); }, help);
+  };
+  static const OptionTable<O> table = [&point] {
+    OptionTable<O> t;
+    t.choice("family", "", &O::family,
+             {{to_string(Family::Lattice), Family::Lattice},
+              {to_string(Family::Lines), Family::Lines},
+              {to_string(Family::Random), Family::Random},
+              {to_string(Family::Ring), Family::Ring}},
+             "Instance family")
+        .number("seed", "--seed", &O::seed, any(), "Seed of the random draws (placement, noise)")
+        .text("name", "--name", &O::name, "Instance name (default: family, size and seed, e.g. lattice-3x4-seed1)");
+    point(t, kPointOptions[0], "--start", "Start x,y [m] (default: the paper's)");
+    point(t, kPointOptions[1], "--goal", "Goal x,y [m] (default: the paper's)");
+    point(t, kPointOptions[2], "--centre", "Centre of the layout x,y [m]");
+    t.number("min_spacing", "--min-spacing", &O::min_spacing, closed(1e-6, 1),
+             "Least distance between any two points, start and goal included [m]")
+        .number("noise", "--noise", &O::noise, closed(0, 0.5),
+                "Standard deviation of a Gaussian jitter on each coordinate [m]")
+        .number("t_final", "--t-final", &O::t_final, above(0), "Final time [s]",
+                "max(N/3 s, 1.4 s/m x nearest-neighbour path length), rounded up to 0.5 s")
+        .number("rows", "--rows", &O::rows, at_least(1), "Rows")
+        .number("cols", "--cols", &O::cols, at_least(1), "Columns")
+        .number("lines", "--lines", &O::lines, at_least(1), "Number of lines")
+        .number("points_per_line", "--points-per-line", &O::points_per_line, at_least(2), "Points per line")
+        .number("points", "--points", &O::points, at_least(1), "Number of points")
+        .number("spacing", "--spacing", &O::spacing, above(0),
+                "Distance between neighbours (lattice), or between neighbours on a line (lines) [m], at least "
+                "--min-spacing")
+        .number("spread", "--spread", &O::spread, closed(0, 2),
+                "Each line passes within this distance of the centre [m]")
+        .number("r_min", "--r-min", &O::r_min, any(), "Inner radius [m], within the usable reach")
+        .number("r_max", "--r-max", &O::r_max, any(), "Outer radius [m], within the usable reach")
+        .number("angle_min_deg", "--angle-min-deg", &O::angle_min_deg, any(), "Sector start, polar angle [deg]")
+        .number("angle_max_deg", "--angle-max-deg", &O::angle_max_deg, any(),
+                "Sector end, polar angle [deg], at most 360 past its start")
+        .number("radius", "--radius", &O::radius, above(0), "Radius [m]")
+        .number("rotation_deg", "--rotation-deg", &O::rotation_deg, any(),
+                "Rotation about the centre (lattice), or polar angle of the first point about it (ring) [deg]");
+    return t;
+  }();
+  return table;
+}
+
+std::vector<std::string> family_option_keys(Family f) {
+  std::vector<std::string> keys{"family", "seed", "name", "start", "goal", "min_spacing", "noise", "t_final"};
+  auto add = [&keys](std::initializer_list<const char*> more) { keys.insert(keys.end(), more.begin(), more.end()); };
+  switch (f) {
+    case Family::Lattice: add({"centre", "rows", "cols", "spacing", "rotation_deg"}); break;
+    case Family::Lines: add({"centre", "lines", "points_per_line", "spacing", "spread"}); break;
+    case Family::Random: add({"points", "r_min", "r_max", "angle_min_deg", "angle_max_deg"}); break;
+    case Family::Ring: add({"centre", "points", "radius", "rotation_deg"}); break;
+  }
+  return keys;
+}
+
 long long FamilySpec::waypoint_count() const {
   switch (family) {
     case Family::Lattice: return static_cast<long long>(rows) * cols;
@@ -262,42 +358,35 @@ void FamilySpec::validate() const {
   };
   auto finite = [](const Vec2& p) { return std::isfinite(p[0]) && std::isfinite(p[1]); };
   require(finite(start) && finite(goal) && finite(centre), "start, goal and centre must be finite");
-  require(std::isfinite(min_spacing) && min_spacing >= 1e-6 && min_spacing <= 1.0,
-          "min_spacing must be in [1e-6, 1] m, got " + num(min_spacing));
-  require(std::isfinite(noise) && noise >= 0.0 && noise <= 0.5, "noise must be in [0, 0.5] m, got " + num(noise));
-  require(std::isfinite(t_final) && t_final >= 0.0, "t_final must be >= 0 s (0: the rule), got " + num(t_final));
+  // The ranges of the family's options.
+  const std::vector<std::string> keys = family_option_keys(family);
+  FamilySpec& self = const_cast<FamilySpec&>(*this);  // only read
+  for (const auto& e : family_spec_option_table().entries()) {
+    if (std::find(keys.begin(), keys.end(), e.spec.key) == keys.end()) continue;
+    try {
+      option_table_detail::check(e.spec, e.field(self));
+    } catch (const InputError& error) {
+      throw InputError(f + error.what());
+    }
+  }
   switch (family) {
     case Family::Lattice:
-      require(rows >= 1 && cols >= 1, "rows and cols must be >= 1, got " + std::to_string(rows) + " x " +
-                                          std::to_string(cols));
-      require(std::isfinite(spacing) && spacing >= min_spacing,
-              "spacing must be >= min_spacing " + num(min_spacing) + " m, got " + num(spacing));
-      require(std::isfinite(rotation_deg), "rotation_deg must be finite");
-      break;
     case Family::Lines:
-      require(lines >= 1, "lines must be >= 1, got " + std::to_string(lines));
-      require(points_per_line >= 2, "points_per_line must be >= 2, got " + std::to_string(points_per_line));
-      require(std::isfinite(spacing) && spacing >= min_spacing,
-              "spacing must be >= min_spacing " + num(min_spacing) + " m, got " + num(spacing));
-      require(std::isfinite(spread) && spread >= 0.0 && spread <= 2.0, "spread must be in [0, 2] m, got " + num(spread));
+      require(spacing >= min_spacing, "spacing (--spacing) must be >= min_spacing " + num(min_spacing) + " m, got " +
+                                          num(spacing));
       break;
     case Family::Random: {
       const RobotModel model{RobotParams{}};
       const double lo = model.min_reach() + kReachMargin, hi = model.max_reach() - kReachMargin;
-      require(points >= 1, "points must be >= 1, got " + std::to_string(points));
-      require(std::isfinite(r_min) && std::isfinite(r_max) && r_min >= lo && r_max <= hi && r_min < r_max,
+      require(r_min >= lo && r_max <= hi && r_min < r_max,
               "need " + num(lo) + " <= r_min < r_max <= " + num(hi) + " m (the usable reach), got r_min " +
                   num(r_min) + ", r_max " + num(r_max));
-      require(std::isfinite(angle_min_deg) && std::isfinite(angle_max_deg) && angle_min_deg < angle_max_deg &&
-                  angle_max_deg - angle_min_deg <= 360.0,
+      require(angle_min_deg < angle_max_deg && angle_max_deg - angle_min_deg <= 360.0,
               "need angle_min_deg < angle_max_deg <= angle_min_deg + 360, got " + num(angle_min_deg) + ", " +
                   num(angle_max_deg));
       break;
     }
     case Family::Ring:
-      require(points >= 1, "points must be >= 1, got " + std::to_string(points));
-      require(std::isfinite(radius) && radius > 0.0, "radius must be > 0 m, got " + num(radius));
-      require(std::isfinite(rotation_deg), "rotation_deg must be finite");
       require(points == 1 || 2.0 * radius * std::sin(kPi / points) >= min_spacing,
               "neighbours on the ring are " + num(2.0 * radius * std::sin(kPi / points)) +
                   " m apart, less than min_spacing " + num(min_spacing) + " m (raise radius or lower points)");
@@ -364,32 +453,12 @@ json generated_instance_json(const Instance& instance, const FamilySpec& spec) {
 }
 
 json family_spec_to_json(const FamilySpec& s) {
-  json j;
-  j["family"] = to_string(s.family);
-  j["seed"] = s.seed;
-  if (!s.name.empty()) j["name"] = s.name;
-  j["start"] = {s.start[0], s.start[1]};
-  j["goal"] = {s.goal[0], s.goal[1]};
-  j["min_spacing"] = s.min_spacing;
-  j["noise"] = s.noise;
-  j["t_final"] = s.t_final;
-  switch (s.family) {
-    case Family::Lattice:
-      j.update({{"centre", {s.centre[0], s.centre[1]}}, {"rows", s.rows}, {"cols", s.cols}, {"spacing", s.spacing},
-                {"rotation_deg", s.rotation_deg}});
-      break;
-    case Family::Lines:
-      j.update({{"centre", {s.centre[0], s.centre[1]}}, {"lines", s.lines}, {"points_per_line", s.points_per_line},
-                {"spacing", s.spacing}, {"spread", s.spread}});
-      break;
-    case Family::Random:
-      j.update({{"points", s.points}, {"r_min", s.r_min}, {"r_max", s.r_max}, {"angle_min_deg", s.angle_min_deg},
-                {"angle_max_deg", s.angle_max_deg}});
-      break;
-    case Family::Ring:
-      j.update({{"centre", {s.centre[0], s.centre[1]}}, {"points", s.points}, {"radius", s.radius},
-                {"rotation_deg", s.rotation_deg}});
-      break;
+  const json all = family_spec_option_table().to_json(s);
+  json j = json::object();
+  for (const std::string& key : family_option_keys(s.family)) {
+    if (key == "name" && s.name.empty()) continue;  // the default name is the instance's
+    if (const auto point = point_member(key)) j[key] = {(s.*point)[0], (s.*point)[1]};
+    else j[key] = all.at(key);
   }
   return j;
 }
@@ -400,7 +469,7 @@ FamilySpec family_spec_from_json(const json& j) {
   if (family == j.end() || !family->is_string()) throw InputError("generator: \"family\" (a string) is required");
   FamilySpec s;
   s.family = family_from_string(family->get<std::string>());
-  const std::vector<std::string> allowed = family_keys(s.family);
+  const std::vector<std::string> allowed = family_option_keys(s.family);
   for (const auto& [key, value] : j.items()) {
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       std::string list;
@@ -414,25 +483,18 @@ FamilySpec family_spec_from_json(const json& j) {
     } else if (key == "name") {
       if (!value.is_string() || value.get<std::string>().empty()) bad_key(key, "expected a non-empty string");
       s.name = value.get<std::string>();
-    } else if (key == "start") s.start = json_point(value, key);
-    else if (key == "goal") s.goal = json_point(value, key);
-    else if (key == "centre") s.centre = json_point(value, key);
-    else if (key == "min_spacing") s.min_spacing = json_number(value, key);
-    else if (key == "noise") s.noise = json_number(value, key);
-    else if (key == "t_final") s.t_final = json_number(value, key);
-    else if (key == "rows") s.rows = json_int(value, key);
-    else if (key == "cols") s.cols = json_int(value, key);
-    else if (key == "spacing") s.spacing = json_number(value, key);
-    else if (key == "rotation_deg") s.rotation_deg = json_number(value, key);
-    else if (key == "lines") s.lines = json_int(value, key);
-    else if (key == "points_per_line") s.points_per_line = json_int(value, key);
-    else if (key == "spread") s.spread = json_number(value, key);
-    else if (key == "points") s.points = json_int(value, key);
-    else if (key == "r_min") s.r_min = json_number(value, key);
-    else if (key == "r_max") s.r_max = json_number(value, key);
-    else if (key == "angle_min_deg") s.angle_min_deg = json_number(value, key);
-    else if (key == "angle_max_deg") s.angle_max_deg = json_number(value, key);
-    else if (key == "radius") s.radius = json_number(value, key);
+    } else if (const auto point = point_member(key)) {
+      s.*point = json_point(value, key);
+    } else {
+      std::visit(
+          [&](auto field) {
+            using T = std::decay_t<decltype(field)>;
+            if constexpr (std::is_same_v<T, int*>) *field = json_int(value, key);
+            else if constexpr (std::is_same_v<T, double*>) *field = json_number(value, key);
+            else throw std::logic_error("family option '" + key + "' has no JSON reader");
+          },
+          option_entry(key).field(s));
+    }
   }
   s.validate();
   return s;

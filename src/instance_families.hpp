@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "instance.hpp"
+#include "option_table.hpp"
 
 namespace multigoal {
 
@@ -60,10 +61,17 @@ struct FamilySpec {
   double angle_min_deg = 15.0, angle_max_deg = 135.0;  // random
   double radius = 0.3;               // ring [m]
 
-  // Throws InputError naming the option when a value is out of range.
+  // Throws InputError naming the option when a value is out of range, or the values do
+  // not go together. Only the options of the spec's family are checked.
   void validate() const;
   long long waypoint_count() const;
 };
+// Every family's options, keyed as in the JSON (family_spec_to_json), with the flags of
+// `generate FAMILY`; family has no flag (the subcommand names it). The points (start,
+// goal, centre) are "x,y" on the command line and [x, y] in JSON.
+const OptionTable<FamilySpec>& family_spec_option_table();
+// The keys a family takes, "family" and "seed" first.
+std::vector<std::string> family_option_keys(Family family);
 
 // The spec as JSON: "family", "seed" and only the keys that family uses (so a suite or
 // a generated file says what was asked and nothing else).

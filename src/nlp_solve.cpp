@@ -14,11 +14,6 @@
 
 namespace multigoal {
 
-std::atomic<bool>& interrupt_requested() {
-  static std::atomic<bool> flag{false};
-  return flag;
-}
-
 const OptionTable<NlpOptions>& nlp_option_table() {
   using namespace option_range;
   static const OptionTable<NlpOptions> table = OptionTable<NlpOptions>()
@@ -53,8 +48,8 @@ using Ipopt::Number;
 // Adapts an NlpProblem to Ipopt's TNLP and keeps the last iterate.
 class IpoptAdapter : public Ipopt::TNLP {
  public:
-  IpoptAdapter(const NlpProblem& problem, const NlpOptions& options, const NlpPoint* start)
-      : problem_(problem), options_(options), start_(start), began_(Clock::now()) {}
+  IpoptAdapter(const NlpProblem& problem, const NlpOptions& options, const NlpPoint* start, const StopToken& stop)
+      : problem_(problem), options_(options), start_(start), stop_(stop), began_(Clock::now()) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_hess, IndexStyleEnum& style) override {
     n = problem_.num_variables();
@@ -132,7 +127,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number, Number,
                              Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
-    if (interrupt_requested().load()) {
+    if (stop_.stop_requested()) {
       stopped_by_ = Status::Interrupted;
       return false;
     }
@@ -170,6 +165,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   const NlpProblem& problem_;
   const NlpOptions& options_;
   const NlpPoint* start_;
+  StopToken stop_;
   Clock::time_point began_;
   Status stopped_by_ = Status::NotRun;
   bool have_final_ = false;
@@ -234,7 +230,8 @@ std::vector<IpoptOption> ipopt_options(const NlpOptions& options) {
   return list;
 }
 
-NlpSummary solve_nlp(const NlpProblem& problem, const NlpOptions& options, const NlpPoint* start) {
+NlpSummary solve_nlp(const NlpProblem& problem, const NlpOptions& options, const NlpPoint* start,
+                     const StopToken& stop) {
   options.validate();
   const auto began = Clock::now();
   NlpSummary summary;
@@ -255,7 +252,7 @@ NlpSummary solve_nlp(const NlpProblem& problem, const NlpOptions& options, const
     summary.ipopt_status = "Initialize_Failed";
     return summary;
   }
-  Ipopt::SmartPtr<IpoptAdapter> adapter = new IpoptAdapter(problem, options, start);
+  Ipopt::SmartPtr<IpoptAdapter> adapter = new IpoptAdapter(problem, options, start, stop);
   Ipopt::ApplicationReturnStatus ret;
   try {
     ret = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(adapter)));

@@ -11,6 +11,7 @@
 
 #include "nlp_problem.hpp"
 #include "option_table.hpp"
+#include "run_control.hpp"
 #include "status.hpp"
 
 namespace multigoal {
@@ -57,13 +58,11 @@ struct IpoptOption {
 // is not among them (solve_nlp checks it every iteration itself).
 std::vector<IpoptOption> ipopt_options(const NlpOptions& options);
 
-// Set by SIGINT/SIGTERM handlers; a running solve returns Status::Interrupted soon after.
-std::atomic<bool>& interrupt_requested();
-
 // Solves `problem`. `start` overrides problem.initial_point() (and, with
 // options.warm_start, supplies the dual values). Never throws on solver failure: the
-// status says what happened.
-NlpSummary solve_nlp(const NlpProblem& problem, const NlpOptions& options,
-                     const NlpPoint* start = nullptr);
+// status says what happened; a stop requested on `stop` ends the solve within an
+// iteration with Status::Interrupted.
+NlpSummary solve_nlp(const NlpProblem& problem, const NlpOptions& options, const NlpPoint* start = nullptr,
+                     const StopToken& stop = StopToken::signals());
 
 }  // namespace multigoal

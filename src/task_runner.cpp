@@ -4,8 +4,6 @@
 #include <optional>
 #include <string>
 
-#include "fixed_order_solver.hpp"  // monotonic_seconds
-#include "nlp_solve.hpp"           // interrupt_requested
 
 namespace multigoal {
 
@@ -24,7 +22,7 @@ RunReport TaskRunner::run(const RunLimits& limits, const RunHooks& hooks) {
   bool draining = false;
   double drain_until = 0.0;  // monotonic_seconds; negative: no limit
   while (true) {
-    if (draining && stop_ == RunEnd::Deadline && limits.stop_on_interrupt && interrupt_requested().load()) {
+    if (draining && stop_ == RunEnd::Deadline && limits.stop && limits.stop->stop_requested()) {
       // An interrupt while draining after the deadline: its (shorter) grace applies.
       stop_ = RunEnd::Interrupt;
       if (limits.interrupt_grace_s >= 0) {
@@ -35,7 +33,7 @@ RunReport TaskRunner::run(const RunLimits& limits, const RunHooks& hooks) {
     }
     if (!draining) {
       if (stop_ == RunEnd::Finished) {
-        if (limits.stop_on_interrupt && interrupt_requested().load()) stop_ = RunEnd::Interrupt;
+        if (limits.stop && limits.stop->stop_requested()) stop_ = RunEnd::Interrupt;
         else if (limits.deadline > 0 && monotonic_seconds() >= limits.deadline) stop_ = RunEnd::Deadline;
       }
       if (stop_ != RunEnd::Finished) {

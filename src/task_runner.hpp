@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "run_control.hpp"
 #include "worker_pool.hpp"
 
 namespace multigoal {
@@ -19,14 +20,15 @@ namespace multigoal {
 // Why a run ended.
 enum class RunEnd {
   Finished,   // nothing left to run
-  Interrupt,  // interrupt_requested() (or the caller's stop as an interrupt)
+  Interrupt,  // the stop token (or the caller's stop as an interrupt)
   Deadline,   // the deadline passed (or the caller's stop as a time limit)
 };
 
 struct RunLimits {
   static constexpr double kNoLimit = -1.0;
   double deadline = 0.0;                   // monotonic_seconds; 0 = none
-  bool stop_on_interrupt = true;           // false: interrupt_requested() does not stop the run
+  const StopToken* stop = nullptr;         // the run's stop token (must outlive the run); nullptr:
+                                           // only the deadline and the caller stop it
   double grace_s = kNoLimit;               // after the deadline: how long running tasks may still
                                            // finish (their budgets apply regardless); negative = no limit
   double interrupt_grace_s = kNoLimit;     // the same after an interrupt

@@ -19,7 +19,7 @@ set(links_test_local_search multigoal_heuristic)
 set(links_test_mesh_refinement multigoal_heuristic)
 set(links_test_minlp_relaxation multigoal_minlp)
 set(links_test_multistart multigoal_heuristic)
-set(links_test_option_table multigoal_bonmin multigoal_baselines CLI11::CLI11)  # every method's table, and the flags
+set(links_test_option_table multigoal_bonmin multigoal_baselines multigoal_reports CLI11::CLI11)  # every method's and tool's table, and the flags
 set(links_test_order_moves multigoal_heuristic)
 set(links_test_paper_suite multigoal_bench multigoal_baselines multigoal_heuristic)
 set(links_test_report multigoal_reports)

@@ -442,9 +442,9 @@ TEST(Baselines, InterruptStopsExhaustive) {
   BaselineOptions o;
   o.method = "exhaustive";
   o.jobs = 1;
-  interrupt_requested().store(true);
-  const Result r = run_baseline(in, o);
-  interrupt_requested().store(false);
+  StopToken stop;
+  stop.request_stop();
+  const Result r = run_baseline(in, o, {}, stop);
   EXPECT_EQ(r.status, Status::Interrupted);
   EXPECT_EQ(r.extra["interrupted"], true);
   EXPECT_LT(r.extra["evaluated"].get<int>(), 24);

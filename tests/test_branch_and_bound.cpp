@@ -118,9 +118,10 @@ TEST(BranchAndBound, TimeLimitHoldsInsideTheSearch) {
 
 TEST(BranchAndBound, InterruptStopsCleanly) {
   const Instance in = test_support::random_instance(7, 4);
-  interrupt_requested() = true;
-  const Result r = run_branch_and_bound(in, {});
-  interrupt_requested() = false;
+  StopToken stop;  // a caller's own token: nothing else is stopped
+  stop.request_stop();
+  const Result r = run_branch_and_bound(in, {}, {}, stop);
+  EXPECT_FALSE(StopToken::signals().stop_requested());
   EXPECT_EQ(r.search, SearchOutcome::Interrupted);
   EXPECT_EQ(r.status, Status::Interrupted);
   EXPECT_TRUE(r.order.empty());

@@ -9,11 +9,17 @@
 #include <set>
 #include <sstream>
 
+#include "bench_runner.hpp"
 #include "branch_and_bound.hpp"
 #include "cli/option_flags.hpp"
 #include "heuristic.hpp"
+#include "history_report.hpp"
+#include "instance_families.hpp"
 #include "order_baselines.hpp"
+#include "report.hpp"
 #include "run_bonmin.hpp"
+#include "slurm_array.hpp"
+#include "surrogate_study.hpp"
 #include "verify.hpp"
 
 using namespace multigoal;
@@ -203,6 +209,55 @@ TEST(OptionTable, EveryMethodTableIsConsistent) {
   expect_consistent("bnb", branch_and_bound_option_table());
   expect_consistent("bonmin", bonmin_option_table());
   expect_consistent("verify", verify_option_table());
+  expect_consistent("history_thresholds", history_threshold_option_table());
+  // The tools' options.
+  expect_consistent("bench", bench_option_table());
+  expect_consistent("slurm_array", slurm_array_option_table());
+  expect_consistent("report", report_option_table());
+  expect_consistent("family_spec", family_spec_option_table());
+  expect_consistent("surrogate_study", surrogate_study_option_table());
+}
+
+TEST(OptionTable, ToolTablesSayEachOptionOnce) {
+  // bench slurm passes the timing options on to bench: the same spec, flag and range.
+  for (const char* key : {"kill_grace_s", "time_repeats", "short_task_s"}) {
+    const OptionSpec& bench = bench_option_table().spec(key);
+    const OptionSpec& slurm = slurm_array_option_table().spec(key);
+    EXPECT_EQ(bench.flag, slurm.flag) << key;
+    EXPECT_EQ(bench.range_text(), slurm.range_text()) << key;
+    EXPECT_EQ(bench.help, slurm.help) << key;
+  }
+  SlurmArrayOptions s;
+  s.out_dir = "/tmp";
+  s.binary = "/bin/sh";
+  s.shards = -1;
+  EXPECT_NE(message_of([&] { s.validate(); }).find("shards (--shards) must be in [1, 10000]; 0: one per task"),
+            std::string::npos)
+      << message_of([&] { s.validate(); });
+  // A generator spec's JSON keys are its family's options in the table, points as [x, y].
+  for (Family f : {Family::Lattice, Family::Lines, Family::Random, Family::Ring}) {
+    FamilySpec spec;
+    spec.family = f;
+    spec.name = "x";
+    const json j = family_spec_to_json(spec);
+    std::vector<std::string> keys = family_option_keys(f), written;
+    for (const auto& [key, value] : j.items()) written.push_back(key);
+    std::sort(keys.begin(), keys.end());
+    EXPECT_EQ(written, keys) << to_string(f);
+    for (const auto& key : keys) EXPECT_NO_THROW(family_spec_option_table().spec(key)) << key;
+    EXPECT_TRUE(j.at("start").is_array());
+    EXPECT_EQ(family_spec_from_json(j).seed, spec.seed);
+  }
+  FamilySpec ring;
+  ring.family = Family::Ring;
+  ring.radius = 0;
+  EXPECT_NE(message_of([&] { ring.validate(); }).find("generate ring: radius (--radius) must be > 0"),
+            std::string::npos)
+      << message_of([&] { ring.validate(); });
+  ring = {};
+  ring.family = Family::Ring;
+  ring.rows = 0;  // not an option of the ring
+  EXPECT_NO_THROW(ring.validate());
 }
 
 TEST(OptionTable, ARecordsValidateUsesItsTable) {

@@ -211,9 +211,9 @@ TEST(SurrogateStudy, SameSeedSameRowsForAnyNumberOfJobs) {
 
 TEST(SurrogateStudy, AnInterruptLeavesNoNlpEnergyAndNoAgreement) {
   const Instance in = small_instance();
-  interrupt_requested().store(true);
-  const SurrogateStudyResult r = run_surrogate_study(in, small_study(4));
-  interrupt_requested().store(false);
+  StopToken stop;
+  stop.request_stop();
+  const SurrogateStudyResult r = run_surrogate_study(in, small_study(4), {}, stop);
   ASSERT_EQ(r.rows.size(), 4u);
   for (const StudyRow& row : r.rows) {
     EXPECT_EQ(row.nlp.status, Status::Interrupted);

@@ -367,18 +367,38 @@ std::string done_line(const TaskRecord& t, int recorded, int total, double elaps
 
 }  // namespace
 
+const OptionTable<BenchOptions>& bench_option_table() {
+  using namespace option_range;
+  using O = BenchOptions;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .number("jobs", "--jobs", &O::jobs, closed(1, 256), "Tasks run at once")
+          .flag("resume", "--resume", &O::resume,
+                "Continue the latest unfinished run of the suite (and shard): only its missing tasks")
+          .custom(
+              "shard", "--shard", [](const O& o) { return o.shard.text(); },
+              [](O& o, const std::string& text) { o.shard = parse_shard(text); },
+              "Run only shard I of N (I/N, 0 <= I < N): a fixed part of the tasks; 0/1: the whole suite")
+          .text("batch", "--batch", &O::batch,
+                "Name of the sweep the shards belong to (bench slurm sets it); with --resume, a finished shard "
+                "of the batch runs nothing")
+          .number("kill_grace_s", "--kill-grace", &O::kill_grace_s, above(0),
+                  "Seconds past a task's time limit before SIGTERM, and again before SIGKILL")
+          .number("time_repeats", "--time-repeats", &O::time_repeats, closed(1, 20),
+                  "Runs in all of a task whose first run took less than --short-task; its time is their median")
+          .number("short_task_s", "--short-task", &O::short_task_s, at_least(0),
+                  "Seconds below which a task counts as short (see --time-repeats)");
+  return table;
+}
+
 void BenchOptions::validate() const {
   if (db_path.empty()) throw InputError("--db: no database file given");
-  if (jobs < 1 || jobs > 256) throw InputError("--jobs must be in [1, 256], got " + std::to_string(jobs));
+  bench_option_table().validate(*this);
   if (binary.empty() || ::access(binary.c_str(), X_OK) != 0)
     throw InputError("bench: cannot execute the multigoal binary '" + binary + "'");
-  if (!(kill_grace_s > 0)) throw InputError("--kill-grace must be > 0 s");
-  if (time_repeats < 1 || time_repeats > 20)
-    throw InputError("--time-repeats must be in [1, 20], got " + std::to_string(time_repeats));
-  if (!(short_task_s >= 0)) throw InputError("--short-task must be >= 0 s");
   if (batch.size() > 100 || batch.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-") !=
                                 std::string::npos)
-    throw InputError("--batch: '" + batch + "' is not a name of at most 100 letters, digits, '.', '_' or '-'");
+    throw InputError("batch (--batch): '" + batch + "' is not a name of at most 100 letters, digits, '.', '_' or '-'");
 }
 
 std::string describe_commit(const std::string& dir) {
@@ -468,14 +488,14 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
   };
   bool forwarded = false;
   while (true) {
-    while (!interrupt_requested().load() && static_cast<int>(running.size()) < options.jobs && next < pending.size()) {
+    while (!StopToken::signals().stop_requested() && static_cast<int>(running.size()) < options.jobs && next < pending.size()) {
       const BenchTask& task = *pending[next++];
       running.push_back(start_task(suite, task, options, files[task.instance], result_dir, work));
     }
     if (running.empty()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
 
-    if (interrupt_requested().load() && !forwarded) {
+    if (StopToken::signals().stop_requested() && !forwarded) {
       for (auto& r : running) {
         ::kill(r.pid, SIGTERM);
         r.term_sent = true;
@@ -497,7 +517,7 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
       }
       const int exit_code = got < 0 ? 127 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       // After an interrupt every result is cut short: record none of them.
-      if (!forwarded && !interrupt_requested().load()) {
+      if (!forwarded && !StopToken::signals().stop_requested()) {
         TaskRecord t = task_record(suite, r, run.id, exit_code);
         t.cpu_time_s = cpu_seconds(usage);
         t.max_rss_mb = usage.ru_maxrss / 1024.0;  // Linux reports KiB

@@ -10,7 +10,7 @@
 // - jobs children run at once; the parent alone writes the database.
 // - A child still running kill_grace_s after its time limit gets SIGTERM (it writes its
 //   best result, which is recorded), and SIGKILL kill_grace_s later ("failed").
-// - interrupt_requested() (SIGINT/SIGTERM) stops handing out tasks, forwards SIGTERM to
+// - the signal stop token (SIGINT/SIGTERM, run_control.hpp) stops handing out tasks, forwards SIGTERM to
 //   the running children and records nothing from them: their results are cut short,
 //   and --resume runs them again. The run stays "interrupted".
 // - Children get SIGTERM when the runner dies (PR_SET_PDEATHSIG), so a runner killed
@@ -33,6 +33,7 @@
 #include "bench_history.hpp"
 #include "bench_shard.hpp"
 #include "bench_suite.hpp"
+#include "option_table.hpp"
 
 namespace multigoal {
 
@@ -51,6 +52,9 @@ struct BenchOptions {
 
   void validate() const;        // throws InputError naming the option
 };
+// The run's options (jobs, resume, shard, batch, kill grace, timing repeats); db_path,
+// binary and the results folder are the caller's inputs, not in the table.
+const OptionTable<BenchOptions>& bench_option_table();
 
 struct BenchOutcome {
   std::int64_t run_id = 0;

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench_history.hpp"
+#include "bench_runner.hpp"  // bench_option_table
 #include "bench_shard.hpp"
 #include "file_write.hpp"
 #include "instance.hpp"
@@ -211,6 +212,36 @@ std::string slurm_time(double seconds) {
   return buf;
 }
 
+const OptionTable<SlurmArrayOptions>& slurm_array_option_table() {
+  using namespace option_range;
+  using O = SlurmArrayOptions;
+  const auto& bench = bench_option_table();
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .number("shards", "--shards", &O::shards, closed(1, kMaxShards), "Array tasks",
+                  "one per task, at most 64")
+          .number("array_limit", "--array-limit", &O::array_limit, at_least(1), "Array tasks running at once",
+                  "no limit")
+          .text("partition", "--partition", &O::partition, "Slurm partition (default: the cluster's)")
+          .flag("exclusive", "--exclusive", &O::exclusive,
+                "A whole node per array task (times comparable across tasks)")
+          .number("jobs", "--jobs", &O::jobs, closed(1, 256),
+                  "Tasks run at once in each array task (bench --jobs, its --cpus-per-task)")
+          .same_as(bench.spec("kill_grace_s"), &O::kill_grace_s)
+          .same_as(bench.spec("time_repeats"), &O::time_repeats)
+          .same_as(bench.spec("short_task_s"), &O::short_task_s)
+          .number("time_margin", "--time-margin", &O::time_margin, at_least(1),
+                  "Factor on the derived time per array task")
+          .number("startup_s", "--startup", &O::startup_s, at_least(0), "Seconds added to the time per array task")
+          .number("mem_per_task_mb", "--mem-per-task", &O::mem_per_task_mb, at_least(64),
+                  "MiB per task run at once (--mem = jobs x this)")
+          .flag("submit", "--submit", &O::submit, "Submit the array and the merge with sbatch")
+          .flag("wait", "--wait", &O::wait,
+                "With --submit: wait until the merge job has ended; exit with its exit code")
+          .number("poll_s", "", &O::poll_s, above(0), "Seconds between two looks at the queue while waiting");
+  return table;
+}
+
 void SlurmArrayOptions::validate() const {
   if (out_dir.empty()) throw InputError("--out: no folder given");
   // #SBATCH lines name files in DIR unquoted.
@@ -218,20 +249,10 @@ void SlurmArrayOptions::validate() const {
     throw InputError("--out: '" + out_dir + "' has a space or quote in its path, which #SBATCH lines cannot hold");
   if (binary.empty() || !fs::path(binary).is_absolute() || ::access(binary.c_str(), X_OK) != 0)
     throw InputError("bench slurm: cannot execute the multigoal binary '" + binary + "'");
-  if (shards < 0 || shards > kMaxShards)
-    throw InputError("--shards must be in [0, " + std::to_string(kMaxShards) + "], got " + std::to_string(shards));
-  if (array_limit < 0) throw InputError("--array-limit must be >= 0, got " + std::to_string(array_limit));
-  if (jobs < 1 || jobs > 256) throw InputError("--jobs must be in [1, 256], got " + std::to_string(jobs));
-  if (!(kill_grace_s > 0)) throw InputError("--kill-grace must be > 0 s");
-  if (time_repeats < 1 || time_repeats > 20)
-    throw InputError("--time-repeats must be in [1, 20], got " + std::to_string(time_repeats));
-  if (!(short_task_s >= 0)) throw InputError("--short-task must be >= 0 s");
-  if (!(time_margin >= 1)) throw InputError("--time-margin must be >= 1");
-  if (!(startup_s >= 0)) throw InputError("--startup must be >= 0 s");
-  if (mem_per_task_mb < 64) throw InputError("--mem-per-task must be >= 64 MiB");
-  if (wait && !submit) throw InputError("--wait needs --submit");
+  slurm_array_option_table().validate(*this);
+  if (wait && !submit) throw InputError("wait (--wait) needs --submit");
   if (partition.find_first_of(" \n'\"$`") != std::string::npos)
-    throw InputError("--partition: '" + partition + "' is not a partition name");
+    throw InputError("partition (--partition): '" + partition + "' is not a partition name");
 }
 
 SlurmArrayOutcome write_slurm_array(const BenchSuite& suite, const SlurmArrayOptions& o,
@@ -287,7 +308,7 @@ SlurmArrayOutcome write_slurm_array(const BenchSuite& suite, const SlurmArrayOpt
   double said_at = 0.0;
   int squeue_failures_left = 30;
   while (job_listed(out.merge_job, squeue_failures_left)) {
-    if (interrupt_requested().load())
+    if (StopToken::signals().stop_requested())
       throw InputError("bench slurm: interrupted while waiting; the jobs go on (scancel " + out.array_job + " " +
                        out.merge_job + " stops them)");
     std::this_thread::sleep_for(std::chrono::duration<double>(o.poll_s));

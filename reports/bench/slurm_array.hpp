@@ -25,6 +25,7 @@
 #include <string>
 
 #include "bench_suite.hpp"
+#include "option_table.hpp"
 
 namespace multigoal {
 
@@ -48,6 +49,9 @@ struct SlurmArrayOptions {
 
   void validate() const;          // throws InputError naming the option
 };
+// The array's options; out_dir and binary are the caller's inputs, not in the table. The
+// kill grace and the timing repeats are bench's own (bench_option_table()).
+const OptionTable<SlurmArrayOptions>& slurm_array_option_table();
 
 struct SlurmArrayOutcome {
   std::string batch, dir;

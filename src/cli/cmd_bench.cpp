@@ -8,6 +8,7 @@
 #include "bench_merge.hpp"
 #include "bench_runner.hpp"
 #include "commands.hpp"
+#include "option_flags.hpp"
 #include "slurm_array.hpp"
 
 namespace multigoal::cli {
@@ -15,7 +16,7 @@ namespace multigoal::cli {
 namespace {
 
 struct BenchArgs {
-  std::string suite, suite_dir = "instances/suites", shard;
+  std::string suite, suite_dir = "instances/suites";
   BenchOptions options;
   bool list = false;
   // bench merge
@@ -54,17 +55,6 @@ int run_merge(const BenchArgs& a) {
   return m.complete() ? kExitSolved : kExitNoSolution;
 }
 
-void add_run_options(CLI::App* cmd, BenchOptions& o) {
-  cmd->add_option("--kill-grace", o.kill_grace_s,
-                  "Seconds past a task's time limit before SIGTERM, and again before SIGKILL")
-      ->capture_default_str();
-  cmd->add_option("--time-repeats", o.time_repeats,
-                  "Runs in all of a task whose first run took less than --short-task; its time is their median")
-      ->capture_default_str();
-  cmd->add_option("--short-task", o.short_task_s, "Seconds below which a task counts as short (see --time-repeats)")
-      ->capture_default_str();
-}
-
 }  // namespace
 
 Action register_bench(CLI::App& root) {
@@ -77,14 +67,8 @@ Action register_bench(CLI::App& root) {
   cmd->add_option("--suite", args->suite, "Suite name (SUITE_DIR/NAME.json) or suite file");
   cmd->add_option("--db", o.db_path, "SQLite history file (created if needed)");
   cmd->add_option("--suite-dir", args->suite_dir, "Where suite names are looked up")->capture_default_str();
-  cmd->add_option("--jobs", o.jobs, "Tasks run at once")->capture_default_str();
-  cmd->add_flag("--resume", o.resume, "Continue the latest unfinished run of the suite (and shard): only its missing tasks");
   cmd->add_option("--results-dir", o.results_dir, "Keep every result file in DIR/run-ID/ (default: none kept)");
-  cmd->add_option("--shard", args->shard, "Run only shard I of N (I/N, 0 <= I < N): a fixed part of the tasks");
-  cmd->add_option("--batch", o.batch,
-                  "Name of the sweep the shards belong to (bench slurm sets it); with --resume, a finished shard "
-                  "of the batch runs nothing");
-  add_run_options(cmd, o);
+  add_option_flags(cmd, bench_option_table(), o);
   cmd->add_flag("--list", args->list, "Print the suite's tasks (of --shard, if given) and exit (no --db needed)");
 
   CLI::App* merge = cmd->add_subcommand(
@@ -100,21 +84,7 @@ Action register_bench(CLI::App& root) {
   slurm->add_option("--suite", args->slurm_suite, "Suite name (SUITE_DIR/NAME.json) or suite file")->required();
   slurm->add_option("--suite-dir", args->suite_dir, "Where suite names are looked up")->capture_default_str();
   slurm->add_option("--out", s.out_dir, "Folder for the scripts, shard histories, logs and history.db")->required();
-  slurm->add_option("--shards", s.shards, "Array tasks (0: one per task, at most 64)")->capture_default_str();
-  slurm->add_option("--array-limit", s.array_limit, "Array tasks running at once (0: no limit)")->capture_default_str();
-  slurm->add_option("--partition", s.partition, "Slurm partition (default: the cluster's)");
-  slurm->add_flag("--exclusive", s.exclusive, "A whole node per array task (times comparable across tasks)");
-  slurm->add_option("--jobs", s.jobs, "Tasks run at once in each array task (its --cpus-per-task)")
-      ->capture_default_str();
-  slurm->add_option("--kill-grace", s.kill_grace_s, "As bench --kill-grace")->capture_default_str();
-  slurm->add_option("--time-repeats", s.time_repeats, "As bench --time-repeats")->capture_default_str();
-  slurm->add_option("--short-task", s.short_task_s, "As bench --short-task")->capture_default_str();
-  slurm->add_option("--time-margin", s.time_margin, "Factor on the derived time per array task")->capture_default_str();
-  slurm->add_option("--startup", s.startup_s, "Seconds added to the time per array task")->capture_default_str();
-  slurm->add_option("--mem-per-task", s.mem_per_task_mb, "MiB per task run at once (--mem = jobs x this)")
-      ->capture_default_str();
-  slurm->add_flag("--submit", s.submit, "Submit the array and the merge with sbatch");
-  slurm->add_flag("--wait", s.wait, "With --submit: wait until the merge job has ended; exit with its exit code");
+  add_option_flags(slurm, slurm_array_option_table(), s);
 
   return [args, merge, slurm]() -> int {
     if (merge->parsed()) return run_merge(*args);
@@ -128,7 +98,6 @@ Action register_bench(CLI::App& root) {
       return out.merge_exit_code >= 0 ? out.merge_exit_code : kExitSolved;
     }
     if (args->suite.empty()) throw InputError("bench: --suite is required");
-    if (!args->shard.empty()) args->options.shard = parse_shard(args->shard);
     const BenchSuite suite = load_suite(resolve_suite_path(args->suite, args->suite_dir));
     if (args->list) {
       const std::vector<int> tasks = shard_tasks(suite, args->options.shard);

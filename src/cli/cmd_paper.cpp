@@ -8,6 +8,7 @@
 
 #include "bench_runner.hpp"
 #include "commands.hpp"
+#include "option_flags.hpp"
 #include "report.hpp"
 
 namespace multigoal::cli {
@@ -22,26 +23,42 @@ struct PaperArgs {
   std::string out = "out/paper";
   std::string instances_dir = "instances";
   std::string suite;  // default: INSTANCES/suites/paper.json
-  double time_limit_s = 0.0;        // when given: every method but bnb and bonmin
-  double minlp_time_limit_s = 0.0;  // when given: bnb and bonmin
+  double time_limit_s = 0.0;        // every method but bnb and bonmin; 0: the suite's
+  double minlp_time_limit_s = 0.0;  // bnb and bonmin; 0: the suite's
   int jobs = 0;
   bool no_plots = false;
   bool list = false;
 };
 
+// What `paper` changes in the suite; the folders and the output switches are plain flags.
+const OptionTable<PaperArgs>& paper_option_table() {
+  using namespace option_range;
+  using O = PaperArgs;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .number("time_limit_s", "--time-limit", &O::time_limit_s, above(0),
+                  "Wall-clock limit per method and instance [s], except bnb and bonmin",
+                  "the suite's (paper.json: 60)")
+          .number("minlp_time_limit_s", "--minlp-time-limit", &O::minlp_time_limit_s, above(0),
+                  "Wall-clock limit of the branch-and-bound runs (bnb, bonmin) per instance [s]",
+                  "the suite's (paper.json: 30)")
+          .number("jobs", "--jobs", &O::jobs, closed(1, 256), "Worker processes of each task", "number of cores");
+  return table;
+}
+
 // The branch-and-bound solvers take --minlp-time-limit, every other method --time-limit,
 // as the two flags meant before the experiment was a suite.
 bool is_minlp(const SuiteMethod& m) { return m.command.front() == "bnb" || m.command.front() == "bonmin"; }
 
-// The flags given on the command line replace the suite's limits (per method class) and
+// The time limits given (not 0) replace the suite's (per method class), and --jobs
 // every --jobs value in its commands; the task keys are made again so that the history
 // says what ran.
-void apply_flags(BenchSuite& suite, const PaperArgs& a, bool time_given, bool minlp_given) {
+void apply_flags(BenchSuite& suite, const PaperArgs& a) {
   // One task runs at a time and uses the workers (0: every core, in every method).
   const std::string workers = std::to_string(a.jobs);
   for (SuiteMethod& m : suite.methods) {
-    if (is_minlp(m) && minlp_given) m.time_limit_s = a.minlp_time_limit_s;
-    if (!is_minlp(m) && time_given) m.time_limit_s = a.time_limit_s;
+    if (is_minlp(m) && a.minlp_time_limit_s > 0) m.time_limit_s = a.minlp_time_limit_s;
+    if (!is_minlp(m) && a.time_limit_s > 0) m.time_limit_s = a.time_limit_s;
     for (std::size_t k = 0; k + 1 < m.command.size(); ++k)
       if (m.command[k] == "--jobs") m.command[k + 1] = workers;
   }
@@ -76,29 +93,18 @@ Action register_paper(CLI::App& root) {
   cmd->add_option("--instances", args->instances_dir, "Folder with the paper's instances and suites/paper.json")
       ->capture_default_str();
   cmd->add_option("--suite", args->suite, "Suite file to run (default: INSTANCES/suites/paper.json)");
-  CLI::Option* time_flag =
-      cmd->add_option("--time-limit", args->time_limit_s,
-                      "Wall-clock limit per method and instance [s], except bnb and bonmin (default: the suite's; "
-                      "paper.json: 60)");
-  CLI::Option* minlp_flag =
-      cmd->add_option("--minlp-time-limit", args->minlp_time_limit_s,
-                      "Wall-clock limit of the branch-and-bound runs (bnb, bonmin) per instance [s] (default: the "
-                      "suite's; paper.json: 30)");
-  cmd->add_option("--jobs", args->jobs, "Worker processes of each task (0: number of cores)")->capture_default_str();
+  add_option_flags(cmd, paper_option_table(), *args);
   cmd->add_flag("--no-plots", args->no_plots, "Do not draw figures");
   cmd->add_flag("--list", args->list, "Print the tasks (with the flags applied) and exit");
 
-  return [args, time_flag, minlp_flag]() {
+  return [args]() {
     namespace fs = std::filesystem;
-    const bool time_given = time_flag->count() > 0, minlp_given = minlp_flag->count() > 0;
-    if (time_given && !(args->time_limit_s > 0)) throw InputError("--time-limit must be > 0");
-    if (minlp_given && !(args->minlp_time_limit_s > 0)) throw InputError("--minlp-time-limit must be > 0");
-    if (args->jobs < 0) throw InputError("--jobs must be >= 0");
+    paper_option_table().validate(*args);
     const std::string suite_path = args->suite.empty()
                                        ? (fs::path(args->instances_dir) / "suites" / "paper.json").string()
                                        : args->suite;
     BenchSuite suite = load_suite(suite_path);
-    apply_flags(suite, *args, time_given, minlp_given);
+    apply_flags(suite, *args);
     if (args->list) {
       for (const BenchTask& t : suite.tasks) std::printf("%s\n", t.key.c_str());
       std::printf("suite %s (hash %s): %zu instances, %zu methods, %zu tasks\n", suite.name.c_str(),

@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "file_write.hpp"
 #include "history_report.hpp"
+#include "option_flags.hpp"
 #include "report.hpp"
 
 namespace multigoal::cli {
@@ -35,24 +36,12 @@ Action register_report(CLI::App& root) {
   cmd->add_option("results", args->inputs, "Result JSON files, or folders (every *.json directly inside)");
   cmd->add_option("--out", args->out, "Folder to write the report into (created if needed)")->required();
   cmd->add_flag("--no-plots", args->no_plots, "Do not draw figures (no gnuplot run)");
-  cmd->add_option("--gnuplot", args->options.gnuplot, "The gnuplot program to draw figures with")
-      ->capture_default_str();
+  add_option_flags(cmd, report_option_table(), args->options);
   cmd->add_option("--db", args->db, "Bench history (SQLite): add energy and time across its runs, regression flags");
   cmd->add_option("--suite", args->suite, "With --db: the suite to report (default: that of the latest run)");
   cmd->add_flag("--fail-on-regression", args->fail_on_regression,
                 "With --db: exit 3 when the latest run regressed against the previous one (the report is written)");
-  cmd->add_option("--energy-threshold", args->thresholds.energy_relative,
-                  "With --db: relative energy increase flagged as a regression")
-      ->capture_default_str();
-  cmd->add_option("--time-threshold", args->thresholds.time_relative,
-                  "With --db: relative time increase flagged as a regression (with --time-floor)")
-      ->capture_default_str();
-  cmd->add_option("--time-floor", args->thresholds.time_floor_s,
-                  "With --db: least time increase flagged as a regression [s]")
-      ->capture_default_str();
-  cmd->add_option("--spread-factor", args->thresholds.spread_factor,
-                  "With --db: a task's time threshold is at least this many times its measured relative spread")
-      ->capture_default_str();
+  add_option_flags(cmd, history_threshold_option_table(), args->thresholds);
 
   return [args]() {
     if (args->inputs.empty() && args->db.empty()) throw InputError("report: give result files or folders, or --db");

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "energy_surrogate.hpp"
 #include "fixed_order_solver.hpp"
+#include "option_flags.hpp"
 #include "result.hpp"
 #include "surrogate_study.hpp"
 
@@ -17,23 +18,19 @@ namespace {
 
 struct SurrogateArgs {
   std::string instance_path, order, out;
-  int study = 0;
-  std::uint64_t seed = 20261214;
-  int jobs = 0;
-  SurrogateOptions options;
-  FixedOrderOptions nlp;
+  SurrogateStudyOptions study;  // its surrogate options are the single estimate's too
   bool quiet = false;
 };
 
 int run_one(const SurrogateArgs& args, const Instance& instance) {
   const std::vector<int> order = parse_order(instance, args.order);
-  const SurrogateEstimate e = estimate_energy(instance, order, args.options);
+  const SurrogateEstimate e = estimate_energy(instance, order, args.study.surrogate);
   if (!args.out.empty()) {
     nlohmann::json j = surrogate_estimate_to_json(e);
     j["instance"] = instance.name;
     j["method"] = "surrogate";
     j["order"] = order;
-    j["options"] = args.options.to_json();
+    j["options"] = args.study.surrogate.to_json();
     write_json_file(args.out, j);
   }
   if (!args.quiet) {
@@ -60,22 +57,16 @@ void print_agreement(const char* label, const RankAgreement& a) {
 }
 
 int run_study(const SurrogateArgs& args, const Instance& instance) {
-  SurrogateStudyOptions options;
-  options.orders = args.study;
-  options.seed = args.seed;
-  options.jobs = args.jobs;
-  options.surrogate = args.options;
-  options.nlp = args.nlp;
   ProgressSink progress;
   if (!args.quiet) progress = [](const std::string& line) { std::cerr << "[surrogate] " << line << std::endl; };
-  const SurrogateStudyResult r = run_surrogate_study(instance, options, progress);
+  const SurrogateStudyResult r = run_surrogate_study(instance, args.study, progress);
 
   if (!args.out.empty()) write_json_file(args.out, surrogate_study_to_json(r));
   if (!args.quiet) {
     const int n = static_cast<int>(r.rows.size()), candidates = r.candidate_orders();
     std::printf("instance:    %s (%zu waypoints), %d orders (%d multi-start candidates, %d random), seed %llu\n",
                 instance.name.c_str(), instance.waypoints.size(), n, candidates, n - candidates,
-                static_cast<unsigned long long>(args.seed));
+                static_cast<unsigned long long>(args.study.seed));
     std::printf("pairs:       %d with both energies (NLP failures %d, surrogate failures %d)\n", r.pairs,
                 r.nlp_failures, r.surrogate_failures);
     if (r.all) {
@@ -96,41 +87,30 @@ int run_study(const SurrogateArgs& args, const Instance& instance) {
 
 Action register_surrogate(CLI::App& root) {
   auto args = std::make_shared<SurrogateArgs>();
-  auto& o = args->options;
   CLI::App* cmd = root.add_subcommand(
       "surrogate", "Cheap energy estimate of a visit order (spline through the IK points, durations by NLopt), "
                    "or a study of its ranking against the NLP");
   cmd->add_option("instance", args->instance_path, "Instance JSON file")->required();
   CLI::Option* order = cmd->add_option("--order", args->order, "Visit order: waypoint ids (12,11,10,...) or reference:NAME");
-  CLI::Option* study = cmd->add_option("--study", args->study,
-                                       "Rank study: N orders (half the multi-start's best candidates, half random), "
-                                       "each by the surrogate and by the NLP");
-  order->excludes(study);
-  cmd->add_option("--seed", args->seed, "Seed of the study's orders")->capture_default_str();
-  cmd->add_option("--jobs", args->jobs, "Worker processes for the study's NLPs (0: number of cores)")->capture_default_str();
-  cmd->add_option("--min-phase", o.min_phase_duration, "Shortest time between two visits [s] (surrogate and NLP)")
-      ->capture_default_str();
-  cmd->add_option("--quadrature-points", o.quadrature_points, "Gauss-Legendre points per phase")->capture_default_str();
-  cmd->add_option("--max-evaluations", o.max_evaluations, "Energy evaluations NLopt may spend per order")
-      ->capture_default_str();
-  cmd->add_option("--segments", args->nlp.segments, "Collocation segments per phase of the study's NLPs")
-      ->capture_default_str();
-  cmd->add_option("--time-limit", args->nlp.nlp.time_limit_s, "Wall-clock limit per study NLP [s] (0: none)")
-      ->capture_default_str();
+  add_option_flags(cmd, surrogate_study_option_table(), args->study);
+  order->excludes(cmd->get_option("--study"));
   cmd->add_option("--out", args->out, "Write the estimate, or the study's pairs, as JSON here");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr and no summary on stdout");
 
   return [args]() {
     const Instance instance = load_instance(args->instance_path);
-    if (args->order.empty() == (args->study == 0)) throw InputError("surrogate: give exactly one of --order and --study N");
-    if (args->study != 0 && (args->study < 2 || args->study > 100000))
-      throw InputError("--study must be in [2, 100000], got " + std::to_string(args->study));
-    if (args->jobs < 0 || args->jobs > 256) throw InputError("--jobs must be in [0, 256] (0 = cores), got " + std::to_string(args->jobs));
-    args->options.validate(instance);
-    args->nlp.min_phase_duration = args->options.min_phase_duration;
-    args->nlp.validate(instance);
+    SurrogateStudyOptions& study = args->study;
+    if (args->order.empty() == (study.orders == 0)) throw InputError("surrogate: give exactly one of --order and --study N");
+    // The NLPs' shortest phase is the surrogate's (one --min-phase for both).
+    study.nlp.min_phase_duration = study.surrogate.min_phase_duration;
+    if (study.orders != 0) {
+      study.validate(instance);
+    } else {
+      surrogate_study_option_table().validate(study);  // the study's flags, when given anyway
+      study.surrogate.validate(instance);
+    }
     if (!args->out.empty()) check_writable(args->out);
-    return args->study ? run_study(*args, instance) : run_one(*args, instance);
+    return args->study.orders ? run_study(*args, instance) : run_one(*args, instance);
   };
 }
 

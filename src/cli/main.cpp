@@ -47,7 +47,7 @@ std::vector<int> parse_order(const Instance& instance, const std::string& text) 
 }  // namespace multigoal::cli
 
 namespace {
-extern "C" void on_interrupt(int) { multigoal::interrupt_requested().store(true); }
+extern "C" void on_interrupt(int) { multigoal::StopToken::signal_stop(); }
 }  // namespace
 
 int main(int argc, char** argv) {

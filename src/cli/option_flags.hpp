@@ -39,7 +39,7 @@ void add_option_flags(CLI::App* cmd, const OptionTable<Record>& table, Record& r
                      try {
                        ref.set(text);
                      } catch (const InputError& e) {
-                       throw CLI::ValidationError(flag, e.what());
+                       throw CLI::ValidationError(e.what());  // the message names the option already
                      }
                    },
                    help_with_range(spec))
