@@ -46,7 +46,7 @@ std::string cell_text(const HistoryCell& c) {
   const std::string time = c.time_s ? format("%.2f s", *c.time_s) : "";
   // An energy whose mesh was not refined to tolerance says so: it is not to be compared.
   if (c.energy)
-    return format("%.6f", *c.energy) + (c.status == "inaccurate" ? " (inaccurate)" : "") +
+    return format("%.6f", *c.energy) + (c.status.find("inaccurate") != std::string::npos ? " (inaccurate)" : "") +
            (c.time_limited ? " (limit)" : "") + " / " + time;
   return c.status + (time.empty() ? "" : " / " + time);
 }

@@ -69,11 +69,6 @@ ResultsTable load_results_table(const std::vector<std::string>& files, const Ver
   return table;
 }
 
-std::string status_label(const Result& r) {
-  if (!r.search || *r.search == SearchOutcome::Complete) return to_string(r.status);
-  return std::string(to_string(*r.search)) + " (order " + to_string(r.status) + ")";
-}
-
 std::string results_markdown(const ResultsTable& table) {
   std::ostringstream out;
   out << "| instance | method | status | energy | gap to best verified accurate | wall time [s] | NLP solves | verify "

@@ -21,11 +21,6 @@ inline constexpr const char* kGapRule =
     "(status optimal or acceptable) that pass verify; gap = (E - E_best) / E_best, for every result that "
     "passes verify (an inaccurate one too). A failed or unverified result has no gap.";
 
-// A result's status as the tables show it: the status of its order's NLP solve, and for
-// a search cut short (search_outcome other than complete) the outcome first, so that a
-// search stopped by a limit never reads as optimal: "time_limit (order optimal)".
-std::string status_label(const Result& result);
-
 // One file that is a result.
 struct ResultRow {
   std::string file;

@@ -13,6 +13,12 @@ namespace multigoal {
 
 using nlohmann::json;
 
+std::string status_label(const Result& r) {
+  // Without a solution the status already says why (time_limit, interrupted, ...).
+  if (!r.search || *r.search == SearchOutcome::Complete || !has_solution(r.status)) return to_string(r.status);
+  return std::string(to_string(*r.search)) + " (order " + to_string(r.status) + ")";
+}
+
 json result_to_json(const Result& r) {
   json j;
   j["instance"] = instance_to_json(r.instance);

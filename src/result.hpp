@@ -36,6 +36,12 @@ struct Result {
   nlohmann::json extra = nlohmann::json::object();   // method-specific fields, merged at top level
 };
 
+// A result's status as tables and progress lines show it: the status of its order's NLP
+// solve, and for a search cut short (search_outcome other than complete) the outcome
+// first, so that a search stopped by a limit never reads as optimal:
+// "time_limit (order optimal)".
+std::string status_label(const Result& result);
+
 nlohmann::json result_to_json(const Result& result);
 // Throws InputError naming the field when the file does not follow the contract.
 Result result_from_json(const nlohmann::json& j);

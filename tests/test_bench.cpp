@@ -538,7 +538,8 @@ TEST_F(Bench, AFailingSubcommandIsAFailedRowAndTheRunGoesOn) {
     "methods": [
       {"name": "unknown", "command": ["no-such-subcommand"]},
       {"name": "bad-order", "command": ["solve", "--order", "reference:no-such-order"]},
-      {"name": "good", "command": ["solve", "--order", "reference:paper-multistart"]}]})");
+      {"name": "good", "command": ["solve", "--order", "reference:paper-multistart"]},
+      {"name": "cut", "command": ["bnb", "--jobs", "1", "--incumbent", "multistart", "--node-limit", "2"]}]})");
   const std::string db = path("failing.db");
   const auto r = run("bench --suite " + quote(suite) + " --db " + quote(db));
   EXPECT_EQ(r.code, 0) << r.err;
@@ -548,7 +549,7 @@ TEST_F(Bench, AFailingSubcommandIsAFailedRowAndTheRunGoesOn) {
   EXPECT_EQ(runs[0].state, "complete");
   std::map<std::string, TaskRecord> by_method;
   for (const auto& t : history.tasks(runs[0].id)) by_method[t.method] = t;
-  ASSERT_EQ(by_method.size(), 3u);
+  ASSERT_EQ(by_method.size(), 4u);
   EXPECT_EQ(by_method["unknown"].status, "failed");
   EXPECT_EQ(by_method["unknown"].exit_code, 2);
   // The row carries the child's own complaint (the tail of its stderr).
@@ -560,6 +561,9 @@ TEST_F(Bench, AFailingSubcommandIsAFailedRowAndTheRunGoesOn) {
   EXPECT_TRUE(by_method["good"].energy);
   EXPECT_FALSE(by_method["good"].result_json.empty());
   EXPECT_FALSE(json::parse(by_method["good"].result_json).contains("trajectory"));
+  // A search stopped by its node limit, with the multi-start's order solved: never "optimal".
+  EXPECT_EQ(by_method["cut"].status, "node_limit (order optimal)");
+  EXPECT_TRUE(by_method["cut"].energy);
 }
 
 TEST_F(Bench, ResumeRefusesASuiteThatChangedSinceTheRunBegan) {

@@ -48,7 +48,7 @@ struct TaskRecord {
   std::string key, instance, method;
   std::optional<std::uint64_t> seed;
   std::string command;                // the child's arguments after the program, as a JSON array
-  std::string status;                 // the result's status name, or "failed" (no result)
+  std::string status;                 // status_label of the result, or "failed" (no result)
   std::optional<double> energy;       // when the status carries a solution
   std::vector<int> order;
   std::optional<double> wall_time_s;  // the method's own wall time (result file)

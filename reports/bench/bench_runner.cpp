@@ -163,7 +163,7 @@ TaskRecord task_record(const BenchSuite& suite, const RunningTask& r, std::int64
     std::ifstream in(r.result_path);
     json j = json::parse(in);
     const Result result = result_from_json(j);
-    t.status = to_string(result.status);
+    t.status = status_label(result);  // a search cut short says so: "time_limit (order optimal)"
     if (has_solution(result.status)) t.energy = result.energy;
     t.order = result.order;
     t.wall_time_s = result.wall_time_s;
