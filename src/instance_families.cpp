@@ -360,14 +360,11 @@ void FamilySpec::validate() const {
   require(finite(start) && finite(goal) && finite(centre), "start, goal and centre must be finite");
   // The ranges of the family's options.
   const std::vector<std::string> keys = family_option_keys(family);
-  FamilySpec& self = const_cast<FamilySpec&>(*this);  // only read
-  for (const auto& e : family_spec_option_table().entries()) {
-    if (std::find(keys.begin(), keys.end(), e.spec.key) == keys.end()) continue;
-    try {
-      option_table_detail::check(e.spec, e.field(self));
-    } catch (const InputError& error) {
-      throw InputError(f + error.what());
-    }
+  try {
+    family_spec_option_table().validate(
+        *this, [&keys](const std::string& key) { return std::find(keys.begin(), keys.end(), key) != keys.end(); });
+  } catch (const InputError& error) {
+    throw InputError(f + error.what());
   }
   switch (family) {
     case Family::Lattice:

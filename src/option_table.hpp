@@ -193,9 +193,13 @@ class OptionTable {
 
   // Every number in its range and every string among its choices; throws InputError
   // naming the first option that is not.
-  void validate(const Record& record) const {
+  void validate(const Record& record) const { validate(record, [](const std::string&) { return true; }); }
+  // The same for the options whose key `applies` accepts (a record whose options depend
+  // on one of its values, as a family's do).
+  void validate(const Record& record, const std::function<bool(const std::string&)>& applies) const {
     Record& r = const_cast<Record&>(record);  // only read
-    for (const auto& e : entries_) option_table_detail::check(e.spec, e.field(r));
+    for (const auto& e : entries_)
+      if (applies(e.spec.key)) option_table_detail::check(e.spec, e.field(r));
   }
   // {key: value}, nested keys ("mesh.tolerance") as objects.
   nlohmann::json to_json(const Record& record) const {
