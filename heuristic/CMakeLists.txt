@@ -1,7 +1,6 @@
 add_library(multigoal_heuristic
   candidate_orders.cpp
   multistart.cpp
-  energy_surrogate.cpp
   surrogate_study.cpp
   order_moves.cpp
   local_search.cpp
@@ -9,4 +8,4 @@ add_library(multigoal_heuristic
   heuristic.cpp
 )
 target_include_directories(multigoal_heuristic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(multigoal_heuristic PUBLIC multigoal_core PRIVATE PkgConfig::NLOPT)
+target_link_libraries(multigoal_heuristic PUBLIC multigoal_core)

@@ -199,9 +199,8 @@ WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOpti
         start.x = warm_start_guess(**layout, base_order, base.x, order);
       }
       have_start = true;
-    } else if (task.value("surrogate_guess", false)) {
-      start.x = surrogate_initial_point(instance, order, o, surrogate);
-      have_start = true;
+    } else if (task.contains("guess")) {
+      o.guess = task["guess"] == "spline" ? DurationGuess::Spline : DurationGuess::Surrogate;
     }
     NlpPoint solution;
     std::vector<double> final_x;
@@ -508,7 +507,9 @@ class Search {
                                       const std::vector<OrderMove>* moves) {
     json task = json::object();
     if (base && options_.guess == InitialGuess::Warm) task = {{"base_order", base->order}, {"base", point_to_json(base->point)}};
-    if (options_.guess == InitialGuess::Surrogate) task["surrogate_guess"] = true;
+    // Without a base the warm guess starts where the fixed-order solve does by default.
+    if (options_.guess == InitialGuess::Surrogate) task["guess"] = "surrogate";
+    if (options_.guess == InitialGuess::Spline) task["guess"] = "spline";
     task["deadline"] = deadline_;
     const int n = static_cast<int>(orders.size());
     int size = options_.batch;
@@ -656,15 +657,6 @@ std::vector<Order> start_orders(const Result& multistart, int count) {
 }
 
 }  // namespace
-
-std::vector<double> surrogate_initial_point(const Instance& instance, const std::vector<int>& order,
-                                            const FixedOrderOptions& options, const SurrogateOptions& surrogate) {
-  TranscriptionSetup setup = fixed_order_setup(instance, order, options);
-  // The transcription falls back to its own durations when these are unusable (NaN
-  // after a surrogate failure, or not one per phase).
-  setup.initial_durations = estimate_energy(instance, order, surrogate).durations;
-  return FixedOrderTranscription(setup).initial_point();
-}
 
 Result improve_multistart(const Instance& instance, const Result& multistart, const LocalSearchOptions& options,
                           const ProgressSink& progress, double deadline, const StopToken& stop) {

@@ -40,11 +40,6 @@
 
 namespace multigoal {
 
-// The initial point of `order`'s transcription with the surrogate's phase durations
-// (the spline guess with its own durations if the surrogate finds none).
-std::vector<double> surrogate_initial_point(const Instance& instance, const std::vector<int>& order,
-                                            const FixedOrderOptions& options, const SurrogateOptions& surrogate);
-
 // Improves the orders of a multi-start result (run_multistart). Returns a result with
 // method "multistart+ls": the best order found (never worse than the multi-start's), its
 // trajectory, and in its extra fields everything of the multi-start's plus

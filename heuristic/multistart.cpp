@@ -6,7 +6,6 @@
 #include <limits>
 #include <thread>
 
-#include "local_search.hpp"  // surrogate_initial_point
 #include "nlp_solve.hpp"
 #include "task_runner.hpp"
 #include "worker_pool.hpp"
@@ -28,8 +27,6 @@ const OptionTable<MultistartOptions>& multistart_option_table() {
       .number("jobs", "--jobs", &O::jobs, closed(1, 256), "Worker processes", "number of cores")
       .number("time_limit_s", "--time-limit", &O::time_limit_s, at_least(0), "Wall-clock limit for the whole run [s]",
               "none")
-      .flag("surrogate_guess", "--surrogate-guess", &O::surrogate_guess,
-            "Start the multi-start's NLPs from the surrogate's durations (beyond the paper; fewer iterations)")
       .nested(&O::solve, fixed_order_option_table(), "solve", FlagFilter::except({"time_limit_s"}));
   return table;
 }
@@ -66,17 +63,11 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   // Each worker solves one order; the run's deadline travels with the task (the
   // monotonic clock is shared by the processes) so a solve started late gets less time.
   const FixedOrderOptions solve_options = options.solve;
-  const bool surrogate_guess = options.surrogate_guess;
-  auto handler = [&instance, solve_options, surrogate_guess, stop](const nlohmann::json& task) -> nlohmann::json {
+  auto handler = [&instance, solve_options, stop](const nlohmann::json& task) -> nlohmann::json {
     FixedOrderOptions o = solve_options;
     if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit reached before this candidate started"}};
     const std::vector<int> order = task.at("order").get<std::vector<int>>();
-    if (!surrogate_guess) return result_to_json(solve_fixed_order(instance, order, o, stop));
-    SurrogateOptions surrogate;
-    surrogate.min_phase_duration = o.min_phase_duration;
-    NlpPoint start;
-    start.x = surrogate_initial_point(instance, order, o, surrogate);
-    return result_to_json(solve_fixed_order(instance, order, o, &start, nullptr, nullptr, stop));
+    return result_to_json(solve_fixed_order(instance, order, o, stop));
   };
 
   std::vector<nlohmann::json> tasks;

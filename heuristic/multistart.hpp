@@ -19,11 +19,10 @@ struct MultistartOptions {
   int nlp_top = 30;          // K: candidates solved, best turning angle first
   int jobs = 0;              // worker processes; 0 = number of cores
   double time_limit_s = 0.0; // whole run, wall clock; 0 = none
-  FixedOrderOptions solve;   // per candidate (its own nlp.time_limit_s is a cap per solve)
-  // Start each candidate's NLP from the spline guess with the energy surrogate's phase
-  // durations instead of the minimum-jerk ones (beyond the paper; README, "Order
-  // improvement"): the same energies in far fewer Ipopt iterations where measured.
-  bool surrogate_guess = false;
+  // Per candidate (its own nlp.time_limit_s is a cap per solve). Its guess, the
+  // surrogate's durations by default, is beyond the paper, which does not say how its
+  // NLPs start; on the paper instances both guesses give every candidate the same energy.
+  FixedOrderOptions solve;
 
   void validate(const Instance& instance) const;  // throws InputError naming the option
   nlohmann::json to_json() const;                 // jobs as resolved (resolve_jobs)

@@ -13,6 +13,7 @@ add_library(multigoal_core
   torque_effort.cpp
   transcription.cpp
   nlp_solve.cpp
+  energy_surrogate.cpp
   fixed_order_solver.cpp
   mesh_refinement.cpp
   verify.cpp
@@ -24,4 +25,4 @@ add_library(multigoal_core
 target_include_directories(multigoal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(multigoal_core
   PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen
-  PRIVATE PkgConfig::IPOPT)
+  PRIVATE PkgConfig::IPOPT PkgConfig::NLOPT)

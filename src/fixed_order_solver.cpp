@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "energy_surrogate.hpp"
 #include "mesh_refinement.hpp"
 #include "number_format.hpp"
 #include "transcription.hpp"
@@ -33,11 +34,19 @@ const OptionTable<MeshOptions>& mesh_option_table() {
 void MeshOptions::validate() const { mesh_option_table().validate(*this); }
 nlohmann::json MeshOptions::to_json() const { return mesh_option_table().to_json(*this); }
 
+const char* to_string(DurationGuess guess) {
+  return guess == DurationGuess::Surrogate ? "surrogate" : "spline";
+}
+
 const OptionTable<FixedOrderOptions>& fixed_order_option_table() {
   using namespace option_range;
+  using G = DurationGuess;
   static const OptionTable<FixedOrderOptions> table = OptionTable<FixedOrderOptions>()
       .number("segments", "--segments", &FixedOrderOptions::segments, closed(1, 64),
               "Collocation segments per phase (of the first pass)")
+      .choice("guess", "--guess", &FixedOrderOptions::guess,
+              {{to_string(G::Surrogate), G::Surrogate}, {to_string(G::Spline), G::Spline}},
+              "Phase durations of the initial guess: the energy surrogate's (default) or a minimum-jerk profile")
       .number("min_phase_duration", "--min-phase", &FixedOrderOptions::min_phase_duration, above(0),
               "Shortest time between two visits [s], below t_final / phases")
       .number("samples", "--samples", &FixedOrderOptions::samples, closed(2, 1000000),
@@ -131,6 +140,13 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   check_visit_order(instance, order);
   options.validate(instance);
   TranscriptionSetup setup = fixed_order_setup(instance, order, options);
+  if (start == nullptr && options.guess == DurationGuess::Surrogate) {
+    SurrogateOptions surrogate;
+    surrogate.min_phase_duration = options.min_phase_duration;
+    // The transcription falls back to its own durations when these are unusable (NaN
+    // after a surrogate failure).
+    setup.initial_durations = estimate_energy(instance, order, surrogate).durations;
+  }
   auto problem = std::make_unique<FixedOrderTranscription>(setup);
   if (start != nullptr && static_cast<int>(start->x.size()) != problem->num_variables())
     throw std::invalid_argument("solve_fixed_order: the start point has " + std::to_string(start->x.size()) +
@@ -231,6 +247,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   r.solver = {{"name", "ipopt"},
               {"ipopt_status", summary.ipopt_status},
               {"iterations", iterations},
+              {"initial_guess", start != nullptr ? "given" : to_string(options.guess)},
               {"objective", summary.objective},
               {"constraint_violation", summary.constraint_violation},
               {"variables", problem->num_variables()},

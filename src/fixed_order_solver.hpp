@@ -32,8 +32,18 @@ struct MeshOptions {
 };
 const OptionTable<MeshOptions>& mesh_option_table();
 
+// Where a solve without a given start point begins. Both are the spline through the
+// inverse-kinematics points; they differ in its phase durations.
+enum class DurationGuess {
+  Surrogate,  // the energy surrogate's optimised durations (energy_surrogate.hpp): on the
+              // paper instances 5-8x fewer Ipopt iterations, the same optima (README, "Speed")
+  Spline      // a minimum-jerk profile along the path (the transcription's own)
+};
+const char* to_string(DurationGuess guess);
+
 struct FixedOrderOptions {
   int segments = 3;                 // S, collocation segments per phase of the first pass
+  DurationGuess guess = DurationGuess::Surrogate;
   double min_phase_duration = 0.02; // [s], lower bound on the time between two visits
   // Trajectory samples written to the result; 0 = chosen from the mesh: at least 4001 and
   // at least 16 per segment of the shortest segment, so that verify's linear interpolation

@@ -12,7 +12,7 @@ set(links_test_branch_and_bound multigoal_minlp)
 set(links_test_candidate_orders multigoal_heuristic)
 set(links_test_cli multigoal_heuristic)
 set(links_test_collocation multigoal_core)
-set(links_test_energy_surrogate multigoal_heuristic)
+set(links_test_energy_surrogate multigoal_heuristic)  # test_support.hpp; the surrogate itself is in multigoal_core
 set(links_test_instance multigoal_core)
 set(links_test_instance_families multigoal_core)
 set(links_test_local_search multigoal_heuristic)

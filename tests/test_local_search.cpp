@@ -292,41 +292,6 @@ TEST(LocalSearch, ATimeLimitEndsTheSearchWithAValidResult) {
   EXPECT_LE(r.energy, start.energy);
 }
 
-// The surrogate's durations as the initial guess: the cold solve's energy (0.01%) in
-// fewer Ipopt iterations, over every 2-opt neighbour of a 7-waypoint order.
-TEST(LocalSearch, SurrogateGuessReachesTheColdEnergyInFewerIterations) {
-  const Instance in = random_instance(21, 7);
-  std::vector<int> order(7);
-  std::iota(order.begin(), order.end(), 1);
-  FixedOrderOptions o;
-  o.samples = 2;
-  SurrogateOptions surrogate;
-  surrogate.min_phase_duration = o.min_phase_duration;
-  NeighbourhoodOptions hood;
-  hood.run_moves = hood.swaps = false;
-  int cold_iterations = 0, guess_iterations = 0, agree = 0, total = 0;
-  for (const OrderMove& m : enumerate_moves(7, hood)) {
-    const std::vector<int> next = apply_move(order, m);
-    const Result cold = solve_fixed_order(in, next, o);
-    NlpPoint start;
-    start.x = surrogate_initial_point(in, next, o, surrogate);
-    const Result guessed = solve_fixed_order(in, next, o, &start, nullptr);
-    ASSERT_TRUE(has_solution(cold.status) && has_solution(guessed.status)) << m.describe();
-    ++total;
-    if (std::abs(guessed.energy - cold.energy) > 1e-4 * cold.energy) {
-      EXPECT_LT(guessed.energy, cold.energy) << m.describe() << ": only a lower optimum may differ";
-      continue;
-    }
-    ++agree;
-    cold_iterations += cold.solver["iterations"].get<int>();
-    guess_iterations += guessed.solver["iterations"].get<int>();
-  }
-  EXPECT_GE(agree, total * 9 / 10);
-  EXPECT_LT(guess_iterations, cold_iterations);
-  std::printf("[ measured ] %d 2-opt neighbours, %d agree: Ipopt iterations cold %d, surrogate guess %d\n", total, agree,
-              cold_iterations, guess_iterations);
-}
-
 TEST(LocalSearch, OptionsAreValidated) {
   const Instance in = random_instance(5, 5);
   auto rejects = [&](const LocalSearchOptions& o, const std::string& name) {

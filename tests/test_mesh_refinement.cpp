@@ -27,8 +27,18 @@ std::string fixture(const std::string& name) {
   return std::string(MULTIGOAL_INSTANCES_DIR) + "/../tests/fixtures/accuracy/" + name;
 }
 
-Result solve_uniform(const Instance& in, const std::vector<int>& order, int segments) {
+// These cases were found with the minimum-jerk guess, from which the coarse solve lands in
+// a spurious optimum (from the surrogate's durations, the default, S = 3 is right on both
+// to 3e-5), so that is the guess they use: they test that refinement repairs a coarse
+// solve that is wrong, not that the start avoids one.
+FixedOrderOptions spline_guess() {
   FixedOrderOptions o;
+  o.guess = DurationGuess::Spline;
+  return o;
+}
+
+Result solve_uniform(const Instance& in, const std::vector<int>& order, int segments) {
+  FixedOrderOptions o = spline_guess();
   o.segments = segments;
   o.mesh.refine = false;
   return solve_fixed_order(in, order, o);
@@ -42,7 +52,7 @@ void expect_refinement_repairs(const Instance& in, const std::vector<int>& order
                                double coarse_error_at_least) {
   const Result coarse = solve_uniform(in, order, 3);
   const Result reference = solve_uniform(in, order, reference_segments);
-  const Result refined = solve_fixed_order(in, order, FixedOrderOptions{});
+  const Result refined = solve_fixed_order(in, order, spline_guess());
   ASSERT_TRUE(has_solution(coarse.status) && has_solution(reference.status));
   ASSERT_EQ(refined.status, Status::Optimal) << refined.solver["mesh"].dump();
   std::printf("[ measured ] %s: S=3 %.6f, refined %.6f (%s, %d solves), S=%d %.6f\n", in.name.c_str(), coarse.energy,

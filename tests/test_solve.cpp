@@ -3,7 +3,9 @@
 // of verify.hpp; mesh refinement; exact invariances of the optimal control problem; and
 // honest statuses when the solver is stopped or the problem has no solution.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <limits>
 #include <string>
@@ -229,6 +231,40 @@ TEST(FixedOrderSolve, NoMotionNeededGivesZeroEnergy) {
 
 // ---------------------------------------------------------------------------------------
 // Statuses.
+
+// The default guess, the surrogate's durations, against the minimum-jerk one: the same
+// energy (0.01%) in fewer Ipopt iterations over every 2-opt neighbour of a 7-waypoint
+// order, and where the two differ the surrogate's start may only find the lower optimum.
+TEST(FixedOrderSolve, SurrogateGuessReachesTheSplineGuessEnergyInFewerIterations) {
+  const Instance in = test_support::random_instance(21, 7);
+  FixedOrderOptions spline, surrogate;
+  spline.samples = surrogate.samples = 2;
+  spline.guess = DurationGuess::Spline;
+  ASSERT_EQ(surrogate.guess, DurationGuess::Surrogate);  // the default
+  int spline_iterations = 0, surrogate_iterations = 0, agree = 0, total = 0;
+  for (int i = 0; i < 7; ++i)
+    for (int j = i + 1; j < 7; ++j) {
+      std::vector<int> order = {1, 2, 3, 4, 5, 6, 7};
+      std::reverse(order.begin() + i, order.begin() + j + 1);
+      const Result a = solve_fixed_order(in, order, spline);
+      const Result b = solve_fixed_order(in, order, surrogate);
+      ASSERT_TRUE(has_solution(a.status) && has_solution(b.status)) << "reversal " << i << ".." << j;
+      EXPECT_EQ(a.solver["initial_guess"], "spline");
+      EXPECT_EQ(b.solver["initial_guess"], "surrogate");
+      ++total;
+      if (std::abs(b.energy - a.energy) > 1e-4 * a.energy) {
+        EXPECT_LT(b.energy, a.energy) << "reversal " << i << ".." << j << ": only a lower optimum may differ";
+        continue;
+      }
+      ++agree;
+      spline_iterations += a.solver["iterations"].get<int>();
+      surrogate_iterations += b.solver["iterations"].get<int>();
+    }
+  EXPECT_GE(agree, total * 9 / 10);
+  EXPECT_LT(surrogate_iterations, spline_iterations);
+  std::printf("[ measured ] %d 2-opt neighbours, %d agree: Ipopt iterations spline guess %d, surrogate guess %d\n",
+              total, agree, spline_iterations, surrogate_iterations);
+}
 
 TEST(FixedOrderSolve, IterationLimitIsReportedWithoutATrajectory) {
   const Instance in = small_instance({{0.3, 1.1}, {-0.4, 0.9}});
