@@ -693,14 +693,7 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
     // The workers sent a few samples only: the full trajectory is sampled here from the
     // best order's last-pass point, on the mesh that pass solved on.
     result = result_from_json(best->result);
-    TranscriptionSetup setup = fixed_order_setup(instance, best->order, options.solve);
-    const nlohmann::json mesh = result.solver.value("mesh", json::object());
-    if (mesh.contains("segments")) setup.phase_segments = mesh["segments"].get<std::vector<int>>();
-    const FixedOrderTranscription problem(setup);
-    const double* x = best->final_x.data();
-    result.trajectory = problem.sample(x, options.solve.samples > 0 ? options.solve.samples
-                                                                    : automatic_sample_count(problem, x));
-    result.passage_times = problem.passage_times(x);
+    sample_solution(instance, options.solve, best->final_x, result);
     result.solver["options"] = options.solve.to_json();
     result.extra = multistart.extra;
   }

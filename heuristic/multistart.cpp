@@ -67,7 +67,14 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
     FixedOrderOptions o = solve_options;
     if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit reached before this candidate started"}};
     const std::vector<int> order = task.at("order").get<std::vector<int>>();
-    return result_to_json(solve_fixed_order(instance, order, o, stop));
+    // A full trajectory is thousands of samples: the worker sends two and its last
+    // pass's point, and the parent samples the one result it keeps.
+    o.samples = 2;
+    std::vector<double> final_x;
+    const Result r = solve_fixed_order(instance, order, o, nullptr, nullptr, &final_x, stop);
+    nlohmann::json reply = result_to_json(r);
+    if (has_solution(r.status)) reply["final_x"] = std::move(final_x);
+    return reply;
   };
 
   std::vector<nlohmann::json> tasks;
@@ -117,12 +124,13 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   // Lowest energy among the solved candidates; ties go to the better rank, so the
   // answer does not depend on which worker finished first.
   Result best;
+  std::vector<double> best_x;  // its last pass's point, to sample its trajectory from
   int best_rank = -1;
   nlohmann::json evaluated = nlohmann::json::array();
   int solves = 0;
   int cut_short = 0;  // candidates the run's deadline or an interrupt left unsolved
   for (int i = 0; i < K; ++i) {
-    const auto& o = outcomes[i];
+    auto& o = outcomes[i];
     nlohmann::json c = {{"rank", i + 1},         {"order", candidates[i].order},
                         {"turning_angle", candidates[i].turning_angle},
                         {"energy", nullptr},     {"solve_time_s", nullptr}};
@@ -137,6 +145,11 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
       c["status"] = to_string(Status::TimeLimit);
       c["failure"] = o.reply["skipped"];
     } else {
+      std::vector<double> final_x;
+      if (o.reply.contains("final_x")) {
+        final_x = o.reply["final_x"].get<std::vector<double>>();
+        o.reply.erase("final_x");
+      }
       Result r = result_from_json(o.reply);
       solves += r.nlp_solves;
       if (r.status == Status::TimeLimit || r.status == Status::Interrupted) ++cut_short;
@@ -154,6 +167,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
       c["solve_time_s"] = r.wall_time_s;
       if (has_solution(r.status) && (best_rank < 0 || ranks_before(r.status, r.energy, best.status, best.energy))) {
         best = std::move(r);
+        best_x = std::move(final_x);
         best_rank = i + 1;
       } else if (best_rank < 0 && i == 0) {
         best = std::move(r);  // keeps the first-ranked failure's status if nothing solves
@@ -163,6 +177,10 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   }
 
   Result result = best;
+  if (best_rank > 0) {
+    sample_solution(instance, options.solve, best_x, result);
+    result.solver["options"] = options.solve.to_json();
+  }
   result.instance = instance;
   result.method = "multistart";
   result.search = stop.stop_requested() ? SearchOutcome::Interrupted

@@ -112,6 +112,19 @@ std::string describe_mesh(const nlohmann::json& mesh) {
   return line;
 }
 
+void sample_solution(const Instance& instance, const FixedOrderOptions& options, const std::vector<double>& final_x,
+                     Result& r) {
+  TranscriptionSetup setup = fixed_order_setup(instance, r.order, options);
+  const nlohmann::json mesh = r.solver.value("mesh", nlohmann::json::object());
+  if (mesh.contains("segments")) setup.phase_segments = mesh["segments"].get<std::vector<int>>();
+  const FixedOrderTranscription problem(setup);
+  if (static_cast<int>(final_x.size()) != problem.num_variables())
+    throw std::invalid_argument("sample_solution: the point does not fit the result's mesh");
+  const double* x = final_x.data();
+  r.trajectory = problem.sample(x, options.samples > 0 ? options.samples : automatic_sample_count(problem, x));
+  r.passage_times = problem.passage_times(x);
+}
+
 int automatic_sample_count(const FixedOrderTranscription& problem, const double* x) {
   double shortest = problem.setup().t_final;
   for (int p = 0; p < problem.num_phases(); ++p)

@@ -83,6 +83,13 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
                          const NlpPoint* start, NlpPoint* solution, std::vector<double>* final_x = nullptr,
                          const StopToken& stop = StopToken::signals());
 
+// Fills r.trajectory (options.samples, or automatic) and r.passage_times from `final_x`,
+// the last pass's primal point of r's solve, on the mesh that pass solved on
+// (r.solver.mesh.segments). Workers solve with few samples and send final_x; the parent
+// samples only the result it keeps.
+void sample_solution(const Instance& instance, const FixedOrderOptions& options, const std::vector<double>& final_x,
+                     Result& r);
+
 // One line for people about a result's solver.mesh record, e.g. "tolerance 1e-05 met after
 // 2 passes, segments 3-6 per phase (worst phase at 0.41 of tolerance)".
 std::string describe_mesh(const nlohmann::json& mesh);
