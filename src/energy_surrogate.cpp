@@ -228,10 +228,46 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   return e;
 }
 
-double duration_sum(unsigned n, const double* x, double* grad, void* data) {
-  const double t_final = *static_cast<const double*>(data);
-  if (grad) std::fill(grad, grad + n, 1.0);
-  return std::accumulate(x, x + n, 0.0) - t_final;
+// The durations as a softmax of free variables z: h_p = h_min + spare w_p, w = softmax(z),
+// spare = t_final - (N + 1) h_min. Every z gives durations that sum to t_final and stay
+// above h_min, so the problem is unconstrained in z and L-BFGS solves it in O(N) work
+// per iteration. SLSQP on the durations with the sum as an equality did the same with a
+// dense quasi-Newton matrix: 7x slower at 18 waypoints, 130x at 100 (tests/benchmarks).
+// With g = dE/dh: dE/dz_k = spare w_k (g_k - sum_p w_p g_p).
+struct SoftmaxObjective {
+  ObjectiveData* energy = nullptr;
+  double min_duration = 0.0, spare = 0.0;
+  // NLopt's L-BFGS may overrun maxeval inside a line search: the budget is kept here.
+  nlopt_opt opt = nullptr;
+  int budget = 0;
+  bool out_of_budget = false;
+  std::vector<double> h, g;
+};
+
+void softmax_durations(const SoftmaxObjective& d, const double* z, unsigned n, std::vector<double>& h) {
+  const double top = *std::max_element(z, z + n);
+  double sum = 0.0;
+  h.resize(n);
+  for (unsigned i = 0; i < n; ++i) sum += (h[i] = std::exp(z[i] - top));
+  for (unsigned i = 0; i < n; ++i) h[i] = d.min_duration + d.spare * (h[i] / sum);
+}
+
+double softmax_objective(unsigned n, const double* z, double* grad, void* data) {
+  auto* d = static_cast<SoftmaxObjective*>(data);
+  if (d->energy->evaluations >= d->budget) {
+    d->out_of_budget = true;
+    nlopt_force_stop(d->opt);
+    return HUGE_VAL;
+  }
+  softmax_durations(*d, z, n, d->h);
+  d->g.resize(n);
+  const double e = objective(n, d->h.data(), grad ? d->g.data() : nullptr, d->energy);
+  if (grad) {
+    double mean = 0.0;  // sum_p w_p g_p
+    for (unsigned i = 0; i < n; ++i) mean += d->g[i] * (d->h[i] - d->min_duration) / d->spare;
+    for (unsigned i = 0; i < n; ++i) grad[i] = (d->h[i] - d->min_duration) * (d->g[i] - mean);
+  }
+  return e;
 }
 
 const char* nlopt_result_name(nlopt_result r) {
@@ -283,22 +319,24 @@ SurrogateEstimate estimate_energy(const Instance& instance, const std::vector<in
   const std::vector<double> uniform = x;
   const double uniform_energy = objective(phases, uniform.data(), nullptr, &data);
 
-  // SLSQP with the exact gradient: the energy is smooth in the durations, and the
-  // linear equality is kept exactly by its linearised steps.
-  nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, phases);
+  SoftmaxObjective softmax;
+  softmax.energy = &data;
+  softmax.min_duration = options.min_phase_duration;
+  softmax.spare = t_final - phases * options.min_phase_duration;
+  std::vector<double> z(phases, 0.0);  // uniform durations
+  nlopt_opt opt = nlopt_create(NLOPT_LD_LBFGS, phases);
   if (!opt) throw std::bad_alloc();
-  const std::vector<double> lower(phases, options.min_phase_duration),
-      upper(phases, t_final - (phases - 1) * options.min_phase_duration);
-  nlopt_set_lower_bounds(opt, lower.data());
-  nlopt_set_upper_bounds(opt, upper.data());
-  nlopt_set_min_objective(opt, objective, &data);
-  nlopt_add_equality_constraint(opt, duration_sum, &t_final, 1e-12 * t_final);
+  softmax.opt = opt;
+  softmax.budget = options.max_evaluations - 1;  // the final evaluation below is the last
+  nlopt_set_min_objective(opt, softmax_objective, &softmax);
   nlopt_set_ftol_rel(opt, options.relative_tolerance);
   nlopt_set_maxeval(opt, options.max_evaluations - 2);  // the uniform and the final evaluation
   if (options.time_limit_s > 0) nlopt_set_maxtime(opt, options.time_limit_s);
-  double reported = 0.0;  // NLopt's value at x; the energy is evaluated again below
-  const nlopt_result result = nlopt_optimize(opt, x.data(), &reported);
+  double reported = 0.0;  // NLopt's value at z; the energy is evaluated again below
+  nlopt_result result = nlopt_optimize(opt, z.data(), &reported);
   nlopt_destroy(opt);
+  if (softmax.out_of_budget) result = NLOPT_MAXEVAL_REACHED;
+  softmax_durations(softmax, z.data(), phases, x);
 
   SurrogateEstimate estimate;
   estimate.nlopt_result = nlopt_result_name(result);

@@ -3,7 +3,8 @@
 // (issue 7, item 2). The motion is restricted to one family: in joint space, the
 // clamped cubic spline (at rest at both ends) through the inverse-kinematics points of
 // start, visits and goal on the instance's elbow branch; only the phase durations are
-// free, and NLopt's SLSQP chooses them (sum = t_final, each >= min_phase_duration).
+// free, and NLopt's L-BFGS chooses them (sum = t_final, each > min_phase_duration, kept
+// by a softmax parametrisation).
 // The energy is the NLP's own integral of tau1^2 + tau2^2, with tau from the arm's
 // inverse dynamics along the spline, by Gauss-Legendre quadrature per phase. Every
 // such curve is a feasible motion, so the estimate lies above the NLP optimum of the

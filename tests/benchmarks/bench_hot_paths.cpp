@@ -6,11 +6,14 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <vector>
 
 #include "candidate_orders.hpp"
+#include "energy_surrogate.hpp"
 #include "fixed_order_solver.hpp"
 #include "instance.hpp"
+#include "instance_families.hpp"
 #include "robot_model.hpp"
 #include "torque_effort.hpp"
 #include "transcription.hpp"
@@ -140,6 +143,26 @@ void BM_CandidateGenerationLat18(benchmark::State& state) {
   state.counters["distinct_orders"] = static_cast<double>(distinct);
 }
 BENCHMARK(BM_CandidateGenerationLat18)->Unit(benchmark::kMillisecond);
+
+// One surrogate estimate (the durations' optimisation) of the ascending order of
+// `generate random --points N --seed 7`, the local search's inner cost.
+void BM_SurrogateEstimateRandom(benchmark::State& state) {
+  FamilySpec spec;
+  spec.points = static_cast<int>(state.range(0));
+  spec.seed = 7;
+  const Instance instance = generate_instance(spec);
+  std::vector<int> order;
+  for (const Waypoint& w : instance.waypoints) order.push_back(w.id);
+  const SurrogateOptions options;
+  int evaluations = 0;
+  for (auto _ : state) {
+    const SurrogateEstimate e = estimate_energy(instance, order, options);
+    if (!std::isfinite(e.energy)) state.SkipWithError("no estimate");
+    evaluations = e.evaluations;
+  }
+  state.counters["evaluations"] = evaluations;
+}
+BENCHMARK(BM_SurrogateEstimateRandom)->Arg(18)->Arg(40)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
