@@ -9,6 +9,8 @@
 #include <optional>
 #include <set>
 #include <tuple>
+#include <unordered_map>
+#include <unordered_set>
 #include <thread>
 
 #include "candidate_orders.hpp"
@@ -56,15 +58,65 @@ struct Solution {
   json result;
 };
 
-double path_length(const Instance& instance, const Order& order) {
-  std::vector<Vec2> route = {instance.start};
-  for (int id : order) route.push_back(instance.waypoints[instance.index_of(id)].p);
-  route.push_back(instance.goal);
-  double length = 0.0;
-  for (std::size_t i = 1; i < route.size(); ++i)
-    length += std::hypot(route[i][0] - route[i - 1][0], route[i][1] - route[i - 1][1]);
-  return length;
-}
+// Workspace path lengths of orders of one instance. The local searches rank every
+// neighbour of every step by it, so the distances are tabulated once (each by the same
+// hypot as before, summed in the same order: the same lengths to the bit).
+class PathLength {
+ public:
+  explicit PathLength(const Instance& instance) {
+    std::vector<Vec2> points = {instance.start};  // 0: start, 1..N: waypoints, N + 1: goal
+    for (const Waypoint& w : instance.waypoints) {
+      index_of_id_[w.id] = static_cast<int>(points.size());
+      points.push_back(w.p);
+    }
+    points.push_back(instance.goal);
+    size_ = static_cast<int>(points.size());
+    distance_.resize(size_ * size_);
+    for (int a = 0; a < size_; ++a)
+      for (int b = 0; b < size_; ++b)
+        distance_[a * size_ + b] = std::hypot(points[b][0] - points[a][0], points[b][1] - points[a][1]);
+  }
+  double operator()(const Order& order) const {
+    double length = 0.0;
+    int previous = 0;
+    for (int id : order) {
+      const int here = index_of_id_.at(id);
+      length += distance_[previous * size_ + here];
+      previous = here;
+    }
+    return length + distance_[previous * size_ + size_ - 1];
+  }
+  // The table's index of each visit of `order`, for moved_length.
+  std::vector<int> indices(const Order& order) const {
+    std::vector<int> out;
+    for (int id : order) out.push_back(index_of_id_.at(id));
+    return out;
+  }
+  // The length of apply_move(order, move), summed in the same sequence, without building
+  // it; `indices` = indices(order).
+  double moved_length(const std::vector<int>& indices, const OrderMove& move) const {
+    double length = 0.0;
+    int previous = 0;
+    for_each_in_moved_order(indices, move, [&](int here) {
+      length += distance_[previous * size_ + here];
+      previous = here;
+    });
+    return length + distance_[previous * size_ + size_ - 1];
+  }
+
+ private:
+  std::unordered_map<int, int> index_of_id_;
+  int size_ = 0;
+  std::vector<double> distance_;  // size_ x size_
+};
+
+struct OrderHash {
+  std::size_t operator()(const Order& order) const {
+    std::size_t h = order.size();
+    for (int id : order) h ^= std::hash<int>()(id) + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+    return h;
+  }
+};
 
 struct Neighbour {
   Order order;
@@ -74,7 +126,7 @@ struct Neighbour {
 // The distinct neighbours of `order` (without itself), in enumeration order.
 std::vector<Neighbour> distinct_neighbours(const Order& order, const NeighbourhoodOptions& hood) {
   std::vector<Neighbour> out;
-  std::set<Order> seen = {order};
+  std::unordered_set<Order, OrderHash> seen = {order};
   for (const OrderMove& m : enumerate_moves(static_cast<int>(order.size()), hood)) {
     Order next = apply_move(order, m);
     if (seen.insert(next).second) out.push_back({std::move(next), m});
@@ -97,7 +149,8 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const Order& st
                                        int budget, std::uint64_t seed, double deadline) {
   const SurrogateOptions surrogate = options.surrogate_options();
   const int pool = options.resolved_surrogate_pool(static_cast<int>(start.size()));
-  std::map<Order, double> known;
+  const PathLength path_length(instance);
+  std::unordered_map<Order, double, OrderHash> known;
   SurrogateSearchResult result;
   auto estimate = [&](const Order& o) -> std::optional<double> {
     auto it = known.find(o);
@@ -108,20 +161,30 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const Order& st
     if (!std::isfinite(e)) e = std::numeric_limits<double>::infinity();
     return known[o] = e;
   };
+  // Each step ranks every move by the path length it gives and estimates the shortest
+  // `pool` distinct neighbours, first improvement taken. Ranking (length, enumeration
+  // index) and skipping repeats as they come picks the same neighbours in the same order
+  // as ranking the distinct ones, but builds and hashes only those it takes.
+  const std::vector<OrderMove> moves = enumerate_moves(static_cast<int>(start.size()), options.neighbourhoods);
   auto descend = [&](Order o, double e) {
+    std::vector<std::pair<double, int>> ranked(moves.size());
     for (bool improved = true; improved;) {
       improved = false;
-      std::vector<Neighbour> next = distinct_neighbours(o, options.neighbourhoods);
-      std::vector<double> length;
-      for (const Neighbour& c : next) length.push_back(path_length(instance, c.order));
-      std::vector<int> by_length(next.size());
-      for (std::size_t i = 0; i < next.size(); ++i) by_length[i] = static_cast<int>(i);
-      std::stable_sort(by_length.begin(), by_length.end(), [&](int a, int b) { return length[a] < length[b]; });
-      for (int k = 0; k < std::min<int>(pool, static_cast<int>(next.size())); ++k) {
-        const std::optional<double> ec = estimate(next[by_length[k]].order);
+      const std::vector<int> indices = path_length.indices(o);
+      for (std::size_t i = 0; i < moves.size(); ++i)
+        ranked[i] = {path_length.moved_length(indices, moves[i]), static_cast<int>(i)};
+      std::sort(ranked.begin(), ranked.end());
+      std::unordered_set<Order, OrderHash> seen = {o};
+      int taken = 0;
+      for (const auto& [length, i] : ranked) {
+        if (taken >= pool) break;
+        Order next = apply_move(o, moves[i]);
+        if (!seen.insert(next).second) continue;
+        ++taken;
+        const std::optional<double> ec = estimate(next);
         if (!ec) return std::make_pair(o, e);  // budget spent
         if (*ec < e * (1.0 - options.min_improvement)) {
-          o = next[by_length[k]].order;
+          o = std::move(next);
           e = *ec;
           improved = true;
           break;
@@ -219,6 +282,7 @@ class Search {
   Search(const Instance& instance, const LocalSearchOptions& options, const ProgressSink& progress, double deadline,
          double began, double incumbent, const StopToken& stop)
       : instance_(instance),
+        path_length_(instance),
         options_(options),
         progress_(progress),
         stop_(stop),
@@ -398,7 +462,7 @@ class Search {
       double score = index++;
       if (options_.ranking == NeighbourRanking::Turning) score = total_turning_angle(instance_, next);
       if (options_.ranking == NeighbourRanking::Length || options_.ranking == NeighbourRanking::Surrogate)
-        score = path_length(instance_, next);
+        score = path_length_(next);
       all.push_back({std::move(next), c.move, score});
     }
     auto by_score = [](const Candidate& a, const Candidate& b) { return a.score < b.score; };
@@ -611,6 +675,7 @@ class Search {
   }
 
   const Instance& instance_;
+  const PathLength path_length_;
   const LocalSearchOptions& options_;
   const ProgressSink& progress_;
   StopToken stop_;
