@@ -350,6 +350,7 @@ class Search {
             {"surrogate_evaluations", surrogate_evaluations_}, {"surrogate_time_s", surrogate_time_s_},
             {"accepted_ranks", accepted_ranks_},
             {"surrogate_search_orders", surrogate_search_orders_},
+            {"screened_out", screened_out_},
             {"surrogate_guesses", surrogate_guesses()},
             {"surrogate_pool", options_.resolved_surrogate_pool(static_cast<int>(instance_.waypoints.size()))},
             {"wall_time_s", monotonic_seconds() - began_}};
@@ -478,6 +479,16 @@ class Search {
       const std::vector<double> estimates = estimate(shortest);
       for (int i = 0; i < pool; ++i) all[i].score = estimates[i];
       std::stable_sort(all.begin(), all.begin() + pool, by_score);
+      if (options_.screen) {
+        // Those past the pool have no estimate and go too.
+        const double limit = estimate({order})[0] * (1.0 + options_.screen_margin);
+        int kept = 0;
+        while (kept < pool && all[kept].score < limit) ++kept;
+        // Counted: the neighbours max_neighbours would have let through that the screen kept out.
+        const int cap = options_.max_neighbours > 0 ? options_.max_neighbours : pool;
+        screened_out_ += std::min(pool, cap) - std::min(kept, cap);
+        all.resize(kept);
+      }
     }
     if (options_.max_neighbours > 0 && static_cast<int>(all.size()) > options_.max_neighbours)
       all.resize(options_.max_neighbours);
@@ -693,6 +704,7 @@ class Search {
   SearchOutcome outcome_ = SearchOutcome::Complete;
   int nlp_solves_ = 0, steps_ = 0, local_optima_ = 0, perturbations_ = 0, last_rank_ = 0;
   int surrogate_search_orders_ = 0;  // distinct new orders the surrogate searches ended at
+  int screened_out_ = 0;             // ranked neighbours not solved because of the screen
   double last_report_;
 };
 

@@ -50,6 +50,11 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
                   "Perturbations in a row without a new best before stopping")
           .number("max_neighbours", "--ls-max-neighbours", &O::max_neighbours, closed(1, 100000000),
                   "Neighbours tried per step, best ranked first", "all")
+          .flag("screen", "--ls-screen,!--ls-no-screen", &O::screen,
+                "Solve only neighbours whose surrogate estimate is below (1 + --ls-screen-margin) x the current "
+                "order's (default), or every ranked neighbour up to --ls-max-neighbours")
+          .number("screen_margin", "--ls-screen-margin", &O::screen_margin, closed(0, 10),
+                  "Relative margin of the screen over the current order's estimate")
           .number("batch", "--ls-batch", &O::batch, closed(1, 64),
                   "Neighbours solved before the first decision of a step (then 2x, 4x, 8x); not tied to --jobs")
           .number("kick_candidates", "--ls-kick-candidates", &O::kick_candidates, closed(1, 10000),

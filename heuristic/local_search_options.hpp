@@ -47,6 +47,13 @@ struct LocalSearchOptions {
   int starts = 1;            // distinct multi-start orders improved, best first
   int restarts = 20;         // perturbations in a row without a new best before stopping
   int max_neighbours = 6;    // neighbours tried per step, best ranked first; 0 = all
+  // With the surrogate ranking, a neighbour is solved only when its estimate is below
+  // (1 + screen_margin) times the current order's: a step at a local optimum then solves
+  // few or none instead of max_neighbours. Measured on eleven 18-waypoint instances, 404
+  // of 412 moves the NLP accepted had an estimate below the current one and all within
+  // +4% (README, "Order improvement").
+  bool screen = true;
+  double screen_margin = 0.05;
   int kick_candidates = 1;   // double bridges drawn per perturbation, the surrogate's best kept
   int batch = 2;             // first batch of neighbours solved before a decision (then 2x, 4x, 8x)
   double min_improvement = 1e-6;  // relative energy decrease that counts as better
