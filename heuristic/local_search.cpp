@@ -739,8 +739,8 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
                           const ProgressSink& progress, double deadline, const StopToken& stop) {
   const double began = monotonic_seconds();
   options.validate(instance);
-  if (options.time_limit_s > 0) deadline = deadline > 0 ? std::min(deadline, began + options.time_limit_s)
-                                                         : began + options.time_limit_s;
+  const double limit = options.resolved_time_limit(static_cast<int>(instance.waypoints.size()));
+  if (limit > 0) deadline = deadline > 0 ? std::min(deadline, began + limit) : began + limit;
   const bool have_start = has_solution(multistart.status);
   const double incumbent = have_start ? multistart.energy : std::numeric_limits<double>::infinity();
 

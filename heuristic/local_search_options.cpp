@@ -61,6 +61,8 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
                   "Random double bridges drawn per perturbation; the surrogate's best is kept (surrogate ranking)")
           .number("min_improvement", "--ls-min-improvement", &O::min_improvement, closed_open(0, 0.5),
                   "Relative energy decrease that counts as better")
+          .number("time_per_waypoint_s", "--improve-time-per-waypoint", &O::time_per_waypoint_s, closed(0, 3600),
+                  "Raises --improve-time to this many seconds per waypoint where that is more (0: not raised)")
           .number("time_limit_s", "--improve-time", &O::time_limit_s, at_least(0),
                   "Wall-clock limit for the local search [s]", "none")
           .choice("guess", "--ls-guess", &O::guess,
@@ -87,6 +89,11 @@ int LocalSearchOptions::resolved_surrogate_budget(int waypoints) const {
   // An estimate costs about N^2 (3 ms at N = 18): about 3 s per search at any size.
   const int n = std::max(waypoints, 1);
   return std::clamp(360000 / (n * n), 100, 2000);
+}
+
+double LocalSearchOptions::resolved_time_limit(int waypoints) const {
+  if (time_limit_s <= 0) return 0.0;
+  return std::max(time_limit_s, time_per_waypoint_s * waypoints);
 }
 
 int LocalSearchOptions::resolved_surrogate_pool(int waypoints) const {

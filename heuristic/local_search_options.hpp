@@ -58,6 +58,12 @@ struct LocalSearchOptions {
   int batch = 2;             // first batch of neighbours solved before a decision (then 2x, 4x, 8x)
   double min_improvement = 1e-6;  // relative energy decrease that counts as better
   double time_limit_s = 20.0;     // the improvement stage, wall clock; 0 = none
+  // ... raised to this many seconds per waypoint where that is more (0: not raised): an
+  // NLP and a neighbourhood cost more with more waypoints, and a fixed 20 s let the
+  // search do next to nothing at 100 (issue 14).
+  double time_per_waypoint_s = 0.4;
+  // The limit for an instance of `waypoints` (0 = none).
+  double resolved_time_limit(int waypoints) const;
   InitialGuess guess = InitialGuess::Surrogate;
   bool dual_warm_start = true;    // with the warm guess, the duals too (fewer Ipopt iterations)
   std::uint64_t seed = 20261214;  // perturbations

@@ -220,6 +220,14 @@ std::vector<IpoptOption> ipopt_options(const NlpOptions& options) {
       // MUMPS's own row/column scaling cost 13% of the instructions of a LAT-18 solve and
       // changed no iteration count on the paper instances and random orders.
       {"mumps_scaling", 0},
+      // No second-order corrections and no minimum of iterative-refinement steps: over 22
+      // orders of the paper's and a 40-waypoint instance, 23% fewer instructions and 12%
+      // fewer iterations, the same energies to 3e-15 (README, "Solver settings"). Most
+      // iterations need an inertia correction anyway: the phase durations' coupling to the
+      // states makes the reduced Hessian indefinite away from the solution, which no
+      // option changed.
+      {"max_soc", 0},
+      {"min_refinement_steps", 0},
   };
   if (options.warm_start) {
     list.push_back({"warm_start_init_point", std::string("yes")});
