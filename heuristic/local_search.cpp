@@ -47,7 +47,8 @@ NlpPoint point_from_json(const json& j) {
   return p;
 }
 
-// A solved order: its energy, Ipopt's primal-dual point of the first (uniform) pass, the
+// A solved order: its energy, Ipopt's primal-dual point of the first (uniform) pass (with
+// the warm guess only: it is the next warm start's base; empty otherwise), the
 // primal point of the last pass (on the refined mesh of result.solver.mesh.segments) and the
 // worker's result (with kWorkerSamples samples).
 struct Solution {
@@ -270,8 +271,14 @@ WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOpti
     const Result r = solve_fixed_order(instance, order, o, have_start ? &start : nullptr, &solution, &final_x, stop);
     json reply = {{"result", result_to_json(r)}};
     if (has_solution(r.status)) {
-      reply["point"] = point_to_json(solution);
-      if (r.nlp_solves > 1) reply["final_x"] = final_x;  // refined: another mesh than the point's
+      // The primal-dual point is what a warm start of a neighbour needs; otherwise the
+      // parent needs only the last pass's primal point, to sample the winner from.
+      if (options.guess == InitialGuess::Warm) {
+        reply["point"] = point_to_json(solution);
+        if (r.nlp_solves > 1) reply["final_x"] = final_x;  // refined: another mesh than the point's
+      } else {
+        reply["final_x"] = final_x;
+      }
     }
     return reply;
   };
@@ -630,14 +637,14 @@ class Search {
     if (status == Status::TimeLimit || status == Status::Interrupted) return std::nullopt;
     // An order whose mesh could not be refined to tolerance has no trustworthy energy to
     // compare: it is not taken, like a failed solve.
-    if (!is_accurate(status) || !o.reply.contains("point")) {
+    if (!is_accurate(status) || !(o.reply.contains("point") || o.reply.contains("final_x"))) {
       cache_[order] = std::numeric_limits<double>::quiet_NaN();
       return std::nullopt;
     }
     Solution s;
     s.order = order;
     s.energy = r.at("energy").get<double>();
-    s.point = point_from_json(o.reply.at("point"));
+    if (o.reply.contains("point")) s.point = point_from_json(o.reply.at("point"));
     s.final_x = o.reply.contains("final_x") ? o.reply["final_x"].get<std::vector<double>>() : s.point.x;
     s.result = r;
     cache_[order] = s.energy;
