@@ -203,6 +203,10 @@ class PathJoiner {
 
     std::vector<const Connection*> feasible;
     for (int chains_left = piece_count_; chains_left > 1; --chains_left) {
+      // The list is needed only up to the drawn rank (usually a few entries, where a
+      // full scan of the O(N^2) connections for each of the N joins made step 3 cost
+      // O(N^3) per order: 25 s of the multi-start at 200 waypoints).
+      const BiasedDraw draw = biased_draw(beta, rng);
       feasible.clear();
       const int start_chain = chain_of[kStart], goal_chain = chain_of[kGoal];
       for (const Connection& c : connections_) {
@@ -212,9 +216,10 @@ class PathJoiner {
         const bool closes_path = (ca == start_chain && cb == goal_chain) || (ca == goal_chain && cb == start_chain);
         if (closes_path && chains_left > 2) continue;
         feasible.push_back(&c);
+        if (static_cast<double>(feasible.size()) > draw.rank) break;
       }
       if (feasible.empty()) throw std::logic_error("candidate orders: no feasible join left (cannot happen)");
-      const Connection& c = *feasible[biased_position(beta, static_cast<int>(feasible.size()), rng)];
+      const Connection& c = *feasible[biased_position(draw, static_cast<int>(feasible.size()))];
       --capacity[c.a];
       --capacity[c.b];
       neighbours[c.a].push_back(c.b);
@@ -279,15 +284,25 @@ double SplitMix64::uniform() {
   return u < 1.0 ? u : std::nextafter(1.0, 0.0);
 }
 
-int biased_position(double beta, int n, SplitMix64& rng) {
+BiasedDraw biased_draw(double beta, SplitMix64& rng) {
   if (!(beta > 0.0 && beta <= 1.0)) throw std::invalid_argument("biased_position: beta must be in (0, 1]");
+  if (beta == 1.0) return {};
+  BiasedDraw draw;
+  draw.uniform = rng.uniform();
+  draw.rank = std::floor(std::log(draw.uniform) / std::log1p(-beta));
+  return draw;
+}
+
+int biased_position(const BiasedDraw& draw, int n) {
   if (n < 1) throw std::invalid_argument("biased_position: n must be >= 1");
-  if (beta == 1.0) return 0;
-  const double u = rng.uniform();
-  const double k = std::floor(std::log(u) / std::log1p(-beta));
   // Only a beta below ~1e-307 overflows the quotient; its law is uniform over n anyway.
-  if (!std::isfinite(k)) return static_cast<int>(std::floor(u * n)) % n;
-  return static_cast<int>(std::fmod(k, static_cast<double>(n)));
+  if (!std::isfinite(draw.rank)) return static_cast<int>(std::floor(draw.uniform * n)) % n;
+  return static_cast<int>(std::fmod(draw.rank, static_cast<double>(n)));
+}
+
+int biased_position(double beta, int n, SplitMix64& rng) {
+  if (n < 1) throw std::invalid_argument("biased_position: n must be >= 1");
+  return biased_position(biased_draw(beta, rng), n);
 }
 
 std::vector<Segment> find_segments(const Instance& instance, double angle_tolerance_deg) {

@@ -31,6 +31,15 @@ class SplitMix64 {
 // formulation.md section 5: position floor(ln U / ln(1 - beta)) mod n of a list of n
 // items sorted best first; position k has probability close to beta (1 - beta)^k.
 int biased_position(double beta, int n, SplitMix64& rng);
+// The same in two steps, for a caller that can stop listing once it knows the answer:
+// the draw (one uniform, none for beta = 1), then the position in a list of n. Whenever
+// more than `draw.rank` items are listed, the position is draw.rank itself.
+struct BiasedDraw {
+  double rank = 0.0;  // before folding into [0, n); may be infinite for a tiny beta
+  double uniform = 0.0;
+};
+BiasedDraw biased_draw(double beta, SplitMix64& rng);
+int biased_position(const BiasedDraw& draw, int n);
 
 // A set of waypoints on one line, as indices into Instance::waypoints, sorted along it.
 struct Segment {
