@@ -290,6 +290,7 @@ class Search {
          double began, double incumbent, const StopToken& stop)
       : instance_(instance),
         path_length_(instance),
+        all_moves_(enumerate_moves(static_cast<int>(instance.waypoints.size()), options.neighbourhoods)),
         options_(options),
         progress_(progress),
         stop_(stop),
@@ -463,37 +464,59 @@ class Search {
       double score;
     };
     std::vector<Candidate> all;
-    int index = 0;
-    for (Neighbour& c : distinct_neighbours(order, options_.neighbourhoods)) {
-      if (cache_.count(c.order)) continue;
-      Order& next = c.order;
-      double score = index++;
-      if (options_.ranking == NeighbourRanking::Turning) score = total_turning_angle(instance_, next);
-      if (options_.ranking == NeighbourRanking::Length || options_.ranking == NeighbourRanking::Surrogate)
-        score = path_length_(next);
-      all.push_back({std::move(next), c.move, score});
+    const bool by_length = options_.ranking == NeighbourRanking::Length || options_.ranking == NeighbourRanking::Surrogate;
+    const int pool = options_.ranking == NeighbourRanking::Surrogate
+                         ? options_.resolved_surrogate_pool(static_cast<int>(order.size()))
+                         : 0;
+    if (by_length && options_.max_neighbours > 0) {
+      // Only the first max(pool, max_neighbours) of the ranking are used below: the moves
+      // are ranked by the length they give (ties by enumeration order, as the stable sort
+      // of the distinct neighbours was), and only those taken are built, checked for
+      // repeats and looked up in the cache. The parent does this while the workers wait.
+      const std::size_t wanted = static_cast<std::size_t>(std::max(pool, options_.max_neighbours));
+      const std::vector<int> indices = path_length_.indices(order);
+      std::vector<std::pair<double, int>> ranked(all_moves_.size());
+      for (std::size_t i = 0; i < all_moves_.size(); ++i)
+        ranked[i] = {path_length_.moved_length(indices, all_moves_[i]), static_cast<int>(i)};
+      std::sort(ranked.begin(), ranked.end());
+      std::unordered_set<Order, OrderHash> seen = {order};
+      for (const auto& [length, i] : ranked) {
+        if (all.size() >= wanted) break;
+        Order next = apply_move(order, all_moves_[i]);
+        if (!seen.insert(next).second || cache_.count(next)) continue;
+        all.push_back({std::move(next), all_moves_[i], length});
+      }
+    } else {
+      int index = 0;
+      for (Neighbour& c : distinct_neighbours(order, options_.neighbourhoods)) {
+        if (cache_.count(c.order)) continue;
+        Order& next = c.order;
+        double score = index++;
+        if (options_.ranking == NeighbourRanking::Turning) score = total_turning_angle(instance_, next);
+        if (by_length) score = path_length_(next);
+        all.push_back({std::move(next), c.move, score});
+      }
+      std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
     }
     auto by_score = [](const Candidate& a, const Candidate& b) { return a.score < b.score; };
-    std::stable_sort(all.begin(), all.end(), by_score);
     if (options_.ranking == NeighbourRanking::Surrogate) {
       // The surrogate agrees with the NLP far better than the path length does
       // (README, "Order improvement"), but costs milliseconds per order: only the
       // shortest surrogate_pool are estimated, and they go first.
-      const int pool = std::min<int>(options_.resolved_surrogate_pool(static_cast<int>(order.size())),
-                                     static_cast<int>(all.size()));
+      const int estimated = std::min<int>(pool, static_cast<int>(all.size()));
       std::vector<Order> shortest;
-      for (int i = 0; i < pool; ++i) shortest.push_back(all[i].order);
+      for (int i = 0; i < estimated; ++i) shortest.push_back(all[i].order);
       const std::vector<double> estimates = estimate(shortest);
-      for (int i = 0; i < pool; ++i) all[i].score = estimates[i];
-      std::stable_sort(all.begin(), all.begin() + pool, by_score);
+      for (int i = 0; i < estimated; ++i) all[i].score = estimates[i];
+      std::stable_sort(all.begin(), all.begin() + estimated, by_score);
       if (options_.screen) {
         // Those past the pool have no estimate and go too.
         const double limit = estimate({order})[0] * (1.0 + options_.screen_margin);
         int kept = 0;
-        while (kept < pool && all[kept].score < limit) ++kept;
+        while (kept < estimated && all[kept].score < limit) ++kept;
         // Counted: the neighbours max_neighbours would have let through that the screen kept out.
-        const int cap = options_.max_neighbours > 0 ? options_.max_neighbours : pool;
-        screened_out_ += std::min(pool, cap) - std::min(kept, cap);
+        const int cap = options_.max_neighbours > 0 ? options_.max_neighbours : estimated;
+        screened_out_ += std::min(estimated, cap) - std::min(kept, cap);
         all.resize(kept);
       }
     }
@@ -694,6 +717,7 @@ class Search {
 
   const Instance& instance_;
   const PathLength path_length_;
+  const std::vector<OrderMove> all_moves_;  // every move on an order of the instance's size
   const LocalSearchOptions& options_;
   const ProgressSink& progress_;
   StopToken stop_;

@@ -1,3 +1,5 @@
+#include <malloc.h>
+
 #include <csignal>
 #include <iostream>
 #include <sstream>
@@ -52,6 +54,13 @@ extern "C" void on_interrupt(int) { multigoal::StopToken::signal_stop(); }
 
 int main(int argc, char** argv) {
   using namespace multigoal::cli;
+  // Ipopt and MUMPS allocate and free blocks of megabytes in every solve. By default glibc
+  // maps such blocks fresh and returns them to the kernel when freed, so every solve paid
+  // page faults and zeroing again: at 40 waypoints the heuristic spent 5 of its 38 CPU
+  // seconds in the kernel. Keeping freed memory in the heap took it from 22.9 s to 15.0 s
+  // (the same 379 NLP solves; README, "Speed"). The worker processes inherit this.
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App root{"multigoal: energy-optimal motion of a planar RR arm through waypoints in a free order"};
   root.require_subcommand(1);
   root.set_version_flag("--version", "multigoal 0.1");
