@@ -47,7 +47,8 @@ Result solve_uniform(const Instance& in, const std::vector<int>& order, int segm
 double relative(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 // The default solve against a cold uniform solve at S_ref and the per-phase replay at 1 mm;
-// the uniform S = 3 solve of the same order must be far off, or the case tests nothing.
+// the uniform S = 3 solve of the same order must be off by coarse_error_at_least (0: not
+// required), or the case tests no repair.
 void expect_refinement_repairs(const Instance& in, const std::vector<int>& order, int reference_segments,
                                double coarse_error_at_least) {
   const Result coarse = solve_uniform(in, order, 3);
@@ -58,7 +59,8 @@ void expect_refinement_repairs(const Instance& in, const std::vector<int>& order
   std::printf("[ measured ] %s: S=3 %.6f, refined %.6f (%s, %d solves), S=%d %.6f\n", in.name.c_str(), coarse.energy,
               refined.energy, describe_mesh(refined.solver["mesh"]).c_str(), refined.nlp_solves,
               reference_segments, reference.energy);
-  EXPECT_GT(relative(coarse.energy, reference.energy), coarse_error_at_least) << "the coarse mesh is no longer wrong here";
+  if (coarse_error_at_least > 0)
+    EXPECT_GT(relative(coarse.energy, reference.energy), coarse_error_at_least) << "the coarse mesh is no longer wrong here";
   EXPECT_LT(relative(refined.energy, reference.energy), 1e-4);
 
   VerifyOptions vo;  // per-phase replay, 1 mm
@@ -78,10 +80,14 @@ TEST(MeshRefinement, FastFiveWaypointOrderMatchesAFineMesh) {
 
 TEST(MeshRefinement, TwentyScatteredPointsNearestOrderMatchesAFineMesh) {
   // `generate random --points 20 --seed 1`, the nearest-neighbour order: S = 3 said 72.56,
-  // the motion needs 42.53 (independent solver: 42.531892).
+  // the motion needs 42.53 (independent solver: 42.531892). Since Ipopt runs without
+  // second-order corrections (max_soc 0, issue 14) the S = 3 solve from the spline guess
+  // no longer lands in that spurious optimum (nor on 15 other orders of this instance), so
+  // the case checks the refined solve against the fine mesh and the replay only; the
+  // fast 5-waypoint case above still starts from a wrong coarse solve.
   const Instance in = load_instance(fixture("random-20-seed1.json"));
   const std::vector<int> order = {12, 8, 13, 11, 18, 7, 6, 16, 4, 2, 17, 14, 1, 3, 5, 9, 10, 20, 19, 15};
-  expect_refinement_repairs(in, order, 12, 0.3);
+  expect_refinement_repairs(in, order, 12, 0.0);
 }
 
 TEST(MeshRefinement, EstimateFallsAtTheSchemesOrder) {
