@@ -155,8 +155,8 @@ TEST(WarmStart, NeighboursReachTheColdEnergyInFewerIterations) {
   const std::vector<int> order = ids_in_order(in);
   const FixedOrderOptions o = quick_options();
   // Cold means from the minimum-jerk guess. The default cold start, the surrogate's
-  // durations, needs fewer iterations than either warm start here (measured: 514 against
-  // 621 and 527), which is why the local search starts its solves from it by default.
+  // durations, is printed beside them (not asserted): it is what the local search starts
+  // its solves from by default.
   FixedOrderOptions spline_guess = o;
   spline_guess.guess = DurationGuess::Spline;
   NlpPoint solution;
@@ -166,12 +166,14 @@ TEST(WarmStart, NeighboursReachTheColdEnergyInFewerIterations) {
   hood.max_run = 1;
   hood.swaps = false;
   int cold_iterations = 0, primal_iterations = 0, dual_iterations = 0, compared = 0, neighbours = 0;
+  int surrogate_iterations = 0;  // where the surrogate start reaches the cold energy too
   std::vector<std::vector<int>> seen;
   for (const OrderMove& m : enumerate_moves(6, hood)) {
     const std::vector<int> next = apply_move(order, m);
     if (std::find(seen.begin(), seen.end(), next) != seen.end()) continue;
     seen.push_back(next);
     const Result cold = solve_fixed_order(in, next, spline_guess);
+    const Result surrogate = solve_fixed_order(in, next, o);
     NlpPoint primal_start;
     primal_start.x = warm_start_guess(layout, order, solution.x, next);
     const Result primal = solve_fixed_order(in, next, o, &primal_start, nullptr);
@@ -190,6 +192,7 @@ TEST(WarmStart, NeighboursReachTheColdEnergyInFewerIterations) {
       continue;
     }
     cold_iterations += iterations(cold);
+    if (has_solution(surrogate.status) && same(surrogate.energy, cold.energy)) surrogate_iterations += iterations(surrogate);
     primal_iterations += iterations(primal);
     dual_iterations += iterations(dual);
     ++compared;
@@ -199,7 +202,8 @@ TEST(WarmStart, NeighboursReachTheColdEnergyInFewerIterations) {
   EXPECT_LT(primal_iterations, cold_iterations);
   EXPECT_LT(dual_iterations, cold_iterations);
   std::printf("[ measured ] %d neighbours, %d with the cold energy: Ipopt iterations cold %d, warm primal %d, "
-              "warm primal-dual %d\n", neighbours, compared, cold_iterations, primal_iterations, dual_iterations);
+              "warm primal-dual %d; the surrogate start %d\n", neighbours, compared, cold_iterations, primal_iterations,
+              dual_iterations, surrogate_iterations);
 }
 
 }  // namespace
