@@ -41,7 +41,8 @@ struct LocalSearchOptions {
   int surrogate_pool = 0;
   // Surrogate-only iterated local searches run from the starts' best order (Surrogate
   // ranking; 0: none), each with this many surrogate evaluations (0: 360000 / N^2 within
-  // [100, 2000], about 3 s); the orders they end at are solved and improved by NLP.
+  // [100, 2000]: about 3 s each with the SLSQP surrogate this was sized for, about 0.3 s
+  // at 18 waypoints with today's); the orders they end at are solved and improved by NLP.
   int surrogate_searches = 2;
   int surrogate_budget = 0;
   int starts = 1;            // distinct multi-start orders improved, best first
