@@ -135,6 +135,43 @@ std::vector<Neighbour> distinct_neighbours(const Order& order, const Neighbourho
   return out;
 }
 
+// The distinct neighbours of `order` (not itself), shortest path first, ties in
+// enumeration order: the order a stable sort of distinct_neighbours by path length gives.
+// Every move is ranked by the length it gives without building it; a neighbour is built,
+// and checked for a repeat, only when next() is asked for it, as the searches use a few
+// of the thousands a step has.
+class NeighboursByLength {
+ public:
+  struct Ranked {
+    Order order;
+    OrderMove move;
+    double length;
+  };
+  NeighboursByLength(const Order& order, const std::vector<OrderMove>& moves, const PathLength& path_length)
+      : order_(order), moves_(moves), seen_({order}) {
+    const std::vector<int> indices = path_length.indices(order);
+    ranked_.reserve(moves.size());
+    for (std::size_t i = 0; i < moves.size(); ++i)
+      ranked_.push_back({path_length.moved_length(indices, moves[i]), static_cast<int>(i)});
+    std::sort(ranked_.begin(), ranked_.end());
+  }
+  std::optional<Ranked> next() {
+    while (next_ < ranked_.size()) {
+      const auto [length, i] = ranked_[next_++];
+      Order neighbour = apply_move(order_, moves_[i]);
+      if (seen_.insert(neighbour).second) return Ranked{std::move(neighbour), moves_[i], length};
+    }
+    return std::nullopt;
+  }
+
+ private:
+  const Order order_;  // a copy: a search moves on from the order it ranked
+  const std::vector<OrderMove>& moves_;
+  std::vector<std::pair<double, int>> ranked_;  // (length, move index)
+  std::size_t next_ = 0;
+  std::unordered_set<Order, OrderHash> seen_;
+};
+
 struct SurrogateSearchResult {
   Order order;
   double estimate = std::numeric_limits<double>::infinity();
@@ -162,30 +199,20 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const Order& st
     if (!std::isfinite(e)) e = std::numeric_limits<double>::infinity();
     return known[o] = e;
   };
-  // Each step ranks every move by the path length it gives and estimates the shortest
-  // `pool` distinct neighbours, first improvement taken. Ranking (length, enumeration
-  // index) and skipping repeats as they come picks the same neighbours in the same order
-  // as ranking the distinct ones, but builds and hashes only those it takes.
+  // Each step estimates the `pool` distinct neighbours with the shortest paths, first
+  // improvement taken.
   const std::vector<OrderMove> moves = enumerate_moves(static_cast<int>(start.size()), options.neighbourhoods);
   auto descend = [&](Order o, double e) {
-    std::vector<std::pair<double, int>> ranked(moves.size());
     for (bool improved = true; improved;) {
       improved = false;
-      const std::vector<int> indices = path_length.indices(o);
-      for (std::size_t i = 0; i < moves.size(); ++i)
-        ranked[i] = {path_length.moved_length(indices, moves[i]), static_cast<int>(i)};
-      std::sort(ranked.begin(), ranked.end());
-      std::unordered_set<Order, OrderHash> seen = {o};
-      int taken = 0;
-      for (const auto& [length, i] : ranked) {
-        if (taken >= pool) break;
-        Order next = apply_move(o, moves[i]);
-        if (!seen.insert(next).second) continue;
-        ++taken;
-        const std::optional<double> ec = estimate(next);
+      NeighboursByLength ranked(o, moves, path_length);
+      for (int taken = 0; taken < pool; ++taken) {
+        std::optional<NeighboursByLength::Ranked> next = ranked.next();
+        if (!next) break;
+        const std::optional<double> ec = estimate(next->order);
         if (!ec) return std::make_pair(o, e);  // budget spent
         if (*ec < e * (1.0 - options.min_improvement)) {
-          o = std::move(next);
+          o = std::move(next->order);
           e = *ec;
           improved = true;
           break;
@@ -469,22 +496,16 @@ class Search {
                          ? options_.resolved_surrogate_pool(static_cast<int>(order.size()))
                          : 0;
     if (by_length && options_.max_neighbours > 0) {
-      // Only the first max(pool, max_neighbours) of the ranking are used below: the moves
-      // are ranked by the length they give (ties by enumeration order, as the stable sort
-      // of the distinct neighbours was), and only those taken are built, checked for
-      // repeats and looked up in the cache. The parent does this while the workers wait.
+      // Only the first max(pool, max_neighbours) of the ranking are used below, so only
+      // those are built and looked up in the cache. The parent does this while the
+      // workers wait.
       const std::size_t wanted = static_cast<std::size_t>(std::max(pool, options_.max_neighbours));
-      const std::vector<int> indices = path_length_.indices(order);
-      std::vector<std::pair<double, int>> ranked(all_moves_.size());
-      for (std::size_t i = 0; i < all_moves_.size(); ++i)
-        ranked[i] = {path_length_.moved_length(indices, all_moves_[i]), static_cast<int>(i)};
-      std::sort(ranked.begin(), ranked.end());
-      std::unordered_set<Order, OrderHash> seen = {order};
-      for (const auto& [length, i] : ranked) {
-        if (all.size() >= wanted) break;
-        Order next = apply_move(order, all_moves_[i]);
-        if (!seen.insert(next).second || cache_.count(next)) continue;
-        all.push_back({std::move(next), all_moves_[i], length});
+      NeighboursByLength ranked(order, all_moves_, path_length_);
+      while (all.size() < wanted) {
+        std::optional<NeighboursByLength::Ranked> next = ranked.next();
+        if (!next) break;
+        if (cache_.count(next->order)) continue;
+        all.push_back({std::move(next->order), next->move, next->length});
       }
     } else {
       int index = 0;
