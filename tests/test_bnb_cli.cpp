@@ -52,6 +52,21 @@ TEST(BnbCommand, TimeLimitWritesAValidResult) {
   }
 }
 
+// A run stopped before any incumbent says so rather than printing a NaN gap.
+TEST(BnbCommand, SummaryWithoutIncumbentPrintsNoNumberForTheGap) {
+  const fs::path dir = scratch_dir("noinc");
+  const fs::path out = dir / "bnb.json";
+  const auto run = run_multigoal(dir, "bnb " + quote(kLin12) + " --incumbent none --time-limit 0.3 --jobs 1 --out " +
+                                          quote(out.string()));
+  ASSERT_TRUE(run.code == 0 || run.code == 3) << run.err;
+  const Result r = load_result(out.string());
+  EXPECT_EQ(run.out.find("nan"), std::string::npos) << run.out;
+  if (r.order.empty())
+    EXPECT_NE(run.out.find("gap none (no incumbent)"), std::string::npos) << run.out;
+  else
+    EXPECT_EQ(run.out.find("no incumbent"), std::string::npos) << run.out;
+}
+
 TEST(BnbCommand, InterruptWritesTheBestSoFar) {
   const fs::path dir = scratch_dir("sigint");
   const fs::path out = dir / "bnb.json", err = dir / "stderr";

@@ -32,11 +32,11 @@ void print_summary(const Result& r) {
     std::printf("energy:        none (no incumbent)\n");
   }
   if (subset)
-    std::printf("best bound:    %.6f (subset bound; root %.6f); gap %.2f%% of the energy\n", number("best_bound"),
-                number("root_bound"), 100 * number("gap"));
+    std::printf("best bound:    %s (subset bound; root %s); gap %s\n", format_value(number("best_bound")).c_str(),
+                format_value(number("root_bound")).c_str(), format_gap(number("gap")).c_str());
   else
-    std::printf("best bound:    %.6f (relaxation value, not a certificate); gap %.2f%%\n", number("best_bound"),
-                100 * number("gap"));
+    std::printf("best bound:    %s (relaxation value, not a certificate); gap %s\n",
+                format_value(number("best_bound")).c_str(), format_gap(number("gap")).c_str());
   std::printf("nodes:         %ld processed, %ld open, %ld pruned, %ld relaxation failures\n", e.value("nodes", 0L),
               e.value("open_nodes", 0L), e.value("pruned_nodes", 0L), e.value("relaxation_failures", 0L));
   std::printf("NLP solves:    %d (%ld distinct orders)\n", r.nlp_solves, e.value("orders_solved", 0L));

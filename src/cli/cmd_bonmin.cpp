@@ -33,8 +33,9 @@ void print_summary(const Result& r) {
     std::printf("energy:        none (not re-solved; Bonmin's objective %.6f)\n", number(b, "objective"));
   else
     std::printf("energy:        none (no order found)\n");
-  std::printf("best bound:    %.6f (relaxation value, not a certificate); gap %.2f%%; root relaxation %.6f\n",
-              number(r.extra, "best_bound"), 100 * number(r.extra, "gap"), number(b, "root_relaxation"));
+  std::printf("best bound:    %s (relaxation value, not a certificate); gap %s; root relaxation %s\n",
+              format_value(number(r.extra, "best_bound")).c_str(), format_gap(number(r.extra, "gap")).c_str(),
+              format_value(number(b, "root_relaxation")).c_str());
   std::printf("nodes:         %.0f (%.0f NLP calls)\n", number(b, "nodes"), number(b, "nlp_calls"));
   if (b["error"].is_string()) std::printf("Bonmin error:  %s\n", b["error"].get<std::string>().c_str());
   if (b["worker_failure"].is_string()) std::printf("worker:        %s\n", b["worker_failure"].get<std::string>().c_str());

@@ -40,4 +40,9 @@ std::vector<int> parse_order(const Instance& instance, const std::string& text);
 
 using multigoal::format_order;  // "12 11 10", from instance.hpp
 
+// A search's relative gap as "12.34%", or "none (no incumbent)" when it has none (NaN).
+std::string format_gap(double fraction);
+// A bound or energy as "1.234568", or "none" when there is none (NaN: not computed).
+std::string format_value(double v);
+
 }  // namespace multigoal::cli

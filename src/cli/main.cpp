@@ -1,6 +1,8 @@
 #include <malloc.h>
 
+#include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <iostream>
 #include <sstream>
 
@@ -8,6 +10,20 @@
 #include "nlp_solve.hpp"
 
 namespace multigoal::cli {
+
+std::string format_gap(double fraction) {
+  if (!std::isfinite(fraction)) return "none (no incumbent)";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f%%", 100 * fraction);
+  return buf;
+}
+
+std::string format_value(double v) {
+  if (std::isnan(v)) return "none";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6f", v);
+  return buf;
+}
 
 std::vector<int> parse_order(const Instance& instance, const std::string& text) {
   std::vector<int> order;
