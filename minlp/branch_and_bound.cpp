@@ -15,6 +15,7 @@
 #include "subset_bound.hpp"
 #include "fixed_order_solver.hpp"
 #include "nlp_solve.hpp"
+#include "number_format.hpp"
 #include "robot_model.hpp"
 #include "transcription.hpp"
 #include "task_runner.hpp"
@@ -138,20 +139,6 @@ struct InFlight {
 enum class Stop { None, TimeLimit, NodeLimit, Interrupted };
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-std::string format_value(double v) {
-  if (!std::isfinite(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6f", v);
-  return buf;
-}
-
-std::string format_percent(double fraction) {
-  if (!std::isfinite(fraction)) return "inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f%%", 100 * fraction);
-  return buf;
-}
 
 double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
   const double dx = b[0] - a[0], dy = b[1] - a[1], length2 = dx * dx + dy * dy;
@@ -331,7 +318,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     history.push_back({{"time_s", elapsed()}, {"energy", incumbent_energy}, {"order", ids}, {"source", source},
                        {"nodes", nodes}});
     char buf[160];
-    std::snprintf(buf, sizeof buf, "new incumbent %s (%s) after %ld nodes, %.1f s: ", format_value(incumbent_energy).c_str(),
+    std::snprintf(buf, sizeof buf, "new incumbent %s (%s) after %ld nodes, %.1f s: ", format_fixed(incumbent_energy).c_str(),
                   source.c_str(), nodes, elapsed());
     say(buf + format_order(ids));
   };
@@ -432,7 +419,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
                            ? (incumbent_energy - bound) / std::abs(incumbent_energy) : kInf;
     char buf[256];
     std::snprintf(buf, sizeof buf, "%snodes %ld, open %zu, incumbent %s, best bound %s, gap %s, %.1f s", what, nodes,
-                  open.size() + flight.size(), format_value(incumbent_energy).c_str(), format_value(bound).c_str(),
+                  open.size() + flight.size(), format_fixed(incumbent_energy).c_str(), format_fixed(bound).c_str(),
                   format_percent(gap).c_str(), elapsed());
     say(buf);
   };

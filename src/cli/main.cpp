@@ -2,28 +2,20 @@
 
 #include <cmath>
 #include <csignal>
-#include <cstdio>
 #include <iostream>
 #include <sstream>
 
 #include "commands.hpp"
 #include "nlp_solve.hpp"
+#include "number_format.hpp"
 
 namespace multigoal::cli {
 
 std::string format_gap(double fraction) {
-  if (!std::isfinite(fraction)) return "none (no incumbent)";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f%%", 100 * fraction);
-  return buf;
+  return std::isfinite(fraction) ? format_percent(fraction) : "none (no incumbent)";
 }
 
-std::string format_value(double v) {
-  if (std::isnan(v)) return "none";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6f", v);
-  return buf;
-}
+std::string format_value(double v) { return std::isnan(v) ? "none" : format_fixed(v); }
 
 std::vector<int> parse_order(const Instance& instance, const std::string& text) {
   std::vector<int> order;
