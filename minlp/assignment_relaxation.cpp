@@ -30,12 +30,9 @@ std::vector<int> ascending_ids(const Instance& instance) {
 // The same setup solve_fixed_order builds for `order`.
 TranscriptionSetup make_setup(const Instance& instance, const RelaxationSetup& relaxation,
                               const std::vector<int>& order) {
-  const RobotModel robot(instance.robot);
   TranscriptionSetup setup;
   setup.robot = instance.robot;
-  const auto start_q = robot.inverse_kinematics(instance.start, instance.elbow);
-  if (!start_q) throw InputError("relaxation: the instance's start is out of reach");
-  setup.start_q = *start_q;
+  setup.start_q = start_configuration(instance);
   setup.elbow = instance.elbow;
   for (int id : order) {
     const int i = instance.index_of(id);

@@ -109,14 +109,11 @@ std::vector<Vec2> surrogate_joint_points(const Instance& instance, const std::ve
   const RobotModel robot(instance.robot);
   std::vector<Vec2> points;
   auto add = [&](const Vec2& p, const char* what) {
-    const std::optional<Vec2> q = robot.inverse_kinematics(p, instance.elbow);
+    // The transcription's initial guess takes the same configurations.
+    const std::optional<Vec2> q = points.empty() ? std::optional<Vec2>(start_configuration(instance))
+                                                 : robot.next_configuration(p, instance.elbow, points.back());
     if (!q) throw InputError(std::string(what) + " is out of reach of the arm");  // a validated instance never is
-    if (points.empty()) {
-      points.push_back(*q);
-    } else {
-      const double previous = points.back()[0];
-      points.push_back({previous + std::remainder((*q)[0] - previous, 2.0 * M_PI), (*q)[1]});
-    }
+    points.push_back(*q);
   };
   add(instance.start, "start");
   for (int id : order) add(instance.waypoints[instance.index_of(id)].p, "a waypoint");
@@ -159,7 +156,6 @@ double surrogate_curve_energy(const RobotModel& robot, const std::vector<Vec2>& 
   }
 
   const Quadrature& rule = quadrature(quadrature_points);
-  const InertiaConstants& k = robot.constants();
   std::vector<double> direct(n - 1, 0.0), dE_dm[2] = {std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
   double energy = 0.0;
   for (std::size_t p = 0; p + 1 < n; ++p) {
@@ -175,15 +171,14 @@ double surrogate_curve_energy(const RobotModel& robot, const std::vector<Vec2>& 
         qd[j] = (y1 - y0) / hp + hp / 6.0 * (gamma * m[j][p] + delta * m[j][p + 1]);
         qdd[j] = A * m[j][p] + B * m[j][p + 1];
       }
-      EffortPoint y;
-      y << q[1], qd[0], qd[1], qdd[0], qdd[1];
-      const EffortDerivatives phi = torque_effort(k, y);
+      JointPoint y;
+      y << q[0], q[1], qd[0], qd[1], qdd[0], qdd[1];
+      const EffortDerivatives phi = torque_effort(robot, y);
       energy += hp * w * phi.value;
       if (!gradient) continue;
       direct[p] += w * phi.value;
       for (int j = 0; j < 2; ++j) {
-        const double dq = j == 1 ? phi.gradient(0) : 0.0;  // phi does not depend on q1
-        const double dqd = phi.gradient(1 + j), dqdd = phi.gradient(3 + j);
+        const double dq = phi.gradient(j), dqd = phi.gradient(2 + j), dqdd = phi.gradient(4 + j);
         const double y0 = joint_points[p][j], y1 = joint_points[p + 1][j];
         direct[p] += hp * w *
                      (dq * hp / 3.0 * (alpha * m[j][p] + beta * m[j][p + 1]) +

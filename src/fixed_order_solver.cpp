@@ -27,7 +27,9 @@ const OptionTable<MeshOptions>& mesh_option_table() {
       .number("max_passes", "--mesh-max-passes", &MeshOptions::max_passes, closed(1, 20),
               "Solves per order, the first included")
       .number("max_segments", "--mesh-max-segments", &MeshOptions::max_segments, closed(1, 256),
-              "Most segments per phase refinement may use");
+              "Most segments per phase refinement may use")
+      .number("limit_tolerance", "--mesh-limit-tol", &MeshOptions::limit_tolerance, closed(1e-8, 0.1),
+              "Largest excess over a joint limit between collocation points, relative to the limit");
   return table;
 }
 
@@ -81,10 +83,9 @@ bool limit_to_deadline(FixedOrderOptions& options, double deadline) {
 
 TranscriptionSetup fixed_order_setup(const Instance& instance, const std::vector<int>& order,
                                      const FixedOrderOptions& options) {
-  const RobotModel robot(instance.robot);
   TranscriptionSetup setup;
   setup.robot = instance.robot;
-  setup.start_q = robot.inverse_kinematics(instance.start, instance.elbow).value();  // validated reachable
+  setup.start_q = start_configuration(instance);
   setup.elbow = instance.elbow;
   for (int id : order) setup.visit_points.push_back(instance.waypoints[instance.index_of(id)].p);
   setup.goal = instance.goal;
@@ -123,6 +124,7 @@ void sample_solution(const Instance& instance, const FixedOrderOptions& options,
   const double* x = final_x.data();
   r.trajectory = problem.sample(x, options.samples > 0 ? options.samples : automatic_sample_count(problem, x));
   r.passage_times = problem.passage_times(x);
+  r.visit_elbows = problem.visit_elbows(x);
 }
 
 int automatic_sample_count(const FixedOrderTranscription& problem, const double* x) {
@@ -180,10 +182,11 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   while (options.mesh.refine && has_solution(summary.status)) {
     const double* x = summary.solution.x.data();
     const auto errors = estimate_phase_errors(*problem, x);
-    const auto ratios = tolerance_ratios(errors, options.mesh.tolerance, reach);
-    double max_drift = 0.0, gap = 0.0, energy = 0.0;
+    const auto ratios = tolerance_ratios(errors, options.mesh.tolerance, reach, options.mesh.limit_tolerance);
+    double max_drift = 0.0, gap = 0.0, energy = 0.0, violation = 0.0;
     for (const auto& e : errors) {
       max_drift = std::max(max_drift, e.drift_m);
+      violation = std::max(violation, e.limit_violation);
       gap += e.energy_gap;
       energy += e.energy;
     }
@@ -195,12 +198,21 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
                       {"max_drift_m", max_drift},
                       {"energy_gap_relative", energy > 0 ? gap / energy : gap},
                       {"worst_ratio", worst_ratio},
+                      {"limit_violation_relative", violation},
                       {"phases_over", std::count_if(ratios.begin(), ratios.end(), [](double r) { return !(r <= 1.0); })}});
     if (worst_ratio <= 1.0) {
       mesh_outcome = "met";
       break;
     }
-    const std::vector<int> next = refined_segment_counts(segments, ratios, std::max(options.mesh.max_segments, options.segments));
+    const int max_segments = std::max(options.mesh.max_segments, options.segments);
+    std::vector<int> next = refined_segment_counts(segments, ratios, max_segments);
+    if (violation > 0.0) {
+      // A limit crossed between the checks falls more slowly with the segment length.
+      std::vector<double> limit_ratios;
+      for (const auto& e : errors) limit_ratios.push_back(e.limit_violation / options.mesh.limit_tolerance);
+      const std::vector<int> for_limits = refined_segment_counts(segments, limit_ratios, max_segments, 2.0);
+      for (std::size_t p = 0; p < next.size(); ++p) next[p] = std::max(next[p], for_limits[p]);
+    }
     if (next == segments) {
       mesh_outcome = "segment_cap";
       break;
@@ -281,6 +293,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
     if (final_x != nullptr) *final_x = summary.solution.x;
     r.energy = summary.objective;
     r.passage_times = problem->passage_times(x);
+    r.visit_elbows = problem->visit_elbows(x);
     r.trajectory =
         problem->sample(x, options.samples > 0 ? options.samples : automatic_sample_count(*problem, x));
   } else {

@@ -25,6 +25,9 @@ struct MeshOptions {
   double tolerance = 1e-5;  // relative: drift / (l1 + l2) per phase, energy gap / energy
   int max_passes = 5;       // solves in all, the first included
   int max_segments = 48;    // per phase (a first pass on more keeps its count)
+  // Joint limits: the largest excess of the interpolant over a limit between the
+  // collocation points, relative to the limit (mesh_refinement.hpp).
+  double limit_tolerance = 5e-4;
 
   // Throws InputError naming the option.
   void validate() const;

@@ -1,27 +1,44 @@
 #include "instance.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "number_format.hpp"
 
 // Validation rules beyond "right type, finite, present" (README, "Instance format"):
 //  - name is optional; a missing name becomes the file stem in load_instance and
 //    "unnamed" in instance_from_json. A present name must be a non-empty string.
-//  - robot is optional and so is each of its eight keys (defaults of RobotParams).
-//    Unknown keys inside robot are rejected: a typo such as "L1" would otherwise
-//    silently run with the default physics. Unknown top-level and per-waypoint keys
-//    are ignored, so files can carry comments or labels.
+//  - robot is optional and so is each of its keys (defaults of RobotParams): l1 l2 m1 m2
+//    r1 r2 I1 I2, gravity, friction {viscous, coulomb, coulomb_smoothing} and limits
+//    {torque, speed, position}, each of these sub-keys optional too.
+//  - unknown keys are rejected everywhere: at the top level, inside robot, robot.friction,
+//    robot.limits and each waypoint, with the closest known key suggested when one is
+//    within edit distance 2. A typo such as "L1" or "torqe" would otherwise silently
+//    run with the default physics or without a limit. The top level also accepts the
+//    keys that files of this repository carry but the reader ignores: source and
+//    description (free text) and generator (the family spec of a generated instance).
 //  - lengths, masses and inertias must be > 0 (positive inertias keep M(q) positive
 //    definite); r_i must lie in (0, l_i].
+//  - gravity must be >= 0 (it acts along -y; 0 is the horizontal arm); friction
+//    viscous[i] and coulomb[i] >= 0, coulomb_smoothing > 0.
+//  - limits.torque[i] and limits.speed[i] must be > 0; limits.position is
+//    [[lo1, hi1], [lo2, hi2]] with lo_i < hi_i, absolute angles (no wrapping). Every
+//    limit is finite when present; an absent one is infinite.
 //  - waypoint ids are integers (any int), unique.
 //  - start, goal and every waypoint must be reachable (RobotModel::reachable).
+//  - with position limits, the start must have a configuration within them on the
+//    instance's elbow branch (start_configuration), and the goal and every waypoint one
+//    on either branch (RobotModel::configurations_within_limits).
 //  - two waypoints closer than kCoincidenceTolerance are rejected, and so is a
 //    waypoint that close to the start or the goal: such a waypoint is almost surely a
 //    data error, and it would give a zero-length leg whose turning angle (used by the
@@ -98,6 +115,111 @@ Vec2 read_point(const json& value, const std::string& field) {
   return {read_number(value[0], field + "[0]"), read_number(value[1], field + "[1]")};
 }
 
+// Levenshtein distance, for suggesting the key a typo meant.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t k = 0; k <= b.size(); ++k) row[k] = k;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t k = 1; k <= b.size(); ++k) {
+      const std::size_t substitute = diagonal + (a[i - 1] == b[k - 1] ? 0 : 1);
+      diagonal = row[k];
+      row[k] = std::min({row[k] + 1, row[k - 1] + 1, substitute});
+    }
+  }
+  return row[b.size()];
+}
+
+// Refuses any key of `object` not in `known`: "<prefix><key>: unknown key (did you mean
+// "x"?)" when a known key is within edit distance 2 (and nearer than the typo is long),
+// else the list of the known keys.
+void reject_unknown_keys(const json& object, std::initializer_list<const char*> known,
+                         const std::string& prefix) {
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    const std::string& key = it.key();
+    bool found = false;
+    const char* nearest = nullptr;
+    std::size_t best = 3;  // suggest only within distance 2
+    for (const char* k : known) {
+      if (key == k) found = true;
+      const std::size_t d = edit_distance(key, k);
+      if (d < best && d < key.size()) best = d, nearest = k;
+    }
+    if (found) continue;
+    if (nearest) fail(prefix + key, std::string("unknown key (did you mean \"") + nearest + "\"?)");
+    std::string list;
+    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+    fail(prefix + key, "unknown key (expected " + list + ")");
+  }
+}
+
+// [a, b]: an array of two numbers, each finite.
+Vec2 read_pair(const json& value, const std::string& field, const char* shape) {
+  if (!value.is_array() || value.size() != 2)
+    fail(field, type_error(shape, value));
+  return {read_number(value[0], field + "[0]"), read_number(value[1], field + "[1]")};
+}
+
+Vec2 read_pair_at_least(const json& value, const std::string& field, const char* shape,
+                        double bound, bool strict) {
+  const Vec2 v = read_pair(value, field, shape);
+  for (int i = 0; i < 2; ++i)
+    if (strict ? !(v[i] > bound) : !(v[i] >= bound))
+      fail(field + "[" + std::to_string(i) + "]", std::string("must be ") + (strict ? "> " : ">= ") +
+                                                      format_number(bound) + ", got " +
+                                                      format_number(v[i]));
+  return v;
+}
+
+Friction read_friction(const json& value) {
+  const std::string field = "robot.friction";
+  if (!value.is_object()) fail(field, type_error("an object", value));
+  reject_unknown_keys(value, {"viscous", "coulomb", "coulomb_smoothing"}, field + ".");
+  Friction friction;
+  if (const json* v = find_key(value, "viscous"))
+    friction.viscous = read_pair_at_least(*v, field + ".viscous", "an array [b1, b2] of two numbers",
+                                          0.0, false);
+  if (const json* v = find_key(value, "coulomb"))
+    friction.coulomb = read_pair_at_least(*v, field + ".coulomb", "an array [c1, c2] of two numbers",
+                                          0.0, false);
+  if (const json* v = find_key(value, "coulomb_smoothing")) {
+    friction.coulomb_smoothing = read_number(*v, field + ".coulomb_smoothing");
+    if (!(friction.coulomb_smoothing > 0.0))
+      fail(field + ".coulomb_smoothing",
+           "must be > 0, got " + format_number(friction.coulomb_smoothing));
+  }
+  return friction;
+}
+
+JointLimits read_limits(const json& value) {
+  const std::string field = "robot.limits";
+  if (!value.is_object()) fail(field, type_error("an object", value));
+  reject_unknown_keys(value, {"torque", "speed", "position"}, field + ".");
+  JointLimits limits;
+  if (const json* v = find_key(value, "torque"))
+    limits.torque = read_pair_at_least(*v, field + ".torque", "an array [t1, t2] of two numbers",
+                                       0.0, true);
+  if (const json* v = find_key(value, "speed"))
+    limits.speed = read_pair_at_least(*v, field + ".speed", "an array [v1, v2] of two numbers",
+                                      0.0, true);
+  if (const json* v = find_key(value, "position")) {
+    const std::string position = field + ".position";
+    const char* shape = "an array [[lo1, hi1], [lo2, hi2]] of two arrays of two numbers";
+    if (!v->is_array() || v->size() != 2) fail(position, type_error(shape, *v));
+    for (int i = 0; i < 2; ++i) {
+      const std::string joint = position + "[" + std::to_string(i) + "]";
+      const Vec2 range = read_pair((*v)[i], joint, "an array [lo, hi] of two numbers");
+      if (!(range[0] < range[1]))
+        fail(joint, "must have lo < hi, got [" + format_number(range[0]) + ", " +
+                        format_number(range[1]) + "]");
+      limits.position_lower[i] = range[0];
+      limits.position_upper[i] = range[1];
+    }
+  }
+  return limits;
+}
+
 RobotParams read_robot(const json& value) {
   if (!value.is_object()) fail("robot", type_error("an object", value));
   RobotParams robot;
@@ -109,13 +231,10 @@ RobotParams read_robot(const json& value) {
       {"l1", &robot.l1}, {"l2", &robot.l2}, {"m1", &robot.m1}, {"m2", &robot.m2},
       {"r1", &robot.r1}, {"r2", &robot.r2}, {"I1", &robot.I1}, {"I2", &robot.I2},
   };
-  for (auto it = value.begin(); it != value.end(); ++it) {
-    bool known = false;
-    for (const auto& p : parameters) known = known || it.key() == p.key;
-    if (!known)
-      fail("robot." + it.key(),
-           "unknown robot parameter (expected l1, l2, m1, m2, r1, r2, I1, I2)");
-  }
+  reject_unknown_keys(value,
+                      {"l1", "l2", "m1", "m2", "r1", "r2", "I1", "I2", "gravity", "friction",
+                       "limits"},
+                      "robot.");
   for (const auto& p : parameters) {
     const std::string field = std::string("robot.") + p.key;
     if (const json* v = find_key(value, p.key)) *p.target = read_number(*v, field);
@@ -127,6 +246,13 @@ RobotParams read_robot(const json& value) {
   if (robot.r2 > robot.l2)
     fail("robot.r2", "must be in (0, l2] = (0, " + format_number(robot.l2) + "], got " +
                          format_number(robot.r2));
+  if (const json* v = find_key(value, "gravity")) {
+    robot.gravity = read_number(*v, "robot.gravity");
+    if (!(robot.gravity >= 0.0))
+      fail("robot.gravity", "must be >= 0 (it acts along -y), got " + format_number(robot.gravity));
+  }
+  if (const json* v = find_key(value, "friction")) robot.friction = read_friction(*v);
+  if (const json* v = find_key(value, "limits")) robot.limits = read_limits(*v);
   return robot;
 }
 
@@ -162,6 +288,7 @@ std::vector<Waypoint> read_waypoints(const json& value) {
     const std::string field = "waypoints[" + std::to_string(i) + "]";
     const json& w = value[i];
     if (!w.is_object()) fail(field, type_error("an object {\"id\", \"x\", \"y\"}", w));
+    reject_unknown_keys(w, {"id", "x", "y"}, field + ".");
     Waypoint waypoint;
     waypoint.id = read_int(require_key(w, "id", field + ".id"), field + ".id");
     waypoint.p = {read_number(require_key(w, "x", field + ".x"), field + ".x"),
@@ -171,14 +298,62 @@ std::vector<Waypoint> read_waypoints(const json& value) {
   return waypoints;
 }
 
+std::string format_position_limits(const JointLimits& limits) {
+  return "q1 in [" + format_number(limits.position_lower[0]) + ", " +
+         format_number(limits.position_upper[0]) + "], q2 in [" +
+         format_number(limits.position_lower[1]) + ", " + format_number(limits.position_upper[1]) +
+         "]";
+}
+
+// Whether configuration c of the point p lies on the given elbow branch. At full stretch
+// both branches are one configuration, which configurations_within_limits lists once
+// (as Down): it is on either branch.
+bool on_branch(const RobotModel& model, const Vec2& p, const RobotModel::Configuration& c,
+               Elbow elbow) {
+  if (c.elbow == elbow) return true;
+  const auto down = model.inverse_kinematics(p, Elbow::Down);
+  return down && (*down)[1] == 0.0;
+}
+
+// The start's configurations within the position limits on the instance's branch. Throws
+// InputError naming the start when there is none.
+std::vector<Vec2> start_configurations(const RobotModel& model, const Instance& instance) {
+  const auto all = model.configurations_within_limits(instance.start);
+  std::vector<Vec2> on;
+  for (const auto& c : all)
+    if (on_branch(model, instance.start, c, instance.elbow)) on.push_back(c.q);
+  if (!on.empty()) return on;
+  const JointLimits& limits = instance.robot.limits;
+  const Elbow other = instance.elbow == Elbow::Down ? Elbow::Up : Elbow::Down;
+  if (!all.empty())
+    fail("start", std::string("no configuration on the \"") + to_string(instance.elbow) +
+                      "\" branch within robot.limits.position (the \"" + to_string(other) +
+                      "\" branch fits; set \"elbow\": \"" + to_string(other) + "\"); start at " +
+                      format_point(instance.start) + ", " + format_position_limits(limits));
+  fail("start", "no configuration within robot.limits.position on either elbow branch; start at " +
+                    format_point(instance.start) + ", " + format_position_limits(limits));
+}
+
+void check_within_position_limits(const RobotModel& model, const Vec2& p,
+                                  const std::string& label) {
+  if (!model.configurations_within_limits(p).empty()) return;
+  throw InputError(label + " at " + format_point(p) +
+                   ": no configuration within robot.limits.position on either elbow branch (" +
+                   format_position_limits(model.params().limits) + ")");
+}
+
 void check_geometry(const Instance& instance) {
   const RobotModel model(instance.robot);
+  const bool position_limits = instance.robot.limits.has_position();
   check_reachable(model, instance.start, "start");
+  if (position_limits) start_configurations(model, instance);
   check_reachable(model, instance.goal, "goal");
+  if (position_limits) check_within_position_limits(model, instance.goal, "goal");
   const auto& w = instance.waypoints;
   for (std::size_t i = 0; i < w.size(); ++i) {
     const std::string label = waypoint_label(i, w[i].id);
     check_reachable(model, w[i].p, label);
+    if (position_limits) check_within_position_limits(model, w[i].p, label);
     for (std::size_t k = 0; k < i; ++k) {
       if (w[k].id == w[i].id)
         fail(label, "duplicate waypoint id " + std::to_string(w[i].id) + " (also waypoints[" +
@@ -225,6 +400,11 @@ int Instance::index_of(int id) const {
 Instance instance_from_json(const json& j) {
   if (!j.is_object()) fail("instance", type_error("a JSON object", j));
   Instance instance;
+  // source, description and generator are carried by files of this repository and ignored.
+  reject_unknown_keys(j,
+                      {"name", "source", "description", "robot", "start", "goal", "elbow",
+                       "t_final", "waypoints", "reference_orders", "generator"},
+                      "");
 
   instance.name = "unnamed";
   if (const json* name = find_key(j, "name")) {
@@ -273,6 +453,29 @@ json instance_to_json(const Instance& instance) {
   j["name"] = instance.name;
   j["robot"] = {{"l1", r.l1}, {"l2", r.l2}, {"m1", r.m1}, {"m2", r.m2},
                 {"r1", r.r1}, {"r2", r.r2}, {"I1", r.I1}, {"I2", r.I2}};
+  // The optional keys only when present, so instances without them round-trip unchanged.
+  if (r.gravity != 0.0) j["robot"]["gravity"] = r.gravity;
+  const Friction& f = r.friction;
+  const bool smoothing_given = f.coulomb_smoothing != Friction{}.coulomb_smoothing;
+  if (f.any() || smoothing_given) {
+    json friction = json::object();
+    if (f.viscous[0] != 0.0 || f.viscous[1] != 0.0) friction["viscous"] = f.viscous;
+    const bool coulomb = f.coulomb[0] != 0.0 || f.coulomb[1] != 0.0;
+    if (coulomb) friction["coulomb"] = f.coulomb;
+    if (coulomb || smoothing_given) friction["coulomb_smoothing"] = f.coulomb_smoothing;
+    j["robot"]["friction"] = friction;
+  }
+  // The reader gives a limit finite on both joints or on neither.
+  const JointLimits& l = r.limits;
+  if (l.any()) {
+    json limits = json::object();
+    if (l.has_torque()) limits["torque"] = l.torque;
+    if (l.has_speed()) limits["speed"] = l.speed;
+    if (l.has_position())
+      limits["position"] = {{l.position_lower[0], l.position_upper[0]},
+                            {l.position_lower[1], l.position_upper[1]}};
+    j["robot"]["limits"] = limits;
+  }
   j["start"] = {instance.start[0], instance.start[1]};
   j["goal"] = {instance.goal[0], instance.goal[1]};
   j["elbow"] = to_string(instance.elbow);
@@ -283,6 +486,17 @@ json instance_to_json(const Instance& instance) {
   j["waypoints"] = waypoints;
   if (!instance.reference_orders.empty()) j["reference_orders"] = instance.reference_orders;
   return j;
+}
+
+Vec2 start_configuration(const Instance& instance) {
+  const RobotModel model(instance.robot);
+  const auto ik = model.inverse_kinematics(instance.start, instance.elbow);
+  if (!ik) check_reachable(model, instance.start, "start");  // throws
+  if (!instance.robot.limits.has_position()) return *ik;
+  const std::vector<Vec2> candidates = start_configurations(model, instance);
+  const auto distance = [&](const Vec2& q) { return std::hypot(q[0] - (*ik)[0], q[1] - (*ik)[1]); };
+  return *std::min_element(candidates.begin(), candidates.end(),
+                           [&](const Vec2& a, const Vec2& b) { return distance(a) < distance(b); });
 }
 
 void check_visit_order(const Instance& instance, const std::vector<int>& order) {

@@ -44,6 +44,13 @@ Instance instance_from_json(const nlohmann::json& j);
 Instance load_instance(const std::string& path);
 nlohmann::json instance_to_json(const Instance& instance);
 
+// The start's joint angles: the configuration on the instance's elbow branch that lies
+// within robot.limits.position (of several, the one closest to
+// inverse_kinematics(start, elbow)). Without position limits exactly
+// inverse_kinematics(start, elbow).value(). Throws InputError when there is none, which
+// an instance from instance_from_json never gives.
+Vec2 start_configuration(const Instance& instance);
+
 // Throws InputError unless `order` is a permutation of the instance's waypoint ids.
 void check_visit_order(const Instance& instance, const std::vector<int>& order);
 // Waypoint ids separated by spaces ("12 11 10"), for logs and summaries.

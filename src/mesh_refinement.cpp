@@ -21,8 +21,6 @@ constexpr std::array<double, 8> kLegendreWeight = {0.1012285362903763, 0.2223810
 
 double squared_norm(const Vec2& v) { return v[0] * v[0] + v[1] * v[1]; }
 
-// The fall of the estimate with the segment length: the interpolant is of degree 5.
-constexpr double kEstimateOrder = 5.0;
 // Aim below the tolerance so that one pass usually suffices.
 constexpr double kSafety = 1.25;
 
@@ -39,7 +37,9 @@ std::vector<PhaseErrorEstimate> estimate_phase_errors(const FixedOrderTranscript
     // inside a segment, so the running integral is far smaller than the integral of its
     // absolute value would be, and it is what a replay of the phase sees.
     std::array<double, 2> running = {0.0, 0.0};
-    double drift = 0.0, fine = 0.0, lobatto = 0.0;
+    double drift = 0.0, fine = 0.0, lobatto = 0.0, violation = 0.0;
+    const JointLimits& limits = tr.setup().robot.limits;
+    const bool limited = limits.any();
     for (int s = 0; s < tr.segments_in(p); ++s) {
       for (int half = 0; half < 2; ++half) {
         for (std::size_t i = 0; i < kLegendreTau.size(); ++i) {
@@ -47,7 +47,9 @@ std::vector<PhaseErrorEstimate> estimate_phase_errors(const FixedOrderTranscript
           const auto point = tr.interpolate_segment(x, p, s, tau);
           const double w = 0.25 * H * kLegendreWeight[i];
           for (int j = 0; j < 2; ++j) running[j] += w * (point.q_rate[j] - point.qd[j]);
-          fine += w * squared_norm(tr.torque(point));
+          const Vec2 torque = tr.torque(point);
+          fine += w * squared_norm(torque);
+          if (limited) violation = std::max(violation, relative_limit_violation(limits, point.q, point.qd, torque));
         }
         drift = std::max({drift, std::abs(running[0]), std::abs(running[1])});
       }
@@ -57,12 +59,27 @@ std::vector<PhaseErrorEstimate> estimate_phase_errors(const FixedOrderTranscript
     out[p].drift_m = reach * drift;
     out[p].energy_gap = std::abs(fine - lobatto);
     out[p].energy = fine;
+    out[p].limit_violation = violation;
   }
   return out;
 }
 
+double relative_limit_violation(const JointLimits& limits, const Vec2& q, const Vec2& qd, const Vec2& tau) {
+  double worst = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    if (std::isfinite(limits.torque[j])) worst = std::max(worst, (std::abs(tau[j]) - limits.torque[j]) / limits.torque[j]);
+    if (std::isfinite(limits.speed[j])) worst = std::max(worst, (std::abs(qd[j]) - limits.speed[j]) / limits.speed[j]);
+    const double lo = limits.position_lower[j], hi = limits.position_upper[j];
+    if (std::isfinite(lo) || std::isfinite(hi)) {
+      const double width = std::isfinite(lo) && std::isfinite(hi) ? hi - lo : 1.0;
+      worst = std::max({worst, (lo - q[j]) / width, (q[j] - hi) / width});
+    }
+  }
+  return worst;
+}
+
 std::vector<double> tolerance_ratios(const std::vector<PhaseErrorEstimate>& errors, double tolerance,
-                                     double reach) {
+                                     double reach, double limit_tolerance) {
   double total = 0.0;
   for (const auto& e : errors) total += e.energy;
   const double phases = static_cast<double>(errors.size());
@@ -70,17 +87,19 @@ std::vector<double> tolerance_ratios(const std::vector<PhaseErrorEstimate>& erro
   // then judged against an energy of 1e-12, which any real gap exceeds.
   const double energy_share = tolerance * std::max(total, 1e-12) / phases;
   std::vector<double> ratios;
-  for (const auto& e : errors) ratios.push_back(std::max(e.drift_m / (tolerance * reach), e.energy_gap / energy_share));
+  for (const auto& e : errors)
+    ratios.push_back(std::max({e.drift_m / (tolerance * reach), e.energy_gap / energy_share,
+                               e.limit_violation / limit_tolerance}));
   return ratios;
 }
 
 std::vector<int> refined_segment_counts(const std::vector<int>& segments, const std::vector<double>& ratios,
-                                        int max_segments) {
+                                        int max_segments, double order) {
   if (segments.size() != ratios.size()) throw std::invalid_argument("refined_segment_counts: one ratio per phase");
   std::vector<int> next = segments;
   for (std::size_t p = 0; p < segments.size(); ++p) {
     if (ratios[p] <= 1.0) continue;  // a NaN ratio refines too: it is not a met tolerance
-    const double factor = std::isfinite(ratios[p]) ? std::pow(kSafety * ratios[p], 1.0 / kEstimateOrder) : 4.0;
+    const double factor = std::isfinite(ratios[p]) ? std::pow(kSafety * ratios[p], 1.0 / order) : 4.0;
     const int wanted = static_cast<int>(std::ceil(segments[p] * std::min(factor, 4.0)));
     next[p] = std::min(max_segments, std::max(segments[p] + 1, wanted));
   }

@@ -16,6 +16,10 @@
 //   segment - energy by the Lobatto rule| for the phase.
 // Both fall as the segments shrink, at about the fifth power of the segment length (the
 // degree of the interpolant; tests/test_mesh_refinement.cpp measures it).
+// - limit violation: the NLP holds the joint limits at the five points of a segment only;
+//   between them the interpolant's torque, speed or angle can cross a limit. The largest
+//   excess over the phase, relative to the limit (for an angle: to the width of its range),
+//   read at the same sixteen points per segment.
 
 #include <vector>
 
@@ -29,6 +33,7 @@ struct PhaseErrorEstimate {
   double drift_m = 0.0;     // workspace drift bound of the phase [m]
   double energy_gap = 0.0;  // |Gauss-Legendre - Lobatto| energy of the phase [N^2 m^2 s]
   double energy = 0.0;      // the phase's energy by the fine rule
+  double limit_violation = 0.0;  // largest relative excess over a joint limit (0: within)
 };
 
 std::vector<PhaseErrorEstimate> estimate_phase_errors(const FixedOrderTranscription& transcription, const double* x);
@@ -37,14 +42,23 @@ std::vector<PhaseErrorEstimate> estimate_phase_errors(const FixedOrderTranscript
 // the larger of drift / (tol * reach) and energy_gap / (tol * total energy / phases). A
 // phase meets the tolerance when its ratio is at most 1; then the largest drift is at most
 // tol * reach and the energy gaps add up to at most tol * total energy.
+// With joint limits, limit_violation / limit_tolerance counts too.
 std::vector<double> tolerance_ratios(const std::vector<PhaseErrorEstimate>& errors, double tolerance,
-                                     double reach);
+                                     double reach, double limit_tolerance = 1.0);
+
+// The largest relative excess of an interpolant point over the robot's limits: torque
+// and speed relative to the limit, an angle relative to its range's width (to 1 rad
+// when the range is open on one side). 0 within every limit.
+double relative_limit_violation(const JointLimits& limits, const Vec2& q, const Vec2& qd, const Vec2& tau);
 
 // Segment counts for the next pass: a phase over tolerance gets the count that the fifth-
 // order fall predicts would meet it (with a safety factor), at least one more segment and
 // at most four times as many and max_segments; the other phases keep theirs.
+// `order` is the power of the segment length at which the ratio is expected to fall: 5
+// for drift and energy gap; about 2 for a limit violation, which is largest where a
+// torque leaves its bound with a kink that the polynomials round off.
 std::vector<int> refined_segment_counts(const std::vector<int>& segments, const std::vector<double>& ratios,
-                                        int max_segments);
+                                        int max_segments, double order = 5.0);
 
 // The primal point of `to` (same instance and visits, other segment counts) that samples
 // the collocation interpolant of solution x of `from`: same durations, node states and

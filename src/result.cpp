@@ -28,6 +28,11 @@ json result_to_json(const Result& r) {
   j["order"] = r.order;
   j["energy"] = r.energy;
   j["passage_times"] = r.passage_times;
+  if (!r.visit_elbows.empty()) {
+    json elbows = json::array();
+    for (Elbow e : r.visit_elbows) elbows.push_back(to_string(e));
+    j["visit_elbows"] = elbows;
+  }
   j["wall_time_s"] = r.wall_time_s;
   j["nlp_solves"] = r.nlp_solves;
   j["solver"] = r.solver;
@@ -78,6 +83,13 @@ Result result_from_json(const json& j) {
   // An unsolved result has no energy: written as null, read back as NaN.
   r.energy = field(j, "energy").is_null() ? std::nan("") : get_as<double>(j, "energy");
   r.passage_times = get_as<std::vector<double>>(j, "passage_times");
+  if (j.contains("visit_elbows")) {
+    for (const auto& name : get_as<std::vector<std::string>>(j, "visit_elbows")) {
+      if (name != "down" && name != "up")
+        throw InputError("result: visit_elbows: expected \"down\" or \"up\", got \"" + name + "\"");
+      r.visit_elbows.push_back(name == "down" ? Elbow::Down : Elbow::Up);
+    }
+  }
   if (j.contains("wall_time_s")) r.wall_time_s = get_as<double>(j, "wall_time_s");
   if (j.contains("nlp_solves")) r.nlp_solves = get_as<int>(j, "nlp_solves");
   if (j.contains("solver")) r.solver = j["solver"];
@@ -92,7 +104,7 @@ Result result_from_json(const json& j) {
   tr.tau1 = get_as<std::vector<double>>(tj, "tau1");
   tr.tau2 = get_as<std::vector<double>>(tj, "tau2");
   static const char* kKnown[] = {"instance",    "method",     "status", "search_outcome", "order",     "energy",
-                                 "passage_times", "wall_time_s", "nlp_solves", "solver",   "trajectory"};
+                                 "passage_times", "visit_elbows", "wall_time_s", "nlp_solves", "solver",   "trajectory"};
   for (const auto& [key, value] : j.items()) {
     bool known = false;
     for (const char* k : kKnown) known = known || key == k;

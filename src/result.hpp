@@ -29,6 +29,9 @@ struct Result {
   std::vector<int> order;              // waypoint ids in visit order
   double energy = 0.0;                 // integral of tau1^2 + tau2^2 [N^2 m^2 s]
   std::vector<double> passage_times;   // one per waypoint, in visit order [s]
+  // The elbow branch the motion is on at each visit (sign of sin q2 there); empty when
+  // there is no solution.
+  std::vector<Elbow> visit_elbows;
   double wall_time_s = 0.0;
   int nlp_solves = 0;
   nlohmann::json solver = nlohmann::json::object();  // what the NLP solver said and did

@@ -4,39 +4,86 @@
 
 namespace multigoal {
 
-EffortDerivatives torque_effort(const InertiaConstants& k, const EffortPoint& y) {
-  const double q2 = y(0), v1 = y(1), v2 = y(2), a1 = y(3), a2 = y(4);
+TorqueDerivatives joint_torques(const RobotModel& model, const JointPoint& y) {
+  const InertiaConstants& k = model.constants();
+  const RobotParams& p = model.params();
+  const double q1 = y(0), q2 = y(1), v1 = y(2), v2 = y(3), a1 = y(4), a2 = y(5);
   const double c = std::cos(q2), s = std::sin(q2);
   const double w = 2.0 * v1 * v2 + v2 * v2;  // the velocity product in c1(q, qd)
 
-  const double tau1 = (k.a + 2.0 * k.b * c) * a1 + (k.d + k.b * c) * a2 - k.b * s * w;
-  const double tau2 = (k.d + k.b * c) * a1 + k.d * a2 + k.b * s * v1 * v1;
+  TorqueDerivatives out;
+  double tau1 = (k.a + 2.0 * k.b * c) * a1 + (k.d + k.b * c) * a2 - k.b * s * w;
+  double tau2 = (k.d + k.b * c) * a1 + k.d * a2 + k.b * s * v1 * v1;
 
-  Eigen::Matrix<double, 5, 1> g1, g2;  // gradients of tau1, tau2
-  g1 << -2.0 * k.b * s * a1 - k.b * s * a2 - k.b * c * w, -2.0 * k.b * s * v2, -2.0 * k.b * s * (v1 + v2),
+  JointGradient& g1 = out.gradient[0];
+  JointGradient& g2 = out.gradient[1];
+  g1 << 0.0, -2.0 * k.b * s * a1 - k.b * s * a2 - k.b * c * w, -2.0 * k.b * s * v2, -2.0 * k.b * s * (v1 + v2),
       k.a + 2.0 * k.b * c, k.d + k.b * c;
-  g2 << -k.b * s * a1 + k.b * c * v1 * v1, 2.0 * k.b * s * v1, 0.0, k.d + k.b * c, k.d;
+  g2 << 0.0, -k.b * s * a1 + k.b * c * v1 * v1, 2.0 * k.b * s * v1, 0.0, k.d + k.b * c, k.d;
 
-  Eigen::Matrix<double, 5, 5> h1 = Eigen::Matrix<double, 5, 5>::Zero();  // Hessian of tau1
-  h1(0, 0) = -2.0 * k.b * c * a1 - k.b * c * a2 + k.b * s * w;
-  h1(0, 1) = h1(1, 0) = -2.0 * k.b * c * v2;
-  h1(0, 2) = h1(2, 0) = -2.0 * k.b * c * (v1 + v2);
-  h1(0, 3) = h1(3, 0) = -2.0 * k.b * s;
-  h1(0, 4) = h1(4, 0) = -k.b * s;
-  h1(1, 2) = h1(2, 1) = -2.0 * k.b * s;
-  h1(2, 2) = -2.0 * k.b * s;
+  JointHessian& h1 = out.hessian[0];
+  JointHessian& h2 = out.hessian[1];
+  h1.setZero();
+  h1(1, 1) = -2.0 * k.b * c * a1 - k.b * c * a2 + k.b * s * w;
+  h1(1, 2) = h1(2, 1) = -2.0 * k.b * c * v2;
+  h1(1, 3) = h1(3, 1) = -2.0 * k.b * c * (v1 + v2);
+  h1(1, 4) = h1(4, 1) = -2.0 * k.b * s;
+  h1(1, 5) = h1(5, 1) = -k.b * s;
+  h1(2, 3) = h1(3, 2) = -2.0 * k.b * s;
+  h1(3, 3) = -2.0 * k.b * s;
+  h2.setZero();
+  h2(1, 1) = -k.b * c * a1 - k.b * s * v1 * v1;
+  h2(1, 2) = h2(2, 1) = 2.0 * k.b * c * v1;
+  h2(1, 4) = h2(4, 1) = -k.b * s;
+  h2(2, 2) = 2.0 * k.b * s;
 
-  Eigen::Matrix<double, 5, 5> h2 = Eigen::Matrix<double, 5, 5>::Zero();  // Hessian of tau2
-  h2(0, 0) = -k.b * c * a1 - k.b * s * v1 * v1;
-  h2(0, 1) = h2(1, 0) = 2.0 * k.b * c * v1;
-  h2(0, 3) = h2(3, 0) = -k.b * s;
-  h2(1, 1) = 2.0 * k.b * s;
-
-  EffortDerivatives out;
-  out.value = tau1 * tau1 + tau2 * tau2;
-  out.gradient = 2.0 * (tau1 * g1 + tau2 * g2);
-  out.hessian = 2.0 * (g1 * g1.transpose() + g2 * g2.transpose() + tau1 * h1 + tau2 * h2);
+  if (p.gravity != 0.0) {
+    // G1 = ga cos q1 + gb cos(q1 + q2), G2 = gb cos(q1 + q2)
+    const double ga = p.gravity * (p.m1 * p.r1 + p.m2 * p.l1), gb = p.gravity * p.m2 * p.r2;
+    const double c1 = std::cos(q1), s1 = std::sin(q1), c12 = std::cos(q1 + q2), s12 = std::sin(q1 + q2);
+    tau1 += ga * c1 + gb * c12;
+    tau2 += gb * c12;
+    g1(0) += -ga * s1 - gb * s12;
+    g1(1) += -gb * s12;
+    g2(0) += -gb * s12;
+    g2(1) += -gb * s12;
+    h1(0, 0) += -ga * c1 - gb * c12;
+    h1(0, 1) += -gb * c12;
+    h1(1, 0) += -gb * c12;
+    h1(1, 1) += -gb * c12;
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) h2(i, j) += -gb * c12;
+  }
+  const Friction& f = p.friction;
+  double* tau[2] = {&tau1, &tau2};
+  for (int j = 0; j < 2; ++j) {
+    const double v = y(2 + j);
+    if (f.viscous[j] != 0.0) {
+      *tau[j] += f.viscous[j] * v;
+      out.gradient[j](2 + j) += f.viscous[j];
+    }
+    if (f.coulomb[j] != 0.0) {
+      const double eps = f.coulomb_smoothing, t = std::tanh(v / eps), sech2 = 1.0 - t * t;
+      *tau[j] += f.coulomb[j] * t;
+      out.gradient[j](2 + j) += f.coulomb[j] * sech2 / eps;
+      out.hessian[j](2 + j, 2 + j) += -2.0 * f.coulomb[j] * t * sech2 / (eps * eps);
+    }
+  }
+  out.tau = {tau1, tau2};
   return out;
+}
+
+EffortDerivatives torque_effort(const TorqueDerivatives& t) {
+  EffortDerivatives out;
+  out.value = t.tau[0] * t.tau[0] + t.tau[1] * t.tau[1];
+  out.gradient = 2.0 * (t.tau[0] * t.gradient[0] + t.tau[1] * t.gradient[1]);
+  out.hessian = 2.0 * (t.gradient[0] * t.gradient[0].transpose() + t.gradient[1] * t.gradient[1].transpose() +
+                       t.tau[0] * t.hessian[0] + t.tau[1] * t.hessian[1]);
+  return out;
+}
+
+EffortDerivatives torque_effort(const RobotModel& model, const JointPoint& y) {
+  return torque_effort(joint_torques(model, y));
 }
 
 }  // namespace multigoal

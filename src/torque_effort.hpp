@@ -1,7 +1,11 @@
 #pragma once
-// The integrand of the energy, phi = tau1^2 + tau2^2 with tau = M(q) qdd + c(q, qd),
-// as a function of y = (q2, qd1, qd2, qdd1, qdd2) (it does not depend on q1), with its
-// exact gradient and Hessian. The transcription uses qdd as the control.
+// The joint torques tau = M(q) qdd + c(q, qd) + G(q) + F(qd) (README, Formulation 1 and
+// 1b) and the integrand of the energy, phi = tau1^2 + tau2^2, as functions of the joint
+// point y = (q1, q2, qd1, qd2, qdd1, qdd2), with exact gradients and Hessians. The
+// transcription uses qdd as the control, so these are what its cost and its torque-limit
+// rows differentiate. Without gravity nothing depends on q1 (its entries are zero).
+
+#include <array>
 
 #include <Eigen/Core>
 
@@ -9,14 +13,25 @@
 
 namespace multigoal {
 
-using EffortPoint = Eigen::Matrix<double, 5, 1>;
+using JointPoint = Eigen::Matrix<double, 6, 1>;
+using JointGradient = Eigen::Matrix<double, 6, 1>;
+using JointHessian = Eigen::Matrix<double, 6, 6>;
+
+struct TorqueDerivatives {
+  Vec2 tau;
+  std::array<JointGradient, 2> gradient;  // of tau1, tau2
+  std::array<JointHessian, 2> hessian;
+};
+
+TorqueDerivatives joint_torques(const RobotModel& model, const JointPoint& y);
 
 struct EffortDerivatives {
   double value;
-  Eigen::Matrix<double, 5, 1> gradient;
-  Eigen::Matrix<double, 5, 5> hessian;
+  JointGradient gradient;
+  JointHessian hessian;
 };
 
-EffortDerivatives torque_effort(const InertiaConstants& k, const EffortPoint& y);
+EffortDerivatives torque_effort(const TorqueDerivatives& torques);
+EffortDerivatives torque_effort(const RobotModel& model, const JointPoint& y);
 
 }  // namespace multigoal

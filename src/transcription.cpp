@@ -43,6 +43,8 @@ FixedOrderTranscription::FixedOrderTranscription(const TranscriptionSetup& setup
   build_defects();
   build_cost_points();
   build_point_constraints();
+  build_limit_points();
+  num_constraints_ = limit_rows_begin_ + num_limit_rows_ + 1;  // + sum of durations
   build_patterns();
   build_initial_guess();
 }
@@ -101,61 +103,168 @@ void FixedOrderTranscription::build_defects() {
   }
 }
 
-void FixedOrderTranscription::build_cost_points() {
-  for (int p = 0; p < num_phases_; ++p) {
-    const int S = segments_[p];
-    for (int s = 0; s < S; ++s) {
-      const int n0 = first_node(p) + 2 * s;
-      const int node[3] = {n0, n0 + 1, n0 + 2};
-      const int point[3] = {4 * s, 4 * s + 2, 4 * s + 4};
-      for (int m = 0; m < 5; ++m) {
-        // Each y component is a list of (var, c0, c1): y = sum (c0 + c1 H) z_var.
-        struct Term {
-          int var;
-          double c0, c1;
-        };
-        std::vector<Term> y[5];
-        const int pt = 4 * s + m;
-        if (m % 2 == 0) {
-          const int n = node[m / 2];
-          y[0] = {{state_index(n, 1), 1.0, 0.0}};
-          y[1] = {{state_index(n, 2), 1.0, 0.0}};
-          y[2] = {{state_index(n, 3), 1.0, 0.0}};
-        } else {
-          const auto& A = gl5::kInterpolation[m / 2].A;
-          const auto& B = gl5::kInterpolation[m / 2].B;
-          for (int i = 0; i < 3; ++i) {
-            y[0].push_back({state_index(node[i], 1), A[i], 0.0});
-            y[0].push_back({state_index(node[i], 3), 0.0, B[i]});
-            for (int j = 0; j < 2; ++j) {
-              y[1 + j].push_back({state_index(node[i], 2 + j), A[i], 0.0});
-              y[1 + j].push_back({control_index(p, point[i], j), 0.0, B[i]});
-            }
-          }
-        }
-        y[3] = {{control_index(p, pt, 0), 1.0, 0.0}};
-        y[4] = {{control_index(p, pt, 1), 1.0, 0.0}};
+FixedOrderTranscription::PointMap FixedOrderTranscription::map_point(int p, int s, int m, bool with_q1) const {
+  const int n0 = first_node(p) + 2 * s;
+  const int node[3] = {n0, n0 + 1, n0 + 2};
+  const int point[3] = {4 * s, 4 * s + 2, 4 * s + 4};
+  // Each y component is a list of (var, c0, c1): y = sum (c0 + c1 H) z_var.
+  struct Term {
+    int var;
+    double c0, c1;
+  };
+  std::vector<Term> y[6];
+  if (m % 2 == 0) {
+    const int n = node[m / 2];
+    if (with_q1) y[0] = {{state_index(n, 0), 1.0, 0.0}};
+    y[1] = {{state_index(n, 1), 1.0, 0.0}};
+    y[2] = {{state_index(n, 2), 1.0, 0.0}};
+    y[3] = {{state_index(n, 3), 1.0, 0.0}};
+  } else {
+    const auto& A = gl5::kInterpolation[m / 2].A;
+    const auto& B = gl5::kInterpolation[m / 2].B;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 2; ++j) {
+        if (j == 0 && !with_q1) continue;
+        y[j].push_back({state_index(node[i], j), A[i], 0.0});
+        y[j].push_back({state_index(node[i], 2 + j), 0.0, B[i]});
+      }
+      for (int j = 0; j < 2; ++j) {
+        y[2 + j].push_back({state_index(node[i], 2 + j), A[i], 0.0});
+        y[2 + j].push_back({control_index(p, point[i], j), 0.0, B[i]});
+      }
+    }
+  }
+  const int pt = 4 * s + m;
+  y[4] = {{control_index(p, pt, 0), 1.0, 0.0}};
+  y[5] = {{control_index(p, pt, 1), 1.0, 0.0}};
 
+  PointMap map;
+  map.phase = p;
+  for (const auto& comp : y)
+    for (const auto& t : comp)
+      if (std::find(map.vars.begin(), map.vars.end(), t.var) == map.vars.end()) map.vars.push_back(t.var);
+  const int n = static_cast<int>(map.vars.size());
+  map.P0 = Eigen::MatrixXd::Zero(6, n);
+  map.P1 = Eigen::MatrixXd::Zero(6, n);
+  for (int r = 0; r < 6; ++r) {
+    for (const auto& t : y[r]) {
+      const int local = static_cast<int>(std::find(map.vars.begin(), map.vars.end(), t.var) - map.vars.begin());
+      map.P0(r, local) += t.c0;
+      map.P1(r, local) += t.c1;
+    }
+  }
+  return map;
+}
+
+FixedOrderTranscription::PointMap FixedOrderTranscription::map_point_at(int p, int s, double tau, bool with_q1) const {
+  const int n0 = first_node(p) + 2 * s;
+  // Basis values of the Hermite interpolant: value i (coefficient of y_i) and slope i
+  // (coefficient of dy/dtau_i), read off by interpolating unit data.
+  std::array<double, 3> value_basis{}, slope_basis{};
+  for (int i = 0; i < 3; ++i) {
+    std::array<double, 3> unit{};
+    unit[i] = 1.0;
+    value_basis[i] = gl5::hermite_quintic(unit, {0.0, 0.0, 0.0}, tau).value;
+    slope_basis[i] = gl5::hermite_quintic({0.0, 0.0, 0.0}, unit, tau).value;
+  }
+  // Lagrange basis of the quartic through the five points.
+  std::array<double, 5> lagrange{};
+  for (int m = 0; m < 5; ++m) {
+    double l = 1.0;
+    for (int k = 0; k < 5; ++k)
+      if (k != m) l *= (tau - gl5::kPointTau[k]) / (gl5::kPointTau[m] - gl5::kPointTau[k]);
+    lagrange[m] = l;
+  }
+  PointMap map;
+  map.phase = p;
+  std::vector<std::pair<int, std::array<double, 3>>> terms;
+  auto add = [&](int component, int var, double c0, double c1) { terms.push_back({var, {double(component), c0, c1}}); };
+  for (int i = 0; i < 3; ++i) {
+    const int node = n0 + i;
+    for (int j = 0; j < 2; ++j) {
+      // dq/dtau = (H/2) qd and dqd/dtau = (H/2) qdd at the nodes.
+      if (j == 1 || with_q1) {
+        add(j, state_index(node, j), value_basis[i], 0.0);
+        add(j, state_index(node, 2 + j), 0.0, 0.5 * slope_basis[i]);
+      }
+      add(2 + j, state_index(node, 2 + j), value_basis[i], 0.0);
+      add(2 + j, control_index(p, 4 * s + 2 * i, j), 0.0, 0.5 * slope_basis[i]);
+    }
+  }
+  for (int m = 0; m < 5; ++m)
+    for (int j = 0; j < 2; ++j) add(4 + j, control_index(p, 4 * s + m, j), lagrange[m], 0.0);
+  for (const auto& t : terms)
+    if (std::find(map.vars.begin(), map.vars.end(), t.first) == map.vars.end()) map.vars.push_back(t.first);
+  const int n = static_cast<int>(map.vars.size());
+  map.P0 = Eigen::MatrixXd::Zero(6, n);
+  map.P1 = Eigen::MatrixXd::Zero(6, n);
+  for (const auto& t : terms) {
+    const int local = static_cast<int>(std::find(map.vars.begin(), map.vars.end(), t.first) - map.vars.begin());
+    map.P0(static_cast<int>(t.second[0]), local) += t.second[1];
+    map.P1(static_cast<int>(t.second[0]), local) += t.second[2];
+  }
+  return map;
+}
+
+void FixedOrderTranscription::build_cost_points() {
+  cost_uses_q1_ = setup_.robot.gravity != 0.0;
+  for (int p = 0; p < num_phases_; ++p) {
+    for (int s = 0; s < segments_[p]; ++s) {
+      for (int m = 0; m < 5; ++m) {
         CostPoint cp;
-        cp.phase = p;
+        static_cast<PointMap&>(cp) = map_point(p, s, m, cost_uses_q1_);
         cp.weight = gl5::kQuadratureWeight[m];
-        for (const auto& comp : y)
-          for (const auto& t : comp)
-            if (std::find(cp.vars.begin(), cp.vars.end(), t.var) == cp.vars.end()) cp.vars.push_back(t.var);
-        const int n = static_cast<int>(cp.vars.size());
-        cp.P0 = Eigen::MatrixXd::Zero(5, n);
-        cp.P1 = Eigen::MatrixXd::Zero(5, n);
-        for (int r = 0; r < 5; ++r) {
-          for (const auto& t : y[r]) {
-            const int local = static_cast<int>(std::find(cp.vars.begin(), cp.vars.end(), t.var) - cp.vars.begin());
-            cp.P0(r, local) += t.c0;
-            cp.P1(r, local) += t.c1;
-          }
-        }
         cost_points_.push_back(std::move(cp));
       }
     }
   }
+}
+
+void FixedOrderTranscription::build_limit_points() {
+  const JointLimits& lim = setup_.robot.limits;
+  limit_rows_begin_ = waypoint_rows_begin_ + 2 * num_phases_;
+  int row = limit_rows_begin_;
+  const bool with_q1 = cost_uses_q1_ || std::isfinite(lim.position_lower[0]) || std::isfinite(lim.position_upper[0]);
+  auto bound = [](double v) { return std::clamp(v, -kInfinity, kInfinity); };
+  for (int p = 0; p < num_phases_; ++p) {
+    const int S = segments_[p];
+    for (int s = 0; s < S; ++s) {
+      // A segment's end point is the next segment's first inside a phase (shared control),
+      // so only the phase's last segment has a row there. Checks 0, 2, 4, 6, 8 are the
+      // five points, the odd ones the midpoints between them.
+      for (int check = 0; check < (s + 1 == S ? 9 : 8); ++check) {
+        LimitPoint lp;
+        const bool node = check % 4 == 0;  // speed and angle there are bounded variables
+        for (int j = 0; j < 2; ++j)
+          if (std::isfinite(lim.torque[j])) lp.rows.push_back({LimitKind::Torque, j, -lim.torque[j], lim.torque[j], {}});
+        if (!node) {
+          for (int j = 0; j < 2; ++j)
+            if (std::isfinite(lim.speed[j])) lp.rows.push_back({LimitKind::Speed, j, -lim.speed[j], lim.speed[j], {}});
+          for (int j = 0; j < 2; ++j)
+            if (std::isfinite(lim.position_lower[j]) || std::isfinite(lim.position_upper[j]))
+              lp.rows.push_back({LimitKind::Position, j, bound(lim.position_lower[j]), bound(lim.position_upper[j]), {}});
+        }
+        if (lp.rows.empty()) continue;
+        if (check % 2 == 0) {
+          static_cast<PointMap&>(lp) = map_point(p, s, check / 2, with_q1);
+        } else {
+          const double tau = 0.5 * (gl5::kPointTau[check / 2] + gl5::kPointTau[check / 2 + 1]);
+          static_cast<PointMap&>(lp) = map_point_at(p, s, tau, with_q1);
+        }
+        const int n = static_cast<int>(lp.vars.size());
+        for (auto& r : lp.rows) {
+          const int component = r.kind == LimitKind::Speed ? 2 + r.joint : r.joint;
+          for (int i = 0; i < n; ++i)
+            if (r.kind == LimitKind::Torque || lp.P0(component, i) != 0.0 || lp.P1(component, i) != 0.0)
+              r.locals.push_back(i);
+        }
+        lp.first_row = row;
+        row += static_cast<int>(lp.rows.size());
+        limit_points_.push_back(std::move(lp));
+      }
+    }
+  }
+  num_limit_rows_ = row - limit_rows_begin_;
 }
 
 void FixedOrderTranscription::build_point_constraints() {
@@ -165,7 +274,6 @@ void FixedOrderTranscription::build_point_constraints() {
     const Vec2 target = k + 1 < num_phases_ ? setup_.visit_points[k] : setup_.goal;
     point_constraints_.push_back({node, target, {-1, -1, -1}});
   }
-  num_constraints_ = waypoint_rows_begin_ + 2 * num_phases_ + 1;  // + sum of durations
 }
 
 void FixedOrderTranscription::build_patterns() {
@@ -189,6 +297,17 @@ void FixedOrderTranscription::build_patterns() {
       J.cols.push_back(state_index(pc.node, 1));
     }
   }
+  for (const auto& lp : limit_points_) {
+    for (const auto& r : lp.rows) {
+      J.rows.push_back(row);
+      J.cols.push_back(duration_index(lp.phase));
+      for (int i : r.locals) {
+        J.rows.push_back(row);
+        J.cols.push_back(lp.vars[i]);
+      }
+      ++row;
+    }
+  }
   for (int p = 0; p < num_phases_; ++p) {
     J.rows.push_back(row);
     J.cols.push_back(duration_index(p));
@@ -206,6 +325,12 @@ void FixedOrderTranscription::build_patterns() {
   for (const auto& cp : cost_points_) {
     std::vector<int> g = {duration_index(cp.phase)};
     g.insert(g.end(), cp.vars.begin(), cp.vars.end());
+    for (std::size_t a = 0; a < g.size(); ++a)
+      for (std::size_t b = 0; b <= a; ++b) pairs.push_back(lower(g[a], g[b]));
+  }
+  for (const auto& lp : limit_points_) {
+    std::vector<int> g = {duration_index(lp.phase)};
+    g.insert(g.end(), lp.vars.begin(), lp.vars.end());
     for (std::size_t a = 0; a < g.size(); ++a)
       for (std::size_t b = 0; b <= a; ++b) pairs.push_back(lower(g[a], g[b]));
   }
@@ -239,6 +364,14 @@ void FixedOrderTranscription::build_patterns() {
     for (int a = 0; a < n; ++a)
       for (int b = 0; b <= a; ++b) cp.hessian_index(a, b) = cp.hessian_index(b, a) = index(g[a], g[b]);
   }
+  for (auto& lp : limit_points_) {
+    std::vector<int> g = {duration_index(lp.phase)};
+    g.insert(g.end(), lp.vars.begin(), lp.vars.end());
+    const int n = static_cast<int>(g.size());
+    lp.hessian_index.resize(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b <= a; ++b) lp.hessian_index(a, b) = lp.hessian_index(b, a) = index(g[a], g[b]);
+  }
   for (auto& pc : point_constraints_) {
     const int i1 = state_index(pc.node, 0), i2 = state_index(pc.node, 1);
     pc.hessian[0] = index(i1, i1);
@@ -255,6 +388,15 @@ void FixedOrderTranscription::bounds(std::vector<double>& xl, std::vector<double
     xl[duration_index(p)] = setup_.min_phase_duration;
     xu[duration_index(p)] = setup_.t_final;
   }
+  // Speed and angle limits at the nodes; the fixings below (start, final rest) win.
+  const JointLimits& lim = setup_.robot.limits;
+  for (int node = 0; node < num_nodes_; ++node)
+    for (int j = 0; j < 2; ++j) {
+      xl[state_index(node, j)] = std::max(-kInfinity, lim.position_lower[j]);
+      xu[state_index(node, j)] = std::min(kInfinity, lim.position_upper[j]);
+      xl[state_index(node, 2 + j)] = std::max(-kInfinity, -lim.speed[j]);
+      xu[state_index(node, 2 + j)] = std::min(kInfinity, lim.speed[j]);
+    }
   for (int j = 0; j < 2; ++j) {
     xl[state_index(0, j)] = xu[state_index(0, j)] = setup_.start_q[j];
     xl[state_index(0, 2 + j)] = xu[state_index(0, 2 + j)] = 0.0;
@@ -262,6 +404,11 @@ void FixedOrderTranscription::bounds(std::vector<double>& xl, std::vector<double
   }
   gl.assign(num_constraints_, 0.0);
   gu.assign(num_constraints_, 0.0);
+  for (const auto& lp : limit_points_)
+    for (std::size_t r = 0; r < lp.rows.size(); ++r) {
+      gl[lp.first_row + r] = lp.rows[r].lower;
+      gu[lp.first_row + r] = lp.rows[r].upper;
+    }
   gl.back() = gu.back() = setup_.t_final;
 }
 
@@ -280,8 +427,8 @@ double FixedOrderTranscription::objective(const double* x) const {
   for (const auto& cp : cost_points_) {
     const double H = segment_length(x, cp.phase);
     local_values(cp.vars, x, z);
-    const EffortPoint y = (cp.P0 + H * cp.P1) * z;
-    const Vec2 tau = robot_.inverse_dynamics({0.0, y(0)}, {y(1), y(2)}, {y(3), y(4)});
+    const JointPoint y = (cp.P0 + H * cp.P1) * z;
+    const Vec2 tau = robot_.inverse_dynamics({y(0), y(1)}, {y(2), y(3)}, {y(4), y(5)});
     total += cp.weight * H * (tau[0] * tau[0] + tau[1] * tau[1]);
   }
   return total;
@@ -294,8 +441,8 @@ void FixedOrderTranscription::objective_gradient(const double* x, double* gradie
     const int S = segments_[cp.phase];
     const double H = segment_length(x, cp.phase);
     local_values(cp.vars, x, z);
-    const Eigen::Matrix<double, 5, Eigen::Dynamic> P = cp.P0 + H * cp.P1;
-    const EffortDerivatives e = torque_effort(robot_.constants(), P * z);
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> P = cp.P0 + H * cp.P1;
+    const EffortDerivatives e = torque_effort(robot_, P * z);
     const Eigen::VectorXd gz = cp.weight * H * (P.transpose() * e.gradient);
     for (int i = 0; i < z.size(); ++i) gradient[cp.vars[i]] += gz(i);
     const double dy_dH_dot_grad = e.gradient.dot(cp.P1 * z);
@@ -316,6 +463,16 @@ void FixedOrderTranscription::constraints(const double* x, double* g) const {
     g[row++] = p[0] - pc.target[0];
     g[row++] = p[1] - pc.target[1];
   }
+  Eigen::VectorXd z;
+  for (const auto& lp : limit_points_) {
+    const double H = segment_length(x, lp.phase);
+    local_values(lp.vars, x, z);
+    const JointPoint y = (lp.P0 + H * lp.P1) * z;
+    Vec2 tau{0.0, 0.0};
+    if (lp.rows.front().kind == LimitKind::Torque) tau = robot_.inverse_dynamics({y(0), y(1)}, {y(2), y(3)}, {y(4), y(5)});
+    for (const auto& r : lp.rows)
+      g[row++] = r.kind == LimitKind::Torque ? tau[r.joint] : y(r.kind == LimitKind::Speed ? 2 + r.joint : r.joint);
+  }
   double sum = 0.0;
   for (int p = 0; p < num_phases_; ++p) sum += x[duration_index(p)];
   g[row] = sum;
@@ -334,6 +491,27 @@ void FixedOrderTranscription::jacobian_values(const double* x, double* values) c
   for (const auto& pc : point_constraints_) {
     const auto J = robot_.jacobian({x[state_index(pc.node, 0)], x[state_index(pc.node, 1)]});
     for (int i = 0; i < 4; ++i) values[k++] = J[i];
+  }
+  Eigen::VectorXd z;
+  for (const auto& lp : limit_points_) {
+    const int S = segments_[lp.phase];
+    const double H = segment_length(x, lp.phase);
+    local_values(lp.vars, x, z);
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> P = lp.P0 + H * lp.P1;
+    const JointPoint dy_dH = lp.P1 * z;
+    const bool torque = lp.rows.front().kind == LimitKind::Torque;
+    const TorqueDerivatives t = torque ? joint_torques(robot_, P * z) : TorqueDerivatives{};
+    for (const auto& r : lp.rows) {
+      if (r.kind == LimitKind::Torque) {
+        const JointGradient& gf = t.gradient[r.joint];
+        values[k++] = gf.dot(dy_dH) / S;
+        for (int i : r.locals) values[k++] = gf.dot(P.col(i));
+      } else {
+        const int c = r.kind == LimitKind::Speed ? 2 + r.joint : r.joint;
+        values[k++] = dy_dH(c) / S;
+        for (int i : r.locals) values[k++] = P(c, i);
+      }
+    }
   }
   for (int p = 0; p < num_phases_; ++p) values[k++] = 1.0;
 }
@@ -367,18 +545,52 @@ void FixedOrderTranscription::hessian_values(const double* x, double objective_f
     values[pc.hessian[1]] += lx * xx12 + ly * yy12;
     values[pc.hessian[2]] += lx * xx12 + ly * yy12;
   }
+  Eigen::VectorXd z;
+  for (const auto& lp : limit_points_) {
+    const int S = segments_[lp.phase];
+    const int n = static_cast<int>(lp.vars.size());
+    const double H = segment_length(x, lp.phase);
+    bool any = false;
+    for (std::size_t r = 0; r < lp.rows.size(); ++r) any = any || lambda[lp.first_row + r] != 0.0;
+    if (!any) continue;
+    local_values(lp.vars, x, z);
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> P = lp.P0 + H * lp.P1;
+    const bool torque = lp.rows.front().kind == LimitKind::Torque;
+    // f(y) with y bilinear in (h, z): Jy^T Hf Jy, plus grad f . P1 / S on (h, z) both ways.
+    Eigen::Matrix<double, 6, Eigen::Dynamic> Jy(6, n + 1);
+    Jy.col(0) = lp.P1 * z / S;
+    Jy.rightCols(n) = P;
+    const TorqueDerivatives t = torque ? joint_torques(robot_, P * z) : TorqueDerivatives{};
+    for (std::size_t r = 0; r < lp.rows.size(); ++r) {
+      const double mult = lambda[lp.first_row + r];
+      if (mult == 0.0) continue;
+      const LimitRow& row_info = lp.rows[r];
+      if (row_info.kind == LimitKind::Torque) {
+        const JointGradient& gf = t.gradient[row_info.joint];
+        Eigen::MatrixXd local = Jy.transpose() * t.hessian[row_info.joint] * Jy;
+        const Eigen::RowVectorXd cross = gf.transpose() * lp.P1 / S;
+        local.block(0, 1, 1, n) += cross;
+        local.block(1, 0, n, 1) += cross.transpose();
+        for (int a = 0; a <= n; ++a)
+          for (int b = 0; b <= a; ++b) values[lp.hessian_index(a, b)] += mult * local(a, b);
+      } else {
+        const int c = row_info.kind == LimitKind::Speed ? 2 + row_info.joint : row_info.joint;
+        for (int i = 0; i < n; ++i)
+          if (lp.P1(c, i) != 0.0) values[lp.hessian_index(0, 1 + i)] += mult * lp.P1(c, i) / S;
+      }
+    }
+  }
   if (objective_factor == 0.0) return;
 
-  Eigen::VectorXd z;
   for (const auto& cp : cost_points_) {
     const int S = segments_[cp.phase];
     const double H = segment_length(x, cp.phase);
     local_values(cp.vars, x, z);
     const int n = static_cast<int>(z.size());
-    const Eigen::Matrix<double, 5, Eigen::Dynamic> P = cp.P0 + H * cp.P1;
-    const EffortDerivatives e = torque_effort(robot_.constants(), P * z);
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> P = cp.P0 + H * cp.P1;
+    const EffortDerivatives e = torque_effort(robot_, P * z);
     // Jacobian of y with respect to the local variables (h, z).
-    Eigen::Matrix<double, 5, Eigen::Dynamic> Jy(5, n + 1);
+    Eigen::Matrix<double, 6, Eigen::Dynamic> Jy(6, n + 1);
     Jy.col(0) = cp.P1 * z / S;
     Jy.rightCols(n) = P;
     const Eigen::VectorXd gamma = Jy.transpose() * e.gradient;
@@ -410,6 +622,13 @@ std::vector<double> FixedOrderTranscription::passage_times(const double* x) cons
     t.push_back(sum);
   }
   return t;
+}
+
+std::vector<Elbow> FixedOrderTranscription::visit_elbows(const double* x) const {
+  std::vector<Elbow> out;
+  for (int p = 0; p + 1 < num_phases_; ++p)
+    out.push_back(std::sin(x[state_index(first_node(p + 1), 1)]) >= 0.0 ? Elbow::Down : Elbow::Up);
+  return out;
 }
 
 FixedOrderTranscription::InterpolantPoint FixedOrderTranscription::interpolate_segment(const double* x, int p, int s,
@@ -533,9 +752,11 @@ void FixedOrderTranscription::build_initial_guess() {
 
   std::vector<double> q1 = {setup_.start_q[0]}, q2 = {setup_.start_q[1]};
   for (std::size_t i = 1; i < path.size(); ++i) {
-    // Every visit and the goal are reachable (validated), so IK succeeds.
-    Vec2 q = robot_.inverse_kinematics(path[i], setup_.elbow).value_or(Vec2{q1.back(), q2.back()});
-    q1.push_back(q1.back() + std::remainder(q[0] - q1.back(), 2.0 * M_PI));
+    const bool visit = i < path.size() - 1;
+    const Elbow elbow = visit && i <= setup_.visit_elbows.size() ? setup_.visit_elbows[i - 1] : setup_.elbow;
+    // Every visit and the goal are reachable within the limits (validated).
+    const Vec2 q = robot_.next_configuration(path[i], elbow, {q1.back(), q2.back()}).value_or(Vec2{q1.back(), q2.back()});
+    q1.push_back(q[0]);
     q2.push_back(q[1]);
   }
   const ClampedCubicSpline spline[2] = {ClampedCubicSpline(knots, q1), ClampedCubicSpline(knots, q2)};

@@ -15,6 +15,11 @@
 //   continuous. Controls live on the five points of every segment; segments of one phase
 //   share their end control, phases do not (the torque may jump at a waypoint, as the
 //   optimality conditions of an interior point constraint allow).
+// - Joint limits of the robot (README, Formulation 1b) hold at nine points of every
+//   segment: the five points and the four midpoints between them. Speed and angle limits
+//   are bounds of the node states; every other check is a row. Between the checks the
+//   interpolant may still cross a limit (most where a torque leaves its bound); mesh
+//   refinement measures that and refines.
 // - Variables are ordered: durations, then node states, then controls phase by phase.
 
 #include <vector>
@@ -31,6 +36,10 @@ struct TranscriptionSetup {
   RobotParams robot;
   Vec2 start_q{};                  // joint angles at t = 0 (velocity zero)
   Elbow elbow = Elbow::Down;       // branch used for the initial guess
+  // Per visit, the branch of the initial guess there (empty: `elbow` everywhere). With
+  // position limits the guess takes, on that branch, the configuration within the limits
+  // nearest the previous one, or the other branch's when none fits.
+  std::vector<Elbow> visit_elbows;
   std::vector<Vec2> visit_points;  // waypoints in visit order
   Vec2 goal{};
   double t_final = 0.0;
@@ -86,10 +95,17 @@ class FixedOrderTranscription : public NlpProblem {
   }
   // Constraint rows of the waypoint of visit k (x then y); the goal's rows follow the last visit.
   int waypoint_row(int visit) const { return waypoint_rows_begin_ + 2 * visit; }
+  // The limit rows (torque at every control point, speed and angle at the two collocation
+  // points of every segment; at the nodes speed and angle limits are variable bounds) sit
+  // between the waypoint rows and the duration-sum row, which stays the last row.
+  int limit_rows_begin() const { return limit_rows_begin_; }
+  int num_limit_rows() const { return num_limit_rows_; }
 
   // --- reading a solution
   std::vector<double> phase_durations(const double* x) const;
   std::vector<double> passage_times(const double* x) const;  // one per visit
+  // The elbow branch at each visit: down where sin q2 >= 0 (README, Formulation 1).
+  std::vector<Elbow> visit_elbows(const double* x) const;
   // Samples of the collocation interpolant, uniform over [0, t_final], both ends included.
   SampledTrajectory sample(const double* x, int samples) const;
 
@@ -118,12 +134,31 @@ class FixedOrderTranscription : public NlpProblem {
     std::vector<int> hessian_hz;  // per term: index of (h, var) in the Hessian, or -1
     int hessian_hh = -1;
   };
-  struct CostPoint {
-    int phase;
-    double weight;                          // Lobatto weight (segment of unit length)
+  // The joint point y = (q1, q2, qd1, qd2, qdd1, qdd2) at one of a segment's five points
+  // as y = (P0 + H P1) z of the local variables z (H the segment length). q1 is mapped
+  // only where something depends on it (gravity, a joint-1 position limit); otherwise its
+  // row is zero and its variables stay out of the point.
+  struct PointMap {
+    int phase = 0;
     std::vector<int> vars;                  // global indices of the local variables 1..n
-    Eigen::Matrix<double, 5, Eigen::Dynamic> P0, P1;  // y = (P0 + H P1) z
+    Eigen::Matrix<double, 6, Eigen::Dynamic> P0, P1;
     Eigen::MatrixXi hessian_index;          // (1+n) x (1+n), symmetric; local 0 is h
+  };
+  struct CostPoint : PointMap {
+    double weight = 0.0;                    // Lobatto weight (segment of unit length)
+  };
+  // One limit row: lower <= f(y) <= upper with f the torque of a joint, or the speed or
+  // angle of a joint (a component of y).
+  enum class LimitKind { Torque, Speed, Position };
+  struct LimitRow {
+    LimitKind kind;
+    int joint;
+    double lower, upper;
+    std::vector<int> locals;  // local variables (0-based into vars) the row depends on
+  };
+  struct LimitPoint : PointMap {
+    std::vector<LimitRow> rows;  // consecutive constraint rows from first_row
+    int first_row = 0;
   };
   struct PointConstraint {  // FK(q(node)) = target
     int node;
@@ -131,9 +166,14 @@ class FixedOrderTranscription : public NlpProblem {
     int hessian[3];  // (q1,q1), (q2,q1), (q2,q2)
   };
 
+  PointMap map_point(int phase, int segment, int point, bool with_q1) const;
+  // The same at any local time tau of the segment: q and qd from the quintic Hermite
+  // interpolants, qdd from the quartic through the segment's five controls.
+  PointMap map_point_at(int phase, int segment, double tau, bool with_q1) const;
   void build_defects();
   void build_cost_points();
   void build_point_constraints();
+  void build_limit_points();
   void build_patterns();
   void build_initial_guess();
   double segment_length(const double* x, int phase) const { return x[duration_index(phase)] / segments_[phase]; }
@@ -142,12 +182,15 @@ class FixedOrderTranscription : public NlpProblem {
   RobotModel robot_;
   int num_phases_ = 0, num_nodes_ = 0, controls_begin_ = 0, num_variables_ = 0;
   int num_constraints_ = 0, waypoint_rows_begin_ = 0;
+  bool cost_uses_q1_ = false;  // gravity makes the torque depend on q1
   std::vector<int> segments_;       // S_k per phase
   std::vector<int> first_segment_;  // per phase and one past the last: segments before it
   std::vector<int> first_point_;    // per phase: control points before it
   std::vector<DefectRow> defects_;
   std::vector<CostPoint> cost_points_;
   std::vector<PointConstraint> point_constraints_;  // visits, then the goal
+  std::vector<LimitPoint> limit_points_;
+  int limit_rows_begin_ = 0, num_limit_rows_ = 0;
   SparsityPattern jacobian_pattern_, hessian_pattern_;
   std::vector<double> initial_guess_;
 };

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <optional>
 #include <set>
 #include <string>
@@ -98,8 +99,11 @@ const Waypoint& waypoint_with_id(const Instance& instance, int id) {
 // interpolated.
 class Replay {
  public:
-  Replay(const RobotModel& model, const SampledTrajectory& traj, int substeps)
-      : model_(model), traj_(traj), substeps_(substeps) {}
+  // Called with the time and state at the end of every RK4 step.
+  using Observer = std::function<void(double, const State&)>;
+
+  Replay(const RobotModel& model, const SampledTrajectory& traj, int substeps, Observer observer = {})
+      : model_(model), traj_(traj), substeps_(substeps), observer_(std::move(observer)) {}
 
   // The state at time `to` of the motion that is in state `x` at time `from`; both inside
   // the sample range, from <= to.
@@ -147,6 +151,7 @@ class Replay {
       const State k3 = rate(add_scaled(x, 0.5 * h, k2), tau_mid);
       const State k4 = rate(add_scaled(x, h, k3), torque(interval, t1));
       for (int j = 0; j < 4; ++j) x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+      if (observer_) observer_(t1, x);
     }
     return x;
   }
@@ -154,6 +159,7 @@ class Replay {
   const RobotModel& model_;
   const SampledTrajectory& traj_;
   int substeps_;
+  Observer observer_;
 };
 
 // The replayed states one replay yields: at every passage time, and at t_final.
@@ -262,7 +268,158 @@ Figures judge(const RobotModel& model, const Result& result, const ReplayedState
   return f;
 }
 
+enum class LimitKind { Torque, Speed, Position };
+
+// The worst value of one kind of limit seen so far, over the joints that have that limit.
+class LimitTracker {
+ public:
+  LimitTracker(LimitKind kind, const JointLimits& limits) : kind_(kind) {
+    for (int j = 0; j < 2; ++j) {
+      switch (kind) {
+        case LimitKind::Torque: lower_[j] = -limits.torque[j], upper_[j] = limits.torque[j]; break;
+        case LimitKind::Speed: lower_[j] = -limits.speed[j], upper_[j] = limits.speed[j]; break;
+        case LimitKind::Position:
+          lower_[j] = limits.position_lower[j], upper_[j] = limits.position_upper[j];
+          break;
+      }
+      checked_[j] = std::isfinite(lower_[j]) || std::isfinite(upper_[j]);
+    }
+  }
+
+  // `joint` 0-based.
+  void consider(int joint, double time, LimitSource source, double value) {
+    if (!checked_[joint]) return;
+    const double lo = lower_[joint], hi = upper_[joint];
+    // NaN (a diverged replay) stays NaN all the way, and is taken as the worst below.
+    double violation = std::max({lo - value, value - hi, 0.0});
+    if (std::isnan(value)) violation = value;
+    double relative = violation, usage = -kNoLimit;  // -inf: no share (half-open range)
+    if (kind_ == LimitKind::Position) {
+      const double width = hi - lo;
+      if (std::isfinite(width)) {
+        if (width > 0.0) relative = violation / width;
+        else if (violation > 0.0) relative = kNoLimit;
+        if (width > 0.0) usage = std::abs(value - 0.5 * (lo + hi)) / (0.5 * width);
+      }
+    } else {
+      relative = hi > 0.0 ? violation / hi : (violation > 0.0 ? kNoLimit : 0.0);
+      usage = hi > 0.0 ? std::abs(value) / hi : (value != 0.0 ? kNoLimit : 0.0);
+    }
+    if (std::isnan(value)) relative = usage = value;
+    if (usage > share_) share_ = usage;
+    if (std::isnan(usage) && !std::isnan(share_)) share_ = usage;
+
+    const bool take = !seen_ || (std::isnan(relative) && !std::isnan(worst_.relative_violation)) ||
+                      relative > worst_.relative_violation ||
+                      (relative == worst_.relative_violation && usage > worst_usage_);
+    if (!take) return;
+    seen_ = true;
+    worst_usage_ = usage;
+    worst_.violation = violation;
+    worst_.relative_violation = relative;
+    worst_.joint = joint + 1;
+    worst_.time = time;
+    worst_.source = source;
+    worst_.value = value;
+    worst_.lower = lo;
+    worst_.upper = hi;
+  }
+
+  LimitCheck result(double tolerance) const {
+    LimitCheck out = worst_;
+    out.share_used = std::isinf(share_) && share_ < 0 ? 0.0 : share_;
+    out.passed = !exceeds(out.relative_violation, tolerance);
+    return out;
+  }
+
+ private:
+  LimitKind kind_;
+  Vec2 lower_{}, upper_{};
+  bool checked_[2] = {false, false};
+  bool seen_ = false;
+  double worst_usage_ = -kNoLimit;
+  double share_ = -kNoLimit;
+  LimitCheck worst_;
+};
+
+// The trackers of the kinds of limit the robot has, fed by the samples and the replay.
+struct LimitTrackers {
+  std::optional<LimitTracker> torque, speed, position;
+
+  explicit LimitTrackers(const JointLimits& limits) {
+    if (limits.has_torque()) torque.emplace(LimitKind::Torque, limits);
+    if (limits.has_speed()) speed.emplace(LimitKind::Speed, limits);
+    if (limits.has_position()) position.emplace(LimitKind::Position, limits);
+  }
+
+  void sample(const SampledTrajectory& traj, std::size_t i) {
+    const double t = traj.t[i];
+    const double tau[2] = {traj.tau1[i], traj.tau2[i]}, qd[2] = {traj.dq1[i], traj.dq2[i]},
+                 q[2] = {traj.q1[i], traj.q2[i]};
+    for (int j = 0; j < 2; ++j) {
+      if (torque) torque->consider(j, t, LimitSource::Samples, tau[j]);
+      if (speed) speed->consider(j, t, LimitSource::Samples, qd[j]);
+      if (position) position->consider(j, t, LimitSource::Samples, q[j]);
+    }
+  }
+
+  // The replay has no torque of its own: between two samples it interpolates them
+  // linearly, so its |tau| never exceeds theirs.
+  void replayed(double t, const State& x) {
+    for (int j = 0; j < 2; ++j) {
+      if (speed) speed->consider(j, t, LimitSource::Replay, x[2 + j]);
+      if (position) position->consider(j, t, LimitSource::Replay, x[j]);
+    }
+  }
+};
+
+const char* limit_unit(LimitKind kind) {
+  switch (kind) {
+    case LimitKind::Torque: return "N m";
+    case LimitKind::Speed: return "rad/s";
+    case LimitKind::Position: return "rad";
+  }
+  return "";
+}
+
+std::string limit_failure(LimitKind kind, const LimitCheck& c, double tolerance) {
+  const char* unit = limit_unit(kind);
+  const char* source = c.source == LimitSource::Samples ? "on the samples" : "in the per-phase replay";
+  if (kind == LimitKind::Position)
+    return format(
+        "The position limit is violated: joint %d is at %.6g rad at t = %.6g s (%s), %.3g rad outside its range "
+        "[%.6g, %.6g] rad (%.3g of the range width), above the tolerance %.3g.",
+        c.joint, c.value, c.time, source, c.violation, c.lower, c.upper, c.relative_violation, tolerance);
+  return format(
+      "The %s limit is exceeded: joint %d reaches %.6g %s at t = %.6g s (%s), %.3g %s over its limit %.6g %s "
+      "(%.3g of the limit), above the tolerance %.3g.",
+      kind == LimitKind::Torque ? "torque" : "speed", c.joint, c.value, unit, c.time, source, c.violation, unit,
+      c.upper, unit, c.relative_violation, tolerance);
+}
+
+nlohmann::json limit_json(LimitKind kind, const LimitCheck& c) {
+  nlohmann::json j = {
+      {"passed", c.passed},
+      {"violation", c.violation},
+      {"relative_violation", c.relative_violation},
+      {"joint", c.joint},
+      {"time", c.time},
+      {"source", to_string(c.source)},
+      {"value", c.value},
+      {"share_used", c.share_used},
+  };
+  if (kind == LimitKind::Position) {
+    j["lower"] = c.lower;
+    j["upper"] = c.upper;
+  } else {
+    j["limit"] = c.upper;
+  }
+  return j;
+}
+
 }  // namespace
+
+const char* to_string(LimitSource source) { return source == LimitSource::Samples ? "samples" : "replay"; }
 
 const char* to_string(ReplayMode mode) {
   switch (mode) {
@@ -288,6 +445,9 @@ const OptionTable<VerifyOptions>& verify_option_table() {
                   "Per-phase replay: largest joint-angle gap where two phases join [rad]")
           .number("junction_speed_tolerance", "--junction-speed-tol", &O::junction_speed_tolerance, at_least(0),
                   "Per-phase replay: largest joint-speed gap where two phases join [rad/s]")
+          .number("limit_relative_tolerance", "--limit-tol", &O::limit_relative_tolerance, at_least(0),
+                  "Largest violation of a torque, speed or position limit of the robot, relative to the limit "
+                  "(position: to the range width)")
           .number("substeps", "--substeps", &O::substeps, closed(1, 10000), "RK4 steps per sample interval")
           .choice("replay", "--replay", &O::replay,
                   {{to_string(R::PerPhase), R::PerPhase}, {to_string(R::OpenLoop), R::OpenLoop}},
@@ -347,7 +507,14 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
   if (!q0)
     throw InputError(format("verify: start point (%.12g, %.12g) is out of the arm's reach",
                             instance.start[0], instance.start[1]));
-  const State rest{(*q0)[0], (*q0)[1], 0.0, 0.0};
+  // The inverse kinematics gives q1 in (-pi, pi]; a result may start a whole turn away
+  // from it (its position limits can ask for that). The same arm pose, so each angle is
+  // taken the whole turns nearest the first sample: the replay's angles then compare with
+  // the result's (junctions, position limits).
+  const auto nearest_turn = [](double angle, double near) {
+    return angle + 2.0 * M_PI * std::round((near - angle) / (2.0 * M_PI));
+  };
+  const State rest{nearest_turn((*q0)[0], traj.q1.front()), nearest_turn((*q0)[1], traj.q2.front()), 0.0, 0.0};
 
   // Passage times within the 1e-9 slack of the ends are moved onto the sampled range.
   std::vector<double> stop_times = result.passage_times;
@@ -358,10 +525,16 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
   const Replay replay(model, traj, options.substeps);
   const Figures open_loop =
       judge(model, result, replay_open_loop(replay, rest, traj.t.front(), stop_times, traj.t.back()));
-  const Figures judged =
-      options.replay == ReplayMode::PerPhase
-          ? judge(model, result, replay_per_phase(replay, traj, model, rest, traj.t.front(), stop_times, traj.t.back()))
-          : open_loop;
+  // The limits are checked on the samples and along the per-phase replay, in either mode:
+  // the open-loop replay drifts off the result's motion, so its states say little about
+  // where the result's motion goes.
+  LimitTrackers limits(instance.robot.limits);
+  for (std::size_t i = 0; i < traj.size(); ++i) limits.sample(traj, i);
+  const Replay observed(model, traj, options.substeps,
+                        [&limits](double t, const State& x) { limits.replayed(t, x); });
+  const Figures per_phase =
+      judge(model, result, replay_per_phase(observed, traj, model, rest, traj.t.front(), stop_times, traj.t.back()));
+  const Figures& judged = options.replay == ReplayMode::PerPhase ? per_phase : open_loop;
 
   VerifyReport report;
   report.options = options;
@@ -387,6 +560,17 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
   report.open_loop_waypoint_miss = open_loop.waypoint_miss;
   report.open_loop_goal_miss = open_loop.goal_miss;
   report.open_loop_final_speed = open_loop.final_speed;
+
+  for (std::size_t i = 0; i < traj.size(); ++i) {
+    report.peak_torque[0] = std::max(report.peak_torque[0], std::abs(traj.tau1[i]));
+    report.peak_torque[1] = std::max(report.peak_torque[1], std::abs(traj.tau2[i]));
+    report.peak_speed[0] = std::max(report.peak_speed[0], std::abs(traj.dq1[i]));
+    report.peak_speed[1] = std::max(report.peak_speed[1], std::abs(traj.dq2[i]));
+  }
+  const double limit_tol = options.limit_relative_tolerance;
+  if (limits.torque) report.torque_limit = limits.torque->result(limit_tol);
+  if (limits.speed) report.speed_limit = limits.speed->result(limit_tol);
+  if (limits.position) report.position_limit = limits.position->result(limit_tol);
 
   report.energy_reported = result.energy;
   report.energy_recomputed = trapezoid_energy(traj);
@@ -441,11 +625,21 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
         report.energy_recomputed, report.energy_reported, report.energy_relative_error,
         report.energy_reported != 0.0 ? "relative" : "absolute, the reported energy being 0",
         options.energy_relative_tolerance));
+  const std::pair<LimitKind, const std::optional<LimitCheck>*> limit_checks[] = {
+      {LimitKind::Torque, &report.torque_limit},
+      {LimitKind::Speed, &report.speed_limit},
+      {LimitKind::Position, &report.position_limit}};
+  for (const auto& [kind, check] : limit_checks)
+    if (*check && !(*check)->passed) report.failures.push_back(limit_failure(kind, **check, limit_tol));
   report.passed = report.failures.empty();
   return report;
 }
 
 nlohmann::json verify_report_to_json(const VerifyReport& report) {
+  nlohmann::json limits = nlohmann::json::object();
+  if (report.torque_limit) limits["torque"] = limit_json(LimitKind::Torque, *report.torque_limit);
+  if (report.speed_limit) limits["speed"] = limit_json(LimitKind::Speed, *report.speed_limit);
+  if (report.position_limit) limits["position"] = limit_json(LimitKind::Position, *report.position_limit);
   return {
       {"passed", report.passed},
       {"failures", report.failures},
@@ -471,6 +665,9 @@ nlohmann::json verify_report_to_json(const VerifyReport& report) {
       {"energy_reported", report.energy_reported},
       {"energy_recomputed", report.energy_recomputed},
       {"energy_relative_error", report.energy_relative_error},
+      {"peak_torque", report.peak_torque},
+      {"peak_speed", report.peak_speed},
+      {"limits", limits},
       {"tolerances",
        {{"waypoint_tolerance", report.options.waypoint_tolerance},
         {"goal_tolerance", report.options.goal_tolerance},
@@ -478,6 +675,7 @@ nlohmann::json verify_report_to_json(const VerifyReport& report) {
         {"energy_relative_tolerance", report.options.energy_relative_tolerance},
         {"junction_angle_tolerance", report.options.junction_angle_tolerance},
         {"junction_speed_tolerance", report.options.junction_speed_tolerance},
+        {"limit_relative_tolerance", report.options.limit_relative_tolerance},
         {"substeps", report.options.substeps}}},
   };
 }

@@ -10,8 +10,14 @@
 // interpolation, integration) on and lets it grow, so on long horizons it drifts far from
 // a trajectory each phase reproduces well (100 random waypoints, t_final 33.5 s, 4001
 // samples: 1.9 cm open loop, 0.16 mm per phase). It is reported as information.
+//
+// Both replays use the full dynamics of the result's robot (RobotModel: gravity and joint
+// friction included). Every limit of that robot (torque, speed, position) is checked on
+// the samples and, for speed and position, on the states of the per-phase replay at
+// every RK4 step, so a limit left between two samples is seen too.
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +47,10 @@ struct VerifyOptions {
   // phase's replay and the result's own state the next phase starts from.
   double junction_angle_tolerance = 1e-3;  // [rad], max_j |q_j gap|
   double junction_speed_tolerance = 1e-2;  // [rad/s], max_j |qd_j gap|
+  // Largest violation of a limit of the robot, relative to it: (|tau_j| - limit) / limit,
+  // the same for speeds, and for positions the distance outside [lower, upper] over the
+  // range width (over 1 rad when the range is half-open).
+  double limit_relative_tolerance = 1e-3;
   int substeps = 4;                       // RK4 steps per torque sample interval
   // The replay the waypoint, goal and final-speed tolerances judge.
   ReplayMode replay = ReplayMode::PerPhase;
@@ -49,6 +59,37 @@ struct VerifyOptions {
   nlohmann::json to_json() const;
 };
 const OptionTable<VerifyOptions>& verify_option_table();
+
+// Where a limit figure comes from: a sample of the result, or a state of the per-phase
+// replay (at the end of an RK4 step).
+enum class LimitSource { Samples, Replay };
+const char* to_string(LimitSource source);  // "samples", "replay"
+
+// The worst of one kind of limit (torque, speed or position) over the samples and the
+// per-phase replay. Joints without that limit are not checked.
+struct LimitCheck {
+  // The largest violation: by how much |tau_j| or |qd_j| exceeds its limit, or q_j lies
+  // outside [lower, upper]; 0 when within [N m, rad/s, rad].
+  double violation = 0.0;
+  // The same relative to the limit (position: to the range width hi - lo, or per 1 rad
+  // when the range is half-open). The figure judged against limit_relative_tolerance.
+  double relative_violation = 0.0;
+  // Where the worst violation is or, when every value is within, where the limit is the
+  // most used: joint (1 or 2; 0 when nothing was checked), time [s], source, and the
+  // signed value there (tau_j, qd_j or q_j).
+  int joint = 0;
+  double time = 0.0;
+  LimitSource source = LimitSource::Samples;
+  double value = 0.0;
+  // That joint's bounds: [-limit, limit] for torque and speed, [lower, upper] for position.
+  double lower = 0.0, upper = 0.0;
+  // The share of the limit used, the largest over the checked joints, samples and replay:
+  // peak |value_j| / limit_j for torque and speed; for position the peak |q_j - centre_j|
+  // over the half range width (joints with a closed range only; 1 at a bound, 0 when
+  // none has one). Above 1 when the limit is exceeded.
+  double share_used = 0.0;
+  bool passed = true;  // relative_violation within limit_relative_tolerance
+};
 
 struct VerifyReport {
   ReplayMode replay = ReplayMode::PerPhase;  // the replay the figures below come from
@@ -78,6 +119,12 @@ struct VerifyReport {
   std::vector<double> open_loop_waypoint_miss;
   double open_loop_goal_miss = 0.0;
   double open_loop_final_speed = 0.0;
+
+  // Over the samples, per joint: max_i |tau_j(t_i)| [N m] and max_i |qd_j(t_i)| [rad/s].
+  Vec2 peak_torque{0.0, 0.0};
+  Vec2 peak_speed{0.0, 0.0};
+  // One per kind of limit the robot has (none when it has no limit of that kind).
+  std::optional<LimitCheck> torque_limit, speed_limit, position_limit;
 
   double energy_reported = 0.0;
   double energy_recomputed = 0.0;   // trapezoidal integral of the torque samples

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -49,8 +51,15 @@ std::string input_error_of(const std::function<void()>& action) {
 
 bool same_instance(const Instance& a, const Instance& b) {
   const RobotParams &ra = a.robot, &rb = b.robot;
+  const JointLimits &la = ra.limits, &lb = rb.limits;
   const bool same_robot = ra.l1 == rb.l1 && ra.l2 == rb.l2 && ra.m1 == rb.m1 && ra.m2 == rb.m2 &&
-                          ra.r1 == rb.r1 && ra.r2 == rb.r2 && ra.I1 == rb.I1 && ra.I2 == rb.I2;
+                          ra.r1 == rb.r1 && ra.r2 == rb.r2 && ra.I1 == rb.I1 && ra.I2 == rb.I2 &&
+                          ra.gravity == rb.gravity && ra.friction.viscous == rb.friction.viscous &&
+                          ra.friction.coulomb == rb.friction.coulomb &&
+                          ra.friction.coulomb_smoothing == rb.friction.coulomb_smoothing &&
+                          la.torque == lb.torque && la.speed == lb.speed &&
+                          la.position_lower == lb.position_lower &&
+                          la.position_upper == lb.position_upper;
   bool same_waypoints = a.waypoints.size() == b.waypoints.size();
   for (std::size_t i = 0; same_waypoints && i < a.waypoints.size(); ++i)
     same_waypoints = a.waypoints[i].id == b.waypoints[i].id && a.waypoints[i].p == b.waypoints[i].p;
@@ -111,12 +120,19 @@ TEST(ShippedInstances, SpotCheckCoordinatesFromThePaper) {
 TEST(InstanceFromJson, ReadsAValidInstanceWithDefaults) {
   json j = valid_instance();
   j.erase("name");
-  j["comment"] = "unknown top-level keys are ignored";
+  // Keys the repository's files carry and the reader ignores.
+  j["source"] = "a test";
+  j["description"] = "three waypoints";
+  j["generator"] = {{"family", "random"}, {"seed", 1}};
   const Instance instance = instance_from_json(j);
   EXPECT_EQ(instance.name, "unnamed");
   EXPECT_EQ(instance.elbow, Elbow::Down);
   EXPECT_EQ(instance.robot.l1, 1.0);
   EXPECT_EQ(instance.robot.I2, 1.0 / 12.0);
+  EXPECT_EQ(instance.robot.gravity, 0.0);
+  EXPECT_FALSE(instance.robot.friction.any());
+  EXPECT_EQ(instance.robot.friction.coulomb_smoothing, 0.01);
+  EXPECT_FALSE(instance.robot.limits.any());
   EXPECT_EQ(instance.waypoints.size(), 3u);
   EXPECT_EQ(instance.waypoints[1].p, (Vec2{0.472266, 0.616427}));
   EXPECT_EQ(instance.index_of(3), 2);
@@ -132,6 +148,43 @@ TEST(InstanceFromJson, ReadsRobotOverridesAndElbowUp) {
   EXPECT_EQ(instance.robot.r2, 0.3);
   EXPECT_EQ(instance.robot.l2, 1.0);
   EXPECT_EQ(instance.elbow, Elbow::Up);
+}
+
+TEST(InstanceFromJson, ReadsGravityFrictionAndLimits) {
+  json j = valid_instance();
+  j["robot"] = {{"gravity", 9.81},
+                {"friction", {{"viscous", {0.1, 0.2}}, {"coulomb", {0.3, 0.4}}, {"coulomb_smoothing", 0.05}}},
+                {"limits",
+                 {{"torque", {20, 10}}, {"speed", {3, 4}}, {"position", {{-1.5, 2.5}, {-3, 3}}}}}};
+  const Instance instance = instance_from_json(j);
+  const RobotParams& r = instance.robot;
+  EXPECT_EQ(r.gravity, 9.81);
+  EXPECT_EQ(r.friction.viscous, (Vec2{0.1, 0.2}));
+  EXPECT_EQ(r.friction.coulomb, (Vec2{0.3, 0.4}));
+  EXPECT_EQ(r.friction.coulomb_smoothing, 0.05);
+  EXPECT_EQ(r.limits.torque, (Vec2{20, 10}));
+  EXPECT_EQ(r.limits.speed, (Vec2{3, 4}));
+  EXPECT_EQ(r.limits.position_lower, (Vec2{-1.5, -3}));
+  EXPECT_EQ(r.limits.position_upper, (Vec2{2.5, 3}));
+  EXPECT_EQ(r.l1, 1.0);  // the other keys keep their defaults
+}
+
+TEST(InstanceFromJson, ReadsAnySubsetOfLimitsAndFriction) {
+  json j = valid_instance();
+  j["robot"] = {{"limits", {{"speed", {3, 4}}}}, {"friction", {{"coulomb", {0.3, 0.4}}}}};
+  Instance instance = instance_from_json(j);
+  EXPECT_EQ(instance.robot.limits.speed, (Vec2{3, 4}));
+  EXPECT_FALSE(instance.robot.limits.has_torque());
+  EXPECT_FALSE(instance.robot.limits.has_position());
+  EXPECT_EQ(instance.robot.friction.viscous, (Vec2{0, 0}));
+  EXPECT_EQ(instance.robot.friction.coulomb, (Vec2{0.3, 0.4}));
+  EXPECT_EQ(instance.robot.friction.coulomb_smoothing, 0.01);
+
+  j["robot"] = {{"limits", json::object()}, {"friction", {{"coulomb_smoothing", 0.2}}}};
+  instance = instance_from_json(j);
+  EXPECT_FALSE(instance.robot.limits.any());
+  EXPECT_FALSE(instance.robot.friction.any());
+  EXPECT_EQ(instance.robot.friction.coulomb_smoothing, 0.2);
 }
 
 TEST(InstanceFromJson, StartEqualToGoalIsAllowed) {
@@ -282,6 +335,189 @@ TEST(InstanceFromJson, RejectsEveryKindOfBadInputNamingTheField) {
        {"robot.r2", "(0, l2]", "1.5"}},
       {"unknown elbow", [](json& j) { j["elbow"] = "sideways"; }, {"elbow", "\"sideways\""}},
       {"elbow not a string", [](json& j) { j["elbow"] = 1; }, {"elbow"}},
+      // unknown keys, with the nearest known key suggested
+      {"robot key with a typo",
+       [](json& j) {
+         j["robot"] = {{"gravty", 9.81}};
+       },
+       {"robot.gravty: unknown key (did you mean \"gravity\"?)"}},
+      {"unknown robot key far from any",
+       [](json& j) {
+         j["robot"] = {{"mass", 1.0}};
+       },
+       {"robot.mass: unknown key", "l1, l2, m1, m2, r1, r2, I1, I2, gravity, friction, limits"}},
+      {"limits key with a typo",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"torqe", {1, 1}}}}};
+       },
+       {"robot.limits.torqe: unknown key (did you mean \"torque\"?)"}},
+      {"unknown limits key",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"acceleration", {1, 1}}}}};
+       },
+       {"robot.limits.acceleration: unknown key", "torque, speed, position"}},
+      {"friction key with a typo",
+       [](json& j) {
+         j["robot"] = {{"friction", {{"viscus", {1, 1}}}}};
+       },
+       {"robot.friction.viscus: unknown key (did you mean \"viscous\"?)"}},
+      {"friction smoothing key with a typo",
+       [](json& j) {
+         j["robot"] = {{"friction", {{"coulomb_smoothin", 0.1}}}};
+       },
+       {"robot.friction.coulomb_smoothin", "did you mean \"coulomb_smoothing\"?"}},
+      {"unknown friction key",
+       [](json& j) {
+         j["robot"] = {{"friction", {{"stiction", {1, 1}}}}};
+       },
+       {"robot.friction.stiction: unknown key", "viscous, coulomb, coulomb_smoothing"}},
+      {"top-level key with a typo",
+       [](json& j) { j["elbw"] = "up"; },
+       {"elbw: unknown key (did you mean \"elbow\"?)"}},
+      {"unknown top-level key",
+       [](json& j) { j["comment"] = "no longer ignored"; },
+       {"comment: unknown key", "expected name, source, description, robot"}},
+      {"waypoint key with a typo",
+       [](json& j) { j["waypoints"][1]["idd"] = 2; },
+       {"waypoints[1].idd: unknown key (did you mean \"id\"?)"}},
+      {"unknown waypoint key",
+       [](json& j) { j["waypoints"][2]["label"] = "p3"; },
+       {"waypoints[2].label: unknown key (expected id, x, y)"}},
+      // gravity and friction
+      {"negative gravity",
+       [](json& j) {
+         j["robot"] = {{"gravity", -9.81}};
+       },
+       {"robot.gravity: must be >= 0", "-9.81"}},
+      {"gravity is a string",
+       [](json& j) {
+         j["robot"] = {{"gravity", "down"}};
+       },
+       {"robot.gravity", "expected a number", "\"down\""}},
+      {"gravity inf",
+       [inf](json& j) {
+         j["robot"] = {{"gravity", inf}};
+       },
+       {"robot.gravity", "finite"}},
+      {"friction is an array",
+       [](json& j) {
+         j["robot"] = {{"friction", json::array({0.1, 0.2})}};
+       },
+       {"robot.friction", "expected an object"}},
+      {"negative viscous friction",
+       [](json& j) {
+         j["robot"] = {{"friction", {{"viscous", {0.1, -0.2}}}}};
+       },
+       {"robot.friction.viscous[1]: must be >= 0, got -0.2"}},
+      {"negative coulomb friction",
+       [](json& j) {
+         j["robot"] = {{"friction", {{"coulomb", {-0.3, 0.4}}}}};
+       },
+       {"robot.friction.coulomb[0]: must be >= 0, got -0.3"}},
+      {"viscous friction is one number",
+       [](json& j) {
+         j["robot"] = {{"friction", {{"viscous", 0.1}}}};
+       },
+       {"robot.friction.viscous", "expected an array [b1, b2]", "0.1"}},
+      {"zero coulomb smoothing",
+       [](json& j) {
+         j["robot"] = {{"friction", {{"coulomb_smoothing", 0}}}};
+       },
+       {"robot.friction.coulomb_smoothing: must be > 0, got 0"}},
+      {"negative coulomb smoothing",
+       [](json& j) {
+         j["robot"] = {{"friction", {{"coulomb_smoothing", -0.01}}}};
+       },
+       {"robot.friction.coulomb_smoothing: must be > 0", "-0.01"}},
+      // limits
+      {"limits is a number",
+       [](json& j) {
+         j["robot"] = {{"limits", 5}};
+       },
+       {"robot.limits", "expected an object"}},
+      {"negative torque limit",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"torque", {5, -1}}}}};
+       },
+       {"robot.limits.torque[1]: must be > 0, got -1"}},
+      {"zero speed limit",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"speed", {0, 2}}}}};
+       },
+       {"robot.limits.speed[0]: must be > 0, got 0"}},
+      {"infinite torque limit",
+       [inf](json& j) {
+         j["robot"] = {{"limits", {{"torque", {inf, 1}}}}};
+       },
+       {"robot.limits.torque[0]", "finite"}},
+      {"torque limit with three entries",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"torque", {1, 2, 3}}}}};
+       },
+       {"robot.limits.torque", "expected an array [t1, t2]", "[1,2,3]"}},
+      {"speed limit entry is a string",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"speed", {"fast", 2}}}}};
+       },
+       {"robot.limits.speed[0]", "expected a number", "\"fast\""}},
+      {"position lo equal to hi",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"position", {{1, 1}, {-3, 3}}}}}};
+       },
+       {"robot.limits.position[0]", "lo < hi", "[1, 1]"}},
+      {"position lo above hi",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"position", {{-3, 3}, {2, -2}}}}}};
+       },
+       {"robot.limits.position[1]", "lo < hi", "[2, -2]"}},
+      {"position is one pair",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"position", {-1, 1}}}}};
+       },
+       {"robot.limits.position[0]", "expected an array [lo, hi]"}},
+      {"position has one joint",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"position", json::array({json::array({-1, 1})})}}}};
+       },
+       {"robot.limits.position", "expected an array [[lo1, hi1], [lo2, hi2]]"}},
+      {"position range with three numbers",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"position", {{-1, 0, 1}, {-3, 3}}}}}};
+       },
+       {"robot.limits.position[0]", "[-1,0,1]"}},
+      {"position bound is null",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"position", {{-1, 1}, {-3, nullptr}}}}}};
+       },
+       {"robot.limits.position[1][1]", "null"}},
+      // reach within the position limits
+      {"waypoint out of reach within the position limits",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"position", {{-1, 2.5}, {-3, 3}}}}}};
+         j["waypoints"][2]["x"] = -0.5;
+         j["waypoints"][2]["y"] = -0.6;
+       },
+       {"waypoints[2] (id 3) at (-0.5, -0.6): no configuration within robot.limits.position",
+        "q1 in [-1, 2.5], q2 in [-3, 3]"}},
+      {"goal out of reach within the position limits",
+       [](json& j) {
+         // The goal's q1 is -0.967 (down) or 1.501 (up); the start's -0.541 or 1.342.
+         j["robot"] = {{"limits", {{"position", {{-0.9, 1.45}, {-3, 3}}}}}};
+       },
+       {"goal at (0.637747, 0.174476): no configuration within robot.limits.position"}},
+      {"start only on the other branch",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"position", {{-3, 3}, {-3, 0}}}}}};
+       },
+       {"start: no configuration on the \"down\" branch within robot.limits.position (the "
+        "\"up\" branch fits; set \"elbow\": \"up\")",
+        "(1.0843, 0.459365)"}},
+      {"start on neither branch",
+       [](json& j) {
+         j["robot"] = {{"limits", {{"position", {{3, 3.1}, {-3, 3}}}}}};
+       },
+       {"start", "no configuration within robot.limits.position on either elbow branch",
+        "(1.0843, 0.459365)"}},
       // reference orders
       {"orders not an object",
        [](json& j) { j["reference_orders"] = json::array(); },
@@ -317,6 +553,88 @@ TEST(InstanceFromJson, RejectsEveryKindOfBadInputNamingTheField) {
       EXPECT_NE(message.find(part), std::string::npos)
           << "message \"" << message << "\" lacks \"" << part << "\"";
   }
+}
+
+// --- joint limits: the start's branch and its configuration ----------------------------
+
+TEST(InstanceFromJson, StartMustFitThePositionLimitsOnItsOwnBranch) {
+  json j = valid_instance();
+  // Only the elbow-up branch (q2 <= 0) fits; the goal and waypoints fit on it.
+  j["robot"] = {{"limits", {{"position", {{-3, 3}, {-3, 0}}}}}};
+  std::string message = input_error_of([&] { instance_from_json(j); });
+  EXPECT_EQ(message.rfind("start: no configuration on the \"down\" branch", 0), 0u) << message;
+  j["elbow"] = "up";
+  EXPECT_NO_THROW(instance_from_json(j));
+
+  // Only the elbow-down branch fits: the start's up configuration has q1 = 1.342.
+  j["robot"] = {{"limits", {{"position", {{-1.2, 1.2}, {-3, 3}}}}}};
+  message = input_error_of([&] { instance_from_json(j); });
+  EXPECT_NE(message.find("start: no configuration on the \"up\" branch within robot.limits.position "
+                         "(the \"down\" branch fits; set \"elbow\": \"down\")"),
+            std::string::npos)
+      << message;
+  j["elbow"] = "down";
+  EXPECT_NO_THROW(instance_from_json(j));
+}
+
+TEST(InstanceFromJson, GoalAndWaypointsMayUseEitherBranch) {
+  json j = valid_instance();
+  // q1 in [-0.6, 2.2]: the start fits elbow-down (q1 = -0.541), the instance's branch;
+  // the goal only elbow-up (q1 = -0.967 down, 1.501 up), which is enough for a goal.
+  j["robot"] = {{"limits", {{"position", {{-0.6, 2.2}, {-3, 3}}}}}};
+  const Instance instance = instance_from_json(j);
+  EXPECT_EQ(instance.elbow, Elbow::Down);
+  EXPECT_TRUE(instance.robot.limits.has_position());
+}
+
+TEST(StartConfiguration, WithoutPositionLimitsIsTheInverseKinematics) {
+  for (const char* elbow : {"down", "up"}) {
+    SCOPED_TRACE(elbow);
+    json j = valid_instance();
+    j["elbow"] = elbow;
+    j["robot"] = {{"limits", {{"torque", {5, 5}}, {"speed", {2, 2}}}}};
+    const Instance instance = instance_from_json(j);
+    const Vec2 expected =
+        RobotModel(instance.robot).inverse_kinematics(instance.start, instance.elbow).value();
+    EXPECT_EQ(start_configuration(instance), expected);
+  }
+}
+
+TEST(StartConfiguration, ShiftsByAWholeTurnIntoThePositionRange) {
+  json j = valid_instance();
+  // The elbow-down start is q = (-0.541, 1.883); q1 in [4, 7] holds only q1 + 2 pi.
+  j["robot"] = {{"limits", {{"position", {{4, 7}, {-3.2, 3.2}}}}}};
+  const Instance instance = instance_from_json(j);
+  const Vec2 ik = RobotModel(instance.robot).inverse_kinematics(instance.start, Elbow::Down).value();
+  const Vec2 q = start_configuration(instance);
+  EXPECT_NEAR(q[0], ik[0] + 2.0 * M_PI, 1e-12);
+  EXPECT_EQ(q[1], ik[1]);
+  EXPECT_TRUE(instance.robot.limits.within_position(q));
+  const Vec2 p = RobotModel(instance.robot).forward_kinematics(q);
+  EXPECT_NEAR(p[0], instance.start[0], 1e-12);
+  EXPECT_NEAR(p[1], instance.start[1], 1e-12);
+
+  // Elbow-up, q1 = 1.342 or 1.342 + 2 pi = 7.625: neither lies in [4, 7].
+  j["elbow"] = "up";
+  const std::string message = input_error_of([&] { instance_from_json(j); });
+  EXPECT_NE(message.find("start: no configuration on the \"up\" branch"), std::string::npos)
+      << message;
+}
+
+TEST(StartConfiguration, OfSeveralInRangeTakesTheOneClosestToTheInverseKinematics) {
+  json j = valid_instance();
+  // q1 in [-7, 7] holds q1 - 2 pi, q1 and q1 + 2 pi; q2 in [-7, 7] holds q2 - 2 pi and q2.
+  j["robot"] = {{"limits", {{"position", {{-7, 7}, {-7, 7}}}}}};
+  Instance instance = instance_from_json(j);
+  EXPECT_EQ(start_configuration(instance),
+            RobotModel(instance.robot).inverse_kinematics(instance.start, Elbow::Down).value());
+  // q2 in [3, 9] holds only q2 + 2 pi = 8.166; q1 in [-7, 7] still has three.
+  j["robot"] = {{"limits", {{"position", {{-7, 7}, {3, 9}}}}}};
+  instance = instance_from_json(j);
+  const Vec2 ik = RobotModel(instance.robot).inverse_kinematics(instance.start, Elbow::Down).value();
+  const Vec2 q = start_configuration(instance);
+  EXPECT_EQ(q[0], ik[0]);
+  EXPECT_NEAR(q[1], ik[1] + 2.0 * M_PI, 1e-12);
 }
 
 TEST(LoadInstance, FileErrorsNameThePath) {
@@ -382,14 +700,100 @@ TEST(InstanceToJson, RoundTripsExactly) {
   EXPECT_TRUE(same_instance(instance_from_json(instance_to_json(without_orders)), without_orders));
 }
 
+TEST(InstanceToJson, RoundTripsGravityFrictionAndLimits) {
+  json j = valid_instance();
+  j["robot"] = {{"gravity", 9.81},
+                {"friction", {{"viscous", {0.1, 0.2}}, {"coulomb", {0.3, 0.4}}, {"coulomb_smoothing", 0.05}}},
+                {"limits",
+                 {{"torque", {20, 10}}, {"speed", {3, 4}}, {"position", {{-1.5, 2.5}, {-3, 1.0 / 3.0}}}}}};
+  j["elbow"] = "up";
+  const Instance original = instance_from_json(j);
+  const json written = instance_to_json(original);
+  EXPECT_EQ(written["robot"]["gravity"], 9.81);
+  EXPECT_EQ(written["robot"]["friction"], j["robot"]["friction"]);
+  EXPECT_EQ(written["robot"]["limits"], j["robot"]["limits"]);
+  EXPECT_TRUE(same_instance(instance_from_json(json::parse(written.dump())), original));
+}
+
+TEST(InstanceToJson, WritesOnlyTheOptionalKeysThatArePresent) {
+  struct Case {
+    const char* what;
+    json robot;     // as read
+    json expected;  // the optional part of the robot as written
+  };
+  const std::vector<Case> cases = {
+      {"none", json::object(), json::object()},
+      {"gravity only", {{"gravity", 1.62}}, {{"gravity", 1.62}}},
+      {"zero gravity", {{"gravity", 0}}, json::object()},
+      {"speed limit only", {{"limits", {{"speed", {3, 4}}}}}, {{"limits", {{"speed", {3, 4}}}}}},
+      {"position limit only",
+       {{"limits", {{"position", {{-3, 3}, {-3, 3}}}}}},
+       {{"limits", {{"position", {{-3, 3}, {-3, 3}}}}}}},
+      {"empty limits", {{"limits", json::object()}}, json::object()},
+      {"viscous friction only",
+       {{"friction", {{"viscous", {0.1, 0}}}}},
+       {{"friction", {{"viscous", {0.1, 0}}}}}},
+      {"coulomb friction writes its smoothing",
+       {{"friction", {{"coulomb", {0, 0.4}}}}},
+       {{"friction", {{"coulomb", {0, 0.4}}, {"coulomb_smoothing", 0.01}}}}},
+      {"smoothing given", {{"friction", {{"coulomb_smoothing", 0.2}}}},
+       {{"friction", {{"coulomb_smoothing", 0.2}}}}},
+      {"zero friction", {{"friction", {{"viscous", {0, 0}}, {"coulomb", {0, 0}}}}}, json::object()},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.what);
+    json j = valid_instance();
+    j["robot"] = c.robot;
+    const Instance original = instance_from_json(j);
+    json written = instance_to_json(original)["robot"];
+    for (const char* key : {"l1", "l2", "m1", "m2", "r1", "r2", "I1", "I2"}) {
+      EXPECT_TRUE(written.contains(key)) << key;
+      written.erase(key);
+    }
+    EXPECT_EQ(written, c.expected);
+    EXPECT_TRUE(same_instance(instance_from_json(json::parse(instance_to_json(original).dump())),
+                              original));
+  }
+}
+
 TEST(InstanceToJson, RoundTripsEveryShippedInstance) {
   for (const char* name :
        {"LIN-12A", "LIN-12B", "LIN-18A", "LIN-18B", "LIN-18C", "LAT-12", "LAT-18"}) {
     SCOPED_TRACE(name);
-    const Instance instance = load_instance(kInstancesDir + "/" + name + ".json");
-    EXPECT_TRUE(same_instance(instance_from_json(json::parse(instance_to_json(instance).dump())),
-                              instance));
+    const std::string path = kInstancesDir + "/" + name + ".json";
+    const Instance instance = load_instance(path);
+    const json written = instance_to_json(instance);
+    EXPECT_TRUE(same_instance(instance_from_json(json::parse(written.dump())), instance));
+    // The robot is written exactly as the file has it: no new keys appear.
+    std::ifstream in(path);
+    EXPECT_EQ(written["robot"], json::parse(in)["robot"]);
   }
+}
+
+// Every instance file of the repository loads: the shipped ones, the test fixtures and
+// the instances embedded in result fixtures. (Suites and files that are not instances,
+// or not JSON, are skipped.)
+TEST(LoadInstance, EveryInstanceFileOfTheRepositoryLoads) {
+  namespace fs = std::filesystem;
+  int loaded = 0;
+  for (const std::string& root : {kInstancesDir, std::string(MULTIGOAL_TESTS_DIR)}) {
+    for (const auto& entry : fs::recursive_directory_iterator(root)) {
+      if (entry.path().extension() != ".json") continue;
+      if (entry.path().parent_path().filename() == "suites") continue;
+      SCOPED_TRACE(entry.path().string());
+      std::ifstream in(entry.path());
+      const json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+      if (!j.is_object()) continue;
+      if (j.contains("start")) {
+        EXPECT_NO_THROW(load_instance(entry.path().string()));
+        ++loaded;
+      } else if (j.contains("instance") && j["instance"].is_object()) {
+        EXPECT_NO_THROW(instance_from_json(j["instance"]));
+        ++loaded;
+      }
+    }
+  }
+  EXPECT_GE(loaded, 12);  // 7 shipped, 2 accuracy fixtures, 3 report fixtures
 }
 
 // --- visit orders ----------------------------------------------------------------------

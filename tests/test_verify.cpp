@@ -22,6 +22,9 @@ constexpr double kFinalTime = 4.0;
 // slope and curvature at both ends) and the bump b (zero at both ends, peak 1 at u = 1/2).
 // Both have zero slope at u = 0 and u = 1, so the arm starts and ends at rest.
 struct ClosedFormMotion {
+  ClosedFormMotion() = default;
+  explicit ClosedFormMotion(const RobotParams& robot) : model(robot) {}
+
   RobotModel model{RobotParams{}};
   Vec2 start{1.0843, 0.459365};
   Vec2 q0 = *model.inverse_kinematics(start, Elbow::Down);
@@ -72,10 +75,12 @@ struct ClosedFormMotion {
 };
 
 // Five waypoints visited in the order 3 1 5 2 4, at passage times off the sample grid
-// except one, which sits exactly on a sample.
-Result closed_form_result(int samples) {
-  const ClosedFormMotion motion;
+// except one, which sits exactly on a sample. The motion's torques are those of `robot`,
+// which the instance carries. `times`: the sample times, from 0 to kFinalTime.
+Result closed_form_result_at(const std::vector<double>& times, const RobotParams& robot = {}) {
+  const ClosedFormMotion motion(robot);
   Result result;
+  result.instance.robot = robot;
   result.instance.name = "closed-form";
   result.instance.start = motion.start;
   result.instance.elbow = Elbow::Down;
@@ -92,8 +97,7 @@ Result closed_form_result(int samples) {
   result.energy = motion.energy();
 
   SampledTrajectory& traj = result.trajectory;
-  for (int i = 0; i < samples; ++i) {
-    const double t = kFinalTime * i / (samples - 1);
+  for (double t : times) {
     const ClosedFormMotion::Point p = motion.at(t);
     const Vec2 tau = motion.torque(t);
     traj.t.push_back(t);
@@ -105,6 +109,19 @@ Result closed_form_result(int samples) {
     traj.tau2.push_back(tau[1]);
   }
   return result;
+}
+
+Result closed_form_result(int samples, const RobotParams& robot = {}) {
+  std::vector<double> times;
+  for (int i = 0; i < samples; ++i) times.push_back(kFinalTime * i / (samples - 1));
+  return closed_form_result_at(times, robot);
+}
+
+// Every failure sentence, for assertion messages (safe when there is none).
+std::string failures_text(const VerifyReport& report) {
+  std::string text;
+  for (const std::string& f : report.failures) text += "\n  " + f;
+  return report.failures.empty() ? "(no failure)" : text;
 }
 
 bool any_failure_mentions(const VerifyReport& report, const std::string& word) {
@@ -234,7 +251,7 @@ TEST(Verify, ShiftedWaypointFailsAndIsNamed) {
   EXPECT_NEAR(report.max_waypoint_miss, 0.005, 1e-4);
   EXPECT_NEAR(report.waypoint_miss[2], 0.005, 1e-4);  // waypoint 5 is the third visit
   ASSERT_EQ(report.failures.size(), 1u);
-  EXPECT_TRUE(any_failure_mentions(report, "Waypoint 5")) << report.failures[0];
+  EXPECT_TRUE(any_failure_mentions(report, "Waypoint 5")) << failures_text(report);
 }
 
 TEST(Verify, WrongReportedEnergyFails) {
@@ -244,7 +261,7 @@ TEST(Verify, WrongReportedEnergyFails) {
   EXPECT_FALSE(report.passed);
   EXPECT_NEAR(report.energy_relative_error, 0.05 / 1.05, 1e-5);
   ASSERT_EQ(report.failures.size(), 1u);
-  EXPECT_TRUE(any_failure_mentions(report, "energy")) << report.failures[0];
+  EXPECT_TRUE(any_failure_mentions(report, "energy")) << failures_text(report);
 }
 
 TEST(Verify, PerturbedTorquesMissWaypointsAndGoal) {
@@ -447,8 +464,8 @@ TEST(Verify, TorqueBumpInOnePhaseFailsThatWaypointOnly) {
   EXPECT_LT(report.goal_miss, 1e-5);
   EXPECT_LT(report.final_speed, 1e-4);
   const std::string named = "Waypoint " + std::to_string(result.order[2]) + " (visit 3)";
-  EXPECT_TRUE(any_failure_mentions(report, named)) << (report.failures.empty() ? "" : report.failures[0]);
-  EXPECT_TRUE(any_failure_mentions(report, "1 of 29 visits")) << report.failures[0];
+  EXPECT_TRUE(any_failure_mentions(report, named)) << failures_text(report);
+  EXPECT_TRUE(any_failure_mentions(report, "1 of 29 visits")) << failures_text(report);
   // The arm leaves the bumped phase off course: the result's own state is where the next
   // phase starts, so that junction does not close either.
   EXPECT_EQ(report.junction_angle_defect_visit, 3);
@@ -501,7 +518,7 @@ TEST(Verify, TorqueBiasDriftsOpenLoopButNotPerPhase) {
   EXPECT_EQ(judged_open.worst_waypoint_id, report.open_loop_worst_waypoint_id);
   EXPECT_DOUBLE_EQ(judged_open.goal_miss, report.open_loop_goal_miss);
   EXPECT_EQ(judged_open.junction_angle_defect, 0.0);  // no phases, no junctions
-  EXPECT_TRUE(any_failure_mentions(judged_open, "open-loop replay")) << judged_open.failures[0];
+  EXPECT_TRUE(any_failure_mentions(judged_open, "open-loop replay")) << failures_text(judged_open);
   EXPECT_TRUE(any_failure_mentions(judged_open, "goal"));
 }
 
@@ -603,9 +620,396 @@ TEST(Verify, StateJumpBetweenPhasesFailsAtTheJunction) {
   EXPECT_LT(report.junction_speed_defect, 1e-4);  // the speeds do not jump
   ASSERT_EQ(report.failures.size(), 1u);
   const std::string named = "At waypoint " + std::to_string(result.order[2]) + " (visit 3";
-  EXPECT_TRUE(any_failure_mentions(report, named)) << report.failures[0];
+  EXPECT_TRUE(any_failure_mentions(report, named)) << failures_text(report);
   // Open loop the arm never jumps, so it misses every later waypoint by about the shift.
   EXPECT_GT(report.open_loop_waypoint_miss[3], 0.5 * shift);
+}
+
+
+// ---------------------------------------------------------------------------------------
+// Gravity and friction: the replay runs the full dynamics of the result's robot.
+
+// An arm in a vertical plane, with viscous and (smoothed) Coulomb friction in both joints.
+RobotParams heavy_robot() {
+  RobotParams robot;
+  robot.gravity = 9.81;
+  robot.friction.viscous = {0.2, 0.1};
+  robot.friction.coulomb = {0.3, 0.15};
+  robot.friction.coulomb_smoothing = 0.01;
+  return robot;
+}
+
+// The peak over the samples of |column|, and the sample index where it is.
+std::pair<double, std::size_t> peak_of(const std::vector<double>& column) {
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < column.size(); ++i)
+    if (std::abs(column[i]) > std::abs(column[at])) at = i;
+  return {std::abs(column[at]), at};
+}
+
+TEST(Verify, GravityAndFrictionMotionPasses) {
+  const Result result = closed_form_result(2001, heavy_robot());
+  // The torques do carry gravity and friction: the horizontal frictionless arm's differ
+  // from them by far more than the tolerances could hide.
+  const Result horizontal = closed_form_result(2001);
+  double difference = 0.0;
+  for (std::size_t i = 0; i < result.trajectory.size(); ++i)
+    difference = std::max(difference, std::abs(result.trajectory.tau1[i] - horizontal.trajectory.tau1[i]));
+  EXPECT_GT(difference, 5.0);  // [N m]; gravity alone holds about 9.81 * (0.5 + 1 + 0.5) cos(q1)
+
+  const VerifyReport report = verify_result(result, VerifyOptions{});
+  std::cout << "gravity 9.81 + friction, 2001 samples: max waypoint miss " << report.max_waypoint_miss
+            << " m, goal miss " << report.goal_miss << " m, final speed " << report.final_speed
+            << " rad/s, junctions " << report.junction_angle_defect << " rad / " << report.junction_speed_defect
+            << " rad/s, energy relative error " << report.energy_relative_error << "; open loop miss "
+            << report.open_loop_max_waypoint_miss << " m\n";
+  for (const std::string& f : report.failures) ADD_FAILURE() << f;
+  EXPECT_TRUE(report.passed);
+  EXPECT_LT(report.max_waypoint_miss, 1e-4);
+  EXPECT_LT(report.goal_miss, 1e-4);
+  EXPECT_LT(report.final_speed, 1e-3);
+  EXPECT_LT(report.junction_angle_defect, 1e-4);
+  EXPECT_LT(report.junction_speed_defect, 1e-3);
+  // Open loop, gravity makes the arm swinging up unstable: the small error of the first
+  // phase (the same in both replays) grows about tenfold per phase (measured: 1.2e-5 m at
+  // visit 1, 0.30 m at visit 5). Information only, as ever.
+  EXPECT_DOUBLE_EQ(report.open_loop_waypoint_miss[0], report.waypoint_miss[0]);
+  EXPECT_GT(report.open_loop_waypoint_miss[4], 100.0 * report.open_loop_waypoint_miss[1]);
+}
+
+// The same samples judged against another robot: the replay goes elsewhere.
+TEST(Verify, SameSamplesAgainstAnotherRobotFail) {
+  const Result result = closed_form_result(2001, heavy_robot());
+  struct Case {
+    const char* name;
+    RobotParams robot;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"gravity 0", heavy_robot()});
+  cases.back().robot.gravity = 0.0;
+  cases.push_back({"no friction", heavy_robot()});
+  cases.back().robot.friction = Friction{};
+  cases.push_back({"Coulomb friction halved", heavy_robot()});
+  cases.back().robot.friction.coulomb = {0.15, 0.075};
+  cases.push_back({"viscous friction 0", heavy_robot()});
+  cases.back().robot.friction.viscous = {0.0, 0.0};
+  for (const Case& c : cases) {
+    Result judged = result;
+    judged.instance.robot = c.robot;
+    const VerifyReport report = verify_result(judged, VerifyOptions{});
+    std::cout << c.name << ": max waypoint miss " << report.max_waypoint_miss << " m, goal miss "
+              << report.goal_miss << " m\n";
+    EXPECT_FALSE(report.passed) << c.name;
+    EXPECT_GT(report.max_waypoint_miss, 1e-2) << c.name;
+    EXPECT_TRUE(any_failure_mentions(report, "Waypoint")) << c.name;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Limits.
+
+// heavy_robot() with every limit `margin` times beyond what the motion of `result` needs:
+// torque and speed limits margin times the sampled peaks, position ranges widened on both
+// sides by (margin - 1) times the range the samples cover.
+RobotParams robot_with_limits(const Result& result, double margin) {
+  RobotParams robot = result.instance.robot;
+  const SampledTrajectory& traj = result.trajectory;
+  robot.limits.torque = {margin * peak_of(traj.tau1).first, margin * peak_of(traj.tau2).first};
+  robot.limits.speed = {margin * peak_of(traj.dq1).first, margin * peak_of(traj.dq2).first};
+  const std::vector<double>* q[2] = {&traj.q1, &traj.q2};
+  for (int j = 0; j < 2; ++j) {
+    const auto [lo, hi] = std::minmax_element(q[j]->begin(), q[j]->end());
+    const double pad = (margin - 1.0) * (*hi - *lo);
+    robot.limits.position_lower[j] = *lo - pad;
+    robot.limits.position_upper[j] = *hi + pad;
+  }
+  return robot;
+}
+
+TEST(Verify, WithinLimitsPasses) {
+  Result result = closed_form_result(2001, heavy_robot());
+  result.instance.robot = robot_with_limits(result, 1.05);
+  const VerifyReport report = verify_result(result, VerifyOptions{});
+  for (const std::string& f : report.failures) ADD_FAILURE() << f;
+  EXPECT_TRUE(report.passed);
+  ASSERT_TRUE(report.torque_limit && report.speed_limit && report.position_limit);
+  for (const LimitCheck* c : {&*report.torque_limit, &*report.speed_limit, &*report.position_limit}) {
+    EXPECT_TRUE(c->passed);
+    EXPECT_EQ(c->violation, 0.0);
+    EXPECT_EQ(c->relative_violation, 0.0);
+    EXPECT_GE(c->joint, 1);
+    EXPECT_LE(c->joint, 2);
+    EXPECT_LT(c->share_used, 1.0);
+  }
+  // Every joint's limit is 1.05 times its peak: 1/1.05 of it used. The worst point is the
+  // peak itself, a sample for the torque (the replay has none of its own).
+  EXPECT_NEAR(report.torque_limit->share_used, 1.0 / 1.05, 1e-12);
+  EXPECT_EQ(report.torque_limit->source, LimitSource::Samples);
+  const int j = report.torque_limit->joint;
+  const auto [peak, at] = peak_of(j == 1 ? result.trajectory.tau1 : result.trajectory.tau2);
+  EXPECT_DOUBLE_EQ(std::abs(report.torque_limit->value), peak);
+  EXPECT_DOUBLE_EQ(report.torque_limit->time, result.trajectory.t[at]);
+  EXPECT_DOUBLE_EQ(report.torque_limit->upper, result.instance.robot.limits.torque[j - 1]);
+  EXPECT_DOUBLE_EQ(report.torque_limit->lower, -result.instance.robot.limits.torque[j - 1]);
+  // The speed may peak a little higher between two samples, in the replay.
+  EXPECT_NEAR(report.speed_limit->share_used, 1.0 / 1.05, 1e-5);
+  // Each range is the samples' span r widened by 0.05 r on both sides: at the extreme
+  // sample |q - centre| = r/2, of a half range 0.55 r.
+  EXPECT_NEAR(report.position_limit->share_used, 0.5 / 0.55, 1e-5);
+  EXPECT_DOUBLE_EQ(report.peak_torque[0], peak_of(result.trajectory.tau1).first);
+  EXPECT_DOUBLE_EQ(report.peak_torque[1], peak_of(result.trajectory.tau2).first);
+  EXPECT_DOUBLE_EQ(report.peak_speed[0], peak_of(result.trajectory.dq1).first);
+  EXPECT_DOUBLE_EQ(report.peak_speed[1], peak_of(result.trajectory.dq2).first);
+}
+
+TEST(Verify, TorqueOverItsLimitByOnePercentFails) {
+  Result result = closed_form_result(2001, heavy_robot());
+  const auto [peak, at] = peak_of(result.trajectory.tau2);
+  result.instance.robot.limits.torque = {kNoLimit, peak / 1.01};
+  const VerifyReport report = verify_result(result, VerifyOptions{});
+  EXPECT_FALSE(report.passed);
+  ASSERT_EQ(report.failures.size(), 1u);
+  EXPECT_TRUE(any_failure_mentions(report, "torque limit")) << failures_text(report);
+  EXPECT_TRUE(any_failure_mentions(report, "joint 2")) << failures_text(report);
+  ASSERT_TRUE(report.torque_limit.has_value());
+  EXPECT_FALSE(report.speed_limit.has_value());
+  EXPECT_FALSE(report.position_limit.has_value());
+  const LimitCheck& c = *report.torque_limit;
+  EXPECT_FALSE(c.passed);
+  EXPECT_EQ(c.joint, 2);
+  EXPECT_EQ(c.source, LimitSource::Samples);
+  EXPECT_DOUBLE_EQ(c.time, result.trajectory.t[at]);
+  EXPECT_NEAR(c.relative_violation, 0.01, 1e-12);
+  EXPECT_NEAR(c.violation, peak - peak / 1.01, 1e-12);
+  EXPECT_NEAR(c.share_used, 1.01, 1e-12);
+
+  // Within a looser tolerance it passes; just under the limit it passes by default.
+  VerifyOptions loose;
+  loose.limit_relative_tolerance = 0.02;
+  EXPECT_TRUE(verify_result(result, loose).passed);
+  result.instance.robot.limits.torque = {kNoLimit, peak * 1.0001};
+  const VerifyReport within = verify_result(result, VerifyOptions{});
+  EXPECT_TRUE(within.passed);
+  EXPECT_EQ(within.torque_limit->violation, 0.0);
+
+  // The worst is the largest relative violation, the judged figure: joint 1 over by 0.5 %
+  // of a larger torque is more N m over, but joint 2's 1 % is worse.
+  const double peak1 = peak_of(result.trajectory.tau1).first;
+  result.instance.robot.limits.torque = {peak1 / 1.005, peak / 1.01};
+  ASSERT_GT(peak1 - peak1 / 1.005, peak - peak / 1.01);
+  const VerifyReport both = verify_result(result, VerifyOptions{});
+  EXPECT_FALSE(both.passed);
+  EXPECT_EQ(both.torque_limit->joint, 2);
+  EXPECT_NEAR(both.torque_limit->relative_violation, 0.01, 1e-12);
+}
+
+TEST(Verify, SpeedAndPositionLimitsOnTheSamplesFail) {
+  const Result base = closed_form_result(2001, heavy_robot());
+  {
+    Result result = base;
+    const double peak = peak_of(result.trajectory.dq1).first;
+    result.instance.robot.limits.speed = {peak / 1.01, kNoLimit};
+    const VerifyReport report = verify_result(result, VerifyOptions{});
+    EXPECT_FALSE(report.passed);
+    ASSERT_EQ(report.failures.size(), 1u);
+    EXPECT_TRUE(any_failure_mentions(report, "speed limit")) << failures_text(report);
+    ASSERT_TRUE(report.speed_limit.has_value());
+    EXPECT_FALSE(report.torque_limit.has_value());
+    EXPECT_EQ(report.speed_limit->joint, 1);
+    // At least the samples' 1 %; the replay may find the peak a little higher between two.
+    EXPECT_NEAR(report.speed_limit->relative_violation, 0.01, 1e-4);
+    EXPECT_GE(report.speed_limit->relative_violation, 0.01 - 1e-12);
+  }
+  {
+    // Joint 2's range cut 2 % of its width below the highest sample.
+    Result result = base;
+    const auto [lo, hi] = std::minmax_element(result.trajectory.q2.begin(), result.trajectory.q2.end());
+    const double width = *hi - *lo;
+    const double upper = *hi - 0.02 * width;
+    result.instance.robot.limits.position_lower = {-kNoLimit, *lo};
+    result.instance.robot.limits.position_upper = {kNoLimit, upper};
+    const VerifyReport report = verify_result(result, VerifyOptions{});
+    EXPECT_FALSE(report.passed);
+    ASSERT_EQ(report.failures.size(), 1u);
+    EXPECT_TRUE(any_failure_mentions(report, "position limit")) << failures_text(report);
+    ASSERT_TRUE(report.position_limit.has_value());
+    const LimitCheck& c = *report.position_limit;
+    EXPECT_EQ(c.joint, 2);
+    EXPECT_NEAR(c.violation, 0.02 * width, 1e-5);
+    // Relative to the range width, upper - lo = 0.98 width.
+    EXPECT_NEAR(c.relative_violation, 0.02 / 0.98, 1e-5);
+    EXPECT_DOUBLE_EQ(c.lower, *lo);
+    EXPECT_DOUBLE_EQ(c.upper, upper);
+    EXPECT_GT(c.share_used, 1.0);
+  }
+  {
+    // Below the lower bound, on a joint whose range is half-open: per 1 rad.
+    Result result = base;
+    const double lowest = *std::min_element(result.trajectory.q1.begin(), result.trajectory.q1.end());
+    result.instance.robot.limits.position_lower = {lowest + 0.01, -kNoLimit};
+    const VerifyReport report = verify_result(result, VerifyOptions{});
+    EXPECT_FALSE(report.passed);
+    EXPECT_TRUE(any_failure_mentions(report, "position limit"));
+    ASSERT_TRUE(report.position_limit.has_value());
+    EXPECT_EQ(report.position_limit->joint, 1);
+    EXPECT_NEAR(report.position_limit->violation, 0.01, 1e-6);
+    EXPECT_NEAR(report.position_limit->relative_violation, 0.01, 1e-6);
+    EXPECT_EQ(report.position_limit->share_used, 0.0);  // no closed range
+  }
+}
+
+
+// Sample times every 2 ms, but none within `half` of `centre` (samples at both ends of
+// the gap): a peak there lies between two samples, 2 * half apart.
+std::vector<double> times_with_gap(double centre, double half) {
+  std::vector<double> times = {centre - half, centre + half};
+  for (int i = 0; i < 2001; ++i) {
+    const double t = kFinalTime * i / 2000;
+    if (std::abs(t - centre) >= half) times.push_back(t);
+  }
+  std::sort(times.begin(), times.end());
+  return times;
+}
+
+// Limits that the samples keep but the motion leaves between two of them: only the replay
+// sees it. The wide gap costs the replay accuracy near it (1 to 2 cm at the next
+// waypoint), so the waypoint and junction tolerances are loosened: the limit is what fails.
+TEST(Verify, LimitsLeftBetweenTwoSamplesFail) {
+  VerifyOptions options;
+  options.waypoint_tolerance = 0.1;
+  options.junction_angle_tolerance = options.junction_speed_tolerance = 1.0;
+  {
+    // Joint 1 is fastest at t = 1.37386 s (|qd1| = 0.47452 rad/s); samples 0.2 s apart
+    // around it see at most 0.47181.
+    const double centre = 1.37386, half = 0.1;
+    Result result = closed_form_result_at(times_with_gap(centre, half), heavy_robot());
+    const double sampled = peak_of(result.trajectory.dq1).first;
+    const double limit = 1.002 * sampled;
+    result.instance.robot.limits.speed = {limit, kNoLimit};
+    const VerifyReport report = verify_result(result, options);
+    std::cout << "speed peak between samples: sampled " << sampled << ", limit " << limit << ", replay "
+              << report.speed_limit->value << " rad/s at t = " << report.speed_limit->time << " s\n";
+    EXPECT_FALSE(report.passed);
+    ASSERT_EQ(report.failures.size(), 1u) << failures_text(report);
+    EXPECT_TRUE(any_failure_mentions(report, "speed limit")) << failures_text(report);
+    EXPECT_TRUE(any_failure_mentions(report, "per-phase replay")) << failures_text(report);
+    const LimitCheck& c = *report.speed_limit;
+    EXPECT_EQ(c.source, LimitSource::Replay);
+    EXPECT_EQ(c.joint, 1);
+    EXPECT_GT(c.time, centre - half);
+    EXPECT_LT(c.time, centre + half);
+    EXPECT_NEAR(c.value, ClosedFormMotion(heavy_robot()).at(centre).qd[0], 1e-3);
+    EXPECT_GT(c.relative_violation, 2e-3);  // measured: 0.0038
+    EXPECT_NEAR(c.violation, c.value - limit, 1e-15);
+
+    // Judged by the samples alone it would pass: every sample is within the limit.
+    for (double qd : result.trajectory.dq1) EXPECT_LE(std::abs(qd), limit);
+  }
+  {
+    // Joint 1 peaks at t = 2.96125 s (q1 = 0.34571 rad); samples 0.3 s apart around it see
+    // at most 0.34176.
+    const double centre = 2.96125, half = 0.15;
+    Result result = closed_form_result_at(times_with_gap(centre, half), heavy_robot());
+    const std::vector<double>& q1 = result.trajectory.q1;
+    const double lowest = *std::min_element(q1.begin(), q1.end());
+    const double highest = *std::max_element(q1.begin(), q1.end());
+    result.instance.robot.limits.position_lower = {lowest - 0.001, -kNoLimit};
+    result.instance.robot.limits.position_upper = {highest + 0.001, kNoLimit};
+    const VerifyReport report = verify_result(result, options);
+    std::cout << "position peak between samples: sampled " << highest << ", upper " << highest + 0.001
+              << ", replay " << report.position_limit->value << " rad at t = " << report.position_limit->time
+              << " s\n";
+    EXPECT_FALSE(report.passed);
+    ASSERT_EQ(report.failures.size(), 1u) << failures_text(report);
+    EXPECT_TRUE(any_failure_mentions(report, "position limit")) << failures_text(report);
+    const LimitCheck& c = *report.position_limit;
+    EXPECT_EQ(c.source, LimitSource::Replay);
+    EXPECT_EQ(c.joint, 1);
+    EXPECT_GT(c.time, centre - half);
+    EXPECT_LT(c.time, centre + half);
+    EXPECT_NEAR(c.value, ClosedFormMotion(heavy_robot()).at(centre).q[0], 1e-3);
+    EXPECT_NEAR(c.violation, c.value - (highest + 0.001), 1e-15);
+    EXPECT_NEAR(c.relative_violation, c.violation / (highest - lowest + 0.002), 1e-15);
+    EXPECT_GT(c.relative_violation, 2e-3);  // measured: 0.0027
+    EXPECT_GT(c.share_used, 1.0);
+  }
+}
+
+// A result may start a whole turn from the inverse kinematics' angles (position limits can
+// ask for it): the same pose, so the replay starts there too and the phases join.
+TEST(Verify, ResultAWholeTurnAwayFromTheInverseKinematicsPasses) {
+  Result result = closed_form_result(2001, heavy_robot());
+  for (double& q : result.trajectory.q1) q += 2.0 * M_PI;
+  result.instance.robot = robot_with_limits(result, 1.05);
+  ASSERT_GT(result.instance.robot.limits.position_lower[0], M_PI);  // the IK's q1 is outside
+  const VerifyReport report = verify_result(result, VerifyOptions{});
+  for (const std::string& f : report.failures) ADD_FAILURE() << f;
+  EXPECT_TRUE(report.passed);
+  EXPECT_LT(report.junction_angle_defect, 1e-4);
+  ASSERT_TRUE(report.position_limit.has_value());
+  EXPECT_EQ(report.position_limit->violation, 0.0);
+}
+
+TEST(Verify, NoLimitsReportsAnEmptyLimitsObjectAndThePeaks) {
+  const Result result = closed_form_result(2001, heavy_robot());
+  const VerifyReport report = verify_result(result, VerifyOptions{});
+  EXPECT_FALSE(report.torque_limit || report.speed_limit || report.position_limit);
+  const nlohmann::json j = verify_report_to_json(report);
+  ASSERT_TRUE(j.contains("limits"));
+  EXPECT_TRUE(j.at("limits").is_object());
+  EXPECT_TRUE(j.at("limits").empty());
+  ASSERT_EQ(j.at("peak_torque").size(), 2u);
+  ASSERT_EQ(j.at("peak_speed").size(), 2u);
+  const SampledTrajectory& traj = result.trajectory;
+  EXPECT_DOUBLE_EQ(j.at("peak_torque")[0].get<double>(), peak_of(traj.tau1).first);
+  EXPECT_DOUBLE_EQ(j.at("peak_torque")[1].get<double>(), peak_of(traj.tau2).first);
+  EXPECT_DOUBLE_EQ(j.at("peak_speed")[0].get<double>(), peak_of(traj.dq1).first);
+  EXPECT_DOUBLE_EQ(j.at("peak_speed")[1].get<double>(), peak_of(traj.dq2).first);
+  EXPECT_GT(j.at("peak_torque")[0].get<double>(), 10.0);  // holding the arm against gravity
+  EXPECT_DOUBLE_EQ(j.at("tolerances").at("limit_relative_tolerance").get<double>(), 1e-3);
+}
+
+TEST(Verify, LimitsJsonHasEveryKindAndField) {
+  Result result = closed_form_result(2001, heavy_robot());
+  result.instance.robot = robot_with_limits(result, 1.05);
+  result.instance.robot.limits.torque[0] = peak_of(result.trajectory.tau1).first / 1.01;  // over, joint 1
+  VerifyOptions options;
+  options.limit_relative_tolerance = 5e-3;
+  const nlohmann::json j = verify_report_to_json(verify_result(result, options));
+  EXPECT_FALSE(j.at("passed").get<bool>());
+  ASSERT_EQ(j.at("failures").size(), 1u);
+  const nlohmann::json& limits = j.at("limits");
+  ASSERT_EQ(limits.size(), 3u);
+  for (const char* kind : {"torque", "speed", "position"}) {
+    ASSERT_TRUE(limits.contains(kind)) << kind;
+    for (const char* key : {"passed", "violation", "relative_violation", "joint", "time", "source", "value",
+                            "share_used"})
+      EXPECT_TRUE(limits.at(kind).contains(key)) << kind << "." << key;
+  }
+  EXPECT_TRUE(limits.at("torque").contains("limit"));
+  EXPECT_TRUE(limits.at("speed").contains("limit"));
+  EXPECT_TRUE(limits.at("position").contains("lower"));
+  EXPECT_TRUE(limits.at("position").contains("upper"));
+  EXPECT_FALSE(limits.at("torque").at("passed").get<bool>());
+  EXPECT_EQ(limits.at("torque").at("joint").get<int>(), 1);
+  EXPECT_EQ(limits.at("torque").at("source").get<std::string>(), "samples");
+  EXPECT_NEAR(limits.at("torque").at("relative_violation").get<double>(), 0.01, 1e-12);
+  EXPECT_NEAR(limits.at("torque").at("share_used").get<double>(), 1.01, 1e-12);
+  EXPECT_DOUBLE_EQ(limits.at("torque").at("limit").get<double>(), result.instance.robot.limits.torque[0]);
+  EXPECT_TRUE(limits.at("speed").at("passed").get<bool>());
+  EXPECT_TRUE(limits.at("position").at("passed").get<bool>());
+  EXPECT_EQ(limits.at("position").at("violation").get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(j.at("tolerances").at("limit_relative_tolerance").get<double>(), 5e-3);
+
+  // The option: its flag, its range.
+  bool found = false;
+  for (const auto& e : verify_option_table().entries())
+    if (e.spec.key == "limit_relative_tolerance") found = e.spec.flag == "--limit-tol";
+  EXPECT_TRUE(found);
+  VerifyOptions negative;
+  negative.limit_relative_tolerance = -1e-3;
+  EXPECT_THROW(verify_result(result, negative), InputError);
+  EXPECT_EQ(VerifyOptions{}.to_json().at("limit_relative_tolerance").get<double>(), 1e-3);
 }
 
 }  // namespace

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -22,6 +23,28 @@ std::string worst_visit(int id, int visit, double t) {
   char buffer[128];
   std::snprintf(buffer, sizeof buffer, "waypoint %d (visit %d, t = %.4f s)", id, visit, t);
   return buffer;
+}
+
+// One line of the summary per kind of limit the robot has: the value at the worst point
+// (or where the limit is most used) against that joint's limit, the share of the limit
+// used, the violation and the verdict.
+void print_limit(const char* label, const char* unit, const LimitCheck& c, bool position, bool share_defined,
+                 double tolerance) {
+  char bounds[96];
+  if (position)
+    std::snprintf(bounds, sizeof bounds, "q%d %.6g rad vs [%.6g, %.6g] rad", c.joint, c.value, c.lower, c.upper);
+  else
+    std::snprintf(bounds, sizeof bounds, "|%s%d| %.6g vs limit %.6g %s", label[0] == 't' ? "tau" : "qd", c.joint,
+                  std::abs(c.value), c.upper, unit);
+  char share[96];
+  if (!share_defined)
+    std::snprintf(share, sizeof share, "no closed range");
+  else
+    std::snprintf(share, sizeof share, "%.1f%% of the %s used", 100.0 * c.share_used,
+                  position ? "half range (from its centre)" : "limit");
+  std::printf("%-18s%s at t = %.4f s (%s), %s; violation %.3e %s = %.3e of the %s (tolerance %.1e): %s\n",
+              (std::string(label) + ":").c_str(), bounds, c.time, to_string(c.source), share, c.violation, unit,
+              c.relative_violation, position ? "range width" : "limit", tolerance, c.passed ? "pass" : "FAIL");
 }
 }  // namespace
 
@@ -67,6 +90,21 @@ Action register_verify(CLI::App& root) {
                                 rep.open_loop_worst_waypoint_time)
                         .c_str(),
                     rep.open_loop_goal_miss, rep.open_loop_final_speed);
+      std::printf("peak torque:      |tau1| %.6g, |tau2| %.6g N m (over the samples)\n", rep.peak_torque[0],
+                  rep.peak_torque[1]);
+      std::printf("peak speed:       |qd1| %.6g, |qd2| %.6g rad/s (over the samples)\n", rep.peak_speed[0],
+                  rep.peak_speed[1]);
+      const JointLimits& limits = r.instance.robot.limits;
+      const double limit_tol = args->options.limit_relative_tolerance;
+      if (rep.torque_limit) print_limit("torque limit", "N m", *rep.torque_limit, false, true, limit_tol);
+      if (rep.speed_limit) print_limit("speed limit", "rad/s", *rep.speed_limit, false, true, limit_tol);
+      if (rep.position_limit) {
+        bool closed = false;
+        for (int j = 0; j < 2; ++j)
+          closed = closed || (std::isfinite(limits.position_lower[j]) && std::isfinite(limits.position_upper[j]));
+        print_limit("position limit", "rad", *rep.position_limit, true, closed, limit_tol);
+      }
+      if (!limits.any()) std::printf("limits:           none\n");
       std::printf("verdict:          %s\n", rep.passed ? "PASS" : "FAIL");
     }
     for (const auto& f : rep.failures) std::cerr << "multigoal verify: " << f << '\n';

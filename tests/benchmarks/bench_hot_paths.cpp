@@ -57,11 +57,11 @@ BENCHMARK(BM_ForwardDynamics);
 // tau1^2 + tau2^2 with its exact gradient and Hessian: the cost's inner loop.
 void BM_TorqueEffortDerivatives(benchmark::State& state) {
   const RobotModel robot{RobotParams{}};
-  EffortPoint y;
-  y << 1.1, 0.5, -0.7, 1.2, 0.4;
+  JointPoint y;
+  y << 0.3, 1.1, 0.5, -0.7, 1.2, 0.4;
   for (auto _ : state) {
     benchmark::DoNotOptimize(y);
-    benchmark::DoNotOptimize(torque_effort(robot.constants(), y));
+    benchmark::DoNotOptimize(torque_effort(robot, y));
   }
 }
 BENCHMARK(BM_TorqueEffortDerivatives);
