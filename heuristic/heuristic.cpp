@@ -1,11 +1,21 @@
 #include "heuristic.hpp"
 
+#include <algorithm>
+#include <cstdio>
+#include <limits>
+
 #include "fixed_order_solver.hpp"  // monotonic_seconds
 #include "worker_pool.hpp"         // resolve_jobs
 
 namespace multigoal {
 
 namespace {
+// With limits and a time limit: the share of it the search without limits may use.
+constexpr double kUnlimitedShare = 0.4;
+// With limits: orders of the search without limits solved with them, beyond the local
+// search's number of starts (some of them may have no feasible motion).
+constexpr int kExtraLimitedStarts = 3;
+
 // The local search as the run gives it: the multi-start's seed, workers and NLP options.
 LocalSearchOptions composed_local_search(const HeuristicOptions& o) {
   LocalSearchOptions ls = o.local_search;
@@ -43,14 +53,139 @@ nlohmann::json HeuristicOptions::to_json() const {
   return j;
 }
 
+namespace {
+
+// Solves each order on `instance` in this process and adds it to the multi-start result's
+// candidates (rank 0: not from the paper's list), where the local search takes its starts.
+void add_seed_candidates(const Instance& instance, const std::vector<std::vector<int>>& orders,
+                         const FixedOrderOptions& solve, const char* origin, Result& multistart,
+                         const ProgressSink& progress, const StopToken& stop) {
+  if (!multistart.extra.contains("candidates")) multistart.extra["candidates"] = nlohmann::json::array();
+  for (const auto& order : orders) {
+    if (stop.stop_requested()) break;
+    const Result s = solve_fixed_order(instance, order, solve, stop);
+    multistart.nlp_solves += s.nlp_solves;
+    multistart.extra["candidates"].push_back(
+        {{"rank", 0},
+         {"origin", origin},
+         {"order", order},
+         {"status", to_string(s.status)},
+         {"energy", has_solution(s.status) ? nlohmann::json(s.energy) : nlohmann::json(nullptr)},
+         {"nlp_solves", s.nlp_solves},
+         {"solve_time_s", s.wall_time_s}});
+    if (progress) {
+      char line[160];
+      std::snprintf(line, sizeof line, "%s order solved: %s %s (%.2f s)", origin, to_string(s.status),
+                    has_solution(s.status) ? std::to_string(s.energy).c_str() : "", s.wall_time_s);
+      progress(line);
+    }
+  }
+}
+
+// Distinct orders of a finished search, best first: its result's, then those its local
+// search accepted on the way (latest, i.e. lowest, first), then its candidates by energy.
+std::vector<std::vector<int>> orders_worth_trying(const Result& search, int count) {
+  std::vector<std::vector<int>> out;
+  auto add = [&](const std::vector<int>& order) {
+    if (static_cast<int>(out.size()) < count && !order.empty() &&
+        std::find(out.begin(), out.end(), order) == out.end())
+      out.push_back(order);
+  };
+  if (has_solution(search.status)) add(search.order);
+  const auto improvements = search.extra.value("improvements", nlohmann::json::array());
+  for (auto it = improvements.rbegin(); it != improvements.rend(); ++it)
+    if (it->contains("order")) add(it->at("order").get<std::vector<int>>());
+  std::vector<std::pair<double, std::vector<int>>> solved;
+  for (const auto& c : search.extra.value("candidates", nlohmann::json::array()))
+    if (c.contains("energy") && c["energy"].is_number())
+      solved.push_back({c["energy"].get<double>(), c.at("order").get<std::vector<int>>()});
+  std::stable_sort(solved.begin(), solved.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [energy, order] : solved) add(order);
+  return out;
+}
+
+}  // namespace
+
 Result run_heuristic(const Instance& instance, const HeuristicOptions& options, const HeuristicProgress& progress,
-                     const StopToken& stop) {
+                     const StopToken& stop, const std::vector<std::vector<int>>& seed_orders) {
   options.validate(instance);
   const double began = monotonic_seconds();
+  const double whole_limit = options.multistart.time_limit_s;
+  if (options.improve && instance.robot.limits.any()) {
+    // Limits only remove motions, so the orders that are good without them are the likely
+    // good ones with them; and the NLP of an order without a feasible motion is slow to
+    // say so. The search without limits finds the orders; the limited search starts from
+    // them (README, "Limits").
+    Instance unlimited = instance;
+    unlimited.robot.limits = JointLimits{};
+    HeuristicOptions first = options;
+    if (whole_limit > 0) first.multistart.time_limit_s = whole_limit * kUnlimitedShare;
+    const Result free = run_heuristic(unlimited, first, progress, stop, seed_orders);
+    if (progress.multistart) progress.multistart("without limits: " + std::string(to_string(free.status)) + " " +
+                                                 (has_solution(free.status) ? std::to_string(free.energy) : "") +
+                                                 "; solving its best orders with the limits");
+    Result starts;
+    starts.instance = instance;
+    starts.method = "multistart";
+    starts.status = Status::NotRun;
+    starts.energy = std::numeric_limits<double>::quiet_NaN();
+    starts.order = free.order;
+    starts.search = SearchOutcome::Complete;
+    starts.extra["candidate_summary"] = free.extra.value("candidate_summary", nlohmann::json::object());
+    std::vector<std::vector<int>> tries = seed_orders;
+    for (const auto& o : orders_worth_trying(free, options.local_search.starts + kExtraLimitedStarts))
+      if (std::find(tries.begin(), tries.end(), o) == tries.end()) tries.push_back(o);
+    add_seed_candidates(instance, tries, options.multistart.solve, "unlimited-search", starts, progress.multistart,
+                        stop);
+    int feasible = 0, infeasible = 0;
+    for (const auto& c : starts.extra["candidates"]) {
+      const Status st = status_from_string(c.value("status", "not_run"));
+      if (has_solution(st)) ++feasible;
+      if (st == Status::Infeasible) ++infeasible;
+      if (has_solution(st) && (!has_solution(starts.status) || ranks_before(st, c["energy"].get<double>(), starts.status, starts.energy))) {
+        starts.status = st;
+        starts.energy = c["energy"].get<double>();
+        starts.order = c["order"].get<std::vector<int>>();
+      }
+    }
+    if (!has_solution(starts.status) && !starts.extra["candidates"].empty())
+      starts.status = status_from_string(starts.extra["candidates"][0].value("status", "not_run"));
+    starts.nlp_solves += free.nlp_solves;
+    starts.wall_time_s = monotonic_seconds() - began;
+    // improve_multistart keeps this result when it finds nothing better: give it the
+    // trajectory of its best order.
+    if (has_solution(starts.status)) {
+      const Result best = solve_fixed_order(instance, starts.order, options.multistart.solve, stop);
+      if (has_solution(best.status)) {
+        const nlohmann::json extra = starts.extra;
+        const int solves = starts.nlp_solves + best.nlp_solves;
+        const double wall = starts.wall_time_s;
+        starts = best;
+        starts.method = "multistart";
+        starts.search = SearchOutcome::Complete;
+        starts.extra = extra;
+        starts.nlp_solves = solves;
+        starts.wall_time_s = wall;
+      }
+    }
+    Result r = improve_multistart(instance, starts, composed_local_search(options), progress.improve,
+                                  whole_limit > 0 ? began + whole_limit : 0.0, stop);
+    r.extra["limits"] = {{"unlimited_search",
+                          {{"status", to_string(free.status)},
+                           {"energy", has_solution(free.status) ? nlohmann::json(free.energy) : nlohmann::json(nullptr)},
+                           {"order", free.order},
+                           {"nlp_solves", free.nlp_solves},
+                           {"wall_time_s", free.wall_time_s}}},
+                         {"starts_solved", static_cast<int>(tries.size())},
+                         {"starts_feasible", feasible},
+                         {"starts_infeasible", infeasible}};
+    r.wall_time_s = monotonic_seconds() - began;
+    return r;
+  }
   MultistartOptions multistart = options.multistart;
-  const double whole_limit = multistart.time_limit_s;
   if (options.improve && whole_limit > 0) multistart.time_limit_s = whole_limit * (1.0 - options.improve_share);
   Result r = run_multistart(instance, multistart, progress.multistart, stop);
+  if (!seed_orders.empty()) add_seed_candidates(instance, seed_orders, options.multistart.solve, "seed", r, progress.multistart, stop);
   if (!options.improve) return r;
   return improve_multistart(instance, r, composed_local_search(options), progress.improve,
                             whole_limit > 0 ? began + whole_limit : 0.0, stop);

@@ -31,8 +31,14 @@ struct HeuristicProgress {
 };
 
 // The multi-start's result (method "multistart") when options.improve is off, else the
-// improved one (method "multistart+ls", improve_multistart).
+// improved one (method "multistart+ls", improve_multistart). `seed_orders` (e.g. the best
+// order of a neighbouring problem) are solved beside the multi-start's candidates, and
+// the local search may start from them.
+// With joint limits and options.improve, the order search runs first without the limits
+// (README, "Limits"): its best orders, solved with the limits, start the local search on
+// the limited instance.
 Result run_heuristic(const Instance& instance, const HeuristicOptions& options, const HeuristicProgress& progress = {},
-                     const StopToken& stop = StopToken::signals());
+                     const StopToken& stop = StopToken::signals(),
+                     const std::vector<std::vector<int>>& seed_orders = {});
 
 }  // namespace multigoal

@@ -129,6 +129,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   nlohmann::json evaluated = nlohmann::json::array();
   int solves = 0;
   int cut_short = 0;  // candidates the run's deadline or an interrupt left unsolved
+  int infeasible = 0, unsolved = 0;  // candidates the NLP found infeasible / without a solution
   for (int i = 0; i < K; ++i) {
     auto& o = outcomes[i];
     nlohmann::json c = {{"rank", i + 1},         {"order", candidates[i].order},
@@ -154,6 +155,8 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
       solves += r.nlp_solves;
       if (r.status == Status::TimeLimit || r.status == Status::Interrupted) ++cut_short;
       c["status"] = to_string(r.status);
+      if (r.status == Status::Infeasible) ++infeasible;
+      if (!has_solution(r.status)) ++unsolved;
       c["energy"] = has_solution(r.status) ? nlohmann::json(r.energy) : nlohmann::json(nullptr);
       c["iterations"] = r.solver.value("iterations", 0);
       c["nlp_solves"] = r.nlp_solves;
@@ -204,7 +207,9 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   result.extra["candidate_summary"] = {{"segments_found", summary.segments_found},
                                        {"orders_generated", summary.orders_generated},
                                        {"distinct_orders", summary.distinct_orders},
-                                       {"evaluated", K}};
+                                       {"evaluated", K},
+                                       {"infeasible", infeasible},
+                                       {"unsolved", unsolved}};
   result.extra["candidates"] = std::move(evaluated);
   if (stop.stop_requested()) result.extra["interrupted"] = true;
   return result;
