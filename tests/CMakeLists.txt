@@ -15,6 +15,7 @@ set(links_test_collocation multigoal_core)
 set(links_test_energy_surrogate multigoal_heuristic)  # test_support.hpp; the surrogate itself is in multigoal_core
 set(links_test_instance multigoal_core)
 set(links_test_instance_families multigoal_core)
+set(links_test_limits multigoal_core)
 set(links_test_local_search multigoal_heuristic)
 set(links_test_mesh_refinement multigoal_heuristic)
 set(links_test_minlp_relaxation multigoal_minlp)

@@ -427,9 +427,26 @@ std::vector<DerivativeCase> derivative_cases() {
   asymmetric.r2 = 0.5;
   asymmetric.I1 = 0.2;
   asymmetric.I2 = 0.03;
-  // The last two have other segment counts in each phase, as mesh refinement makes them.
+  // A vertical arm with friction and every limit: gravity brings q1 into the torque,
+  // friction the speeds, and the limit rows (torque at nine checks a segment, speed and
+  // angle between the nodes) their own derivatives. A wide Coulomb smoothing keeps the
+  // finite differences meaningful.
+  RobotParams physical = asymmetric;
+  physical.gravity = 9.81;
+  physical.friction.viscous = {0.3, 0.2};
+  physical.friction.coulomb = {0.4, 0.25};
+  physical.friction.coulomb_smoothing = 0.7;
+  physical.limits.torque = {5.0, 3.0};
+  physical.limits.speed = {2.0, 2.5};
+  physical.limits.position_lower = {-3.0, -2.5};
+  physical.limits.position_upper = {3.0, 2.5};
+  RobotParams angle_limit_only;  // joint 1's angle limited: q1 enters the points, no gravity
+  angle_limit_only.limits.position_lower = {-1.0, -kNoLimit};
+  angle_limit_only.limits.position_upper = {2.0, kNoLimit};
+  // Cases 5 and 6 have other segment counts in each phase, as mesh refinement makes them.
   return {{1, 1, RobotParams{}},      {2, 2, RobotParams{}},        {3, 2, asymmetric}, {1, 3, asymmetric},
-          {3, 2, asymmetric, {1, 3, 2, 2}}, {2, 1, RobotParams{}, {2, 1, 3}}};
+          {3, 2, asymmetric, {1, 3, 2, 2}}, {2, 1, RobotParams{}, {2, 1, 3}}, {2, 2, physical},
+          {1, 2, physical, {1, 3}}, {2, 1, angle_limit_only}};
 }
 
 TEST(TranscriptionDerivatives, PatternsHaveNoDuplicatesAndTheHessianIsLowerTriangular) {
