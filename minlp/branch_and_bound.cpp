@@ -235,7 +235,13 @@ nlohmann::json run_task(const Instance& instance, AssignmentRelaxation& relax, c
     nlohmann::json reply = {{"value", finite_or_null(b.value)}, {"valid", b.valid},   {"exact", b.exact},
                             {"best_order", b.best_order},        {"solves", b.solves}, {"failures", b.failures},
                             {"stopped", b.stopped}, {"below_cutoff", b.below_cutoff}};
-    if (b.valid) reply["least_by_first"] = b.least_by_first;
+    reply["infeasible"] = b.infeasible;
+    if (b.valid) {
+      // +inf (no feasible order starting there) travels as null.
+      nlohmann::json least = nlohmann::json::object();
+      for (const auto& [id, v] : b.least_by_first) least[std::to_string(id)] = finite_or_null(v);
+      reply["least_by_first"] = least;
+    }
     if (b.best) reply["result"] = result_to_json(*b.best);
     return reply;
   }
@@ -567,14 +573,16 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     }
     ++nodes;
     const bool valid = reply.at("valid").get<bool>();
-    if (node.state.num_assigned() == 0 && valid) root_bound = reply.at("value").get<double>();
+    // A valid bound without a value: every order of the subset infeasible, +inf.
+    const double reply_value = reply.at("value").is_null() ? kInf : reply.at("value").get<double>();
+    if (node.state.num_assigned() == 0 && valid) root_bound = reply_value;
     if (valid && reply.at("exact").get<bool>()) {  // every completion solved
       ++exact_nodes;
       return;
     }
     double value = node.bound;
     if (valid) {
-      value = std::max(value, reply.at("value").get<double>());
+      value = std::max(value, reply_value);
     } else if (reply.at("below_cutoff").get<bool>()) {
       ++below_cutoff;  // cannot be pruned: branched on the parent's bound
     } else {
@@ -603,8 +611,8 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     for (std::size_t i = 0; i < completion.size(); ++i)
       preference[relax.waypoint_index(completion[i])] = -static_cast<double>(i);
     if (reply.contains("least_by_first"))
-      for (const auto& [id, least] : reply["least_by_first"].get<std::map<int, double>>())
-        child_bound[relax.waypoint_index(id)] = least;
+      for (const auto& [id, least] : reply["least_by_first"].items())
+        child_bound[relax.waypoint_index(std::stoi(id))] = least.is_null() ? kInf : least.get<double>();
     branch(node, value, nullptr, &preference, std::make_shared<const std::vector<int>>(completion), &child_bound);
   };
 
@@ -738,7 +746,9 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     result = std::move(incumbent);
   } else {
     result.instance = instance;
-    result.status = stop == Stop::TimeLimit     ? Status::TimeLimit
+    // A tree exhausted without an incumbent closed every node as infeasible (joint limits).
+    result.status = exhausted                   ? Status::Infeasible
+                    : stop == Stop::TimeLimit   ? Status::TimeLimit
                     : stop == Stop::Interrupted ? Status::Interrupted
                     : stop == Stop::NodeLimit   ? Status::NotRun
                                                 : Status::NumericalFailure;

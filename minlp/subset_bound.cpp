@@ -112,6 +112,13 @@ SubsetBound subset_bound(const Instance& instance, const std::vector<int>& prefi
       bound.stopped = true;
       break;
     }
+    if (r.status == Status::Infeasible) {
+      // No motion within the joint limits for this order: it adds nothing to the minimum
+      // (an energy of +inf), trusted as far as the NLP's word on feasibility is.
+      ++bound.infeasible;
+      bound.least_by_first.try_emplace(perm.front(), kInf);
+      continue;
+    }
     if (!is_accurate(r.status)) {
       ++bound.failures;
       continue;
@@ -132,7 +139,9 @@ SubsetBound subset_bound(const Instance& instance, const std::vector<int>& prefi
     }
   }
 
-  bound.valid = !bound.stopped && !bound.below_cutoff && bound.failures == 0 && std::isfinite(least);
+  // Every order infeasible is a valid bound too: +inf, the node has no feasible completion.
+  bound.valid = !bound.stopped && !bound.below_cutoff && bound.failures == 0 && !std::isnan(least) &&
+                (std::isfinite(least) || bound.infeasible == bound.solves);
   bound.value = least;
   // Even from an incomplete enumeration the best order solved is an order of the
   // instance, good for an incumbent; only `valid` says it is the subtree's best.

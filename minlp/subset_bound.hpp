@@ -54,6 +54,9 @@ struct SubsetBound {
   std::vector<int> best_order; // the prefix, then the subset's order of least energy
   int solves = 0;              // fixed-order solves (subset orders solved)
   int failures = 0;            // of them, not accurate (then valid is false)
+  // Of them, infeasible (joint limits): +inf in the minimum; a bound of +inf (valid) when
+  // every order of the subset is. Trusted as far as the NLP's word on infeasibility.
+  int infeasible = 0;
   bool stopped = false;        // the stop token or the deadline cut the enumeration short
   bool below_cutoff = false;   // an order of the subset came below the cutoff: enumeration ended
   std::optional<Result> best;  // when exact: the best order solved, trajectory sampled

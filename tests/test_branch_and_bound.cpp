@@ -90,6 +90,28 @@ TEST(BranchAndBound, FourWaypointsExhaustedBestBound) {
   expect_best_of_all(test_support::random_instance(11, 4), options);
 }
 
+// Torque limits below what some orders need: their subset solves are infeasible and
+// count as +inf in the bound, and the exhausted tree still finds the best feasible order
+// of the enumeration.
+TEST(BranchAndBound, FourWaypointsWithTorqueLimitsExhausted) {
+  Instance in = test_support::random_instance(7, 4);
+  const auto free = all_orders(in);
+  const auto best = std::min_element(free.begin(), free.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  const Result r = solve_fixed_order(in, best->first, FixedOrderOptions{});
+  Vec2 peak{0.0, 0.0};
+  for (std::size_t i = 0; i < r.trajectory.size(); ++i)
+    peak = {std::max(peak[0], std::abs(r.trajectory.tau1[i])), std::max(peak[1], std::abs(r.trajectory.tau2[i]))};
+  in.robot.limits.torque = {0.9 * peak[0], 0.9 * peak[1]};
+  const auto limited = all_orders(in);
+  const long infeasible = std::count_if(limited.begin(), limited.end(), [](const auto& e) { return !std::isfinite(e.second); });
+  std::cout << "torque limits " << in.robot.limits.torque[0] << ", " << in.robot.limits.torque[1] << ": " << infeasible
+            << " of " << limited.size() << " orders without a feasible motion\n";
+  ASSERT_GT(infeasible, 0);
+  ASSERT_LT(infeasible, static_cast<long>(limited.size()));
+  const Result b = expect_best_of_all(in, tree_only(2));
+  EXPECT_GE(b.energy, best->second);
+}
+
 // The continuous assignment relaxation instead of the subset bound (a heuristic bound).
 TEST(BranchAndBound, FourWaypointsExhaustedRelaxationMostFractionalDive) {
   BranchAndBoundOptions options = tree_only(2);
