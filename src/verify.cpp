@@ -18,6 +18,10 @@ namespace {
 // (q1, q2, qd1, qd2)
 using State = std::array<double, 4>;
 
+// The automatic shooting interval under gravity [s]: a few tenths of 1 / sqrt(g / l) for
+// the arms of the instances, so that a stretch's errors grow by a small factor only.
+constexpr double kGravityShootingInterval = 0.25;
+
 template <typename... Args>
 std::string format(const char* pattern, Args... args) {
   char buffer[512];
@@ -169,6 +173,8 @@ struct ReplayedStates {
   // Per-phase replay only: the result's own state at every passage time, where the next
   // phase starts.
   std::vector<State> phase_starts;
+  // Per-phase replay with a shooting interval: the largest gaps where a phase restarted.
+  double shooting_angle_gap = 0.0, shooting_speed_gap = 0.0;
 };
 
 // One replay from the start at rest over the whole horizon.
@@ -189,19 +195,38 @@ ReplayedStates replay_open_loop(const Replay& replay, const State& rest, double 
 // Multiple shooting: phase k starts from the result's own state at t_{k-1} (the first from
 // the start at rest), so what a phase misses is that phase's doing, not drift carried in
 // from the phases before.
+// With `interval` > 0 a phase longer than it restarts from the result's own state every
+// `interval`, and the gaps there are recorded.
 ReplayedStates replay_per_phase(const Replay& replay, const SampledTrajectory& traj, const RobotModel& model,
                                 const State& rest, double t_begin, const std::vector<double>& stop_times,
-                                double t_end) {
+                                double t_end, double interval) {
   ReplayedStates out;
   State x = rest;
   double t = t_begin;
+  auto advance_to = [&](double stop) {
+    // Restarts strictly inside the phase, evenly spaced, none closer than interval / 2 to its end.
+    if (interval > 0.0) {
+      const int pieces = static_cast<int>(std::ceil((stop - t) / interval - 1e-9));
+      const double step = (stop - t) / std::max(pieces, 1);
+      for (int k = 1; k < pieces; ++k) {
+        const double s = t + step;
+        const State end = replay.advance(x, t, s);
+        x = sampled_state_at(traj, model, s);
+        out.shooting_angle_gap = std::max({out.shooting_angle_gap, std::abs(end[0] - x[0]), std::abs(end[1] - x[1])});
+        out.shooting_speed_gap = std::max({out.shooting_speed_gap, std::abs(end[2] - x[2]), std::abs(end[3] - x[3])});
+        if (std::isnan(end[0] + end[1] + end[2] + end[3])) out.shooting_angle_gap = out.shooting_speed_gap = NAN;
+        t = s;
+      }
+    }
+    return replay.advance(x, t, stop);
+  };
   for (double stop : stop_times) {
-    out.at_visits.push_back(replay.advance(x, t, stop));
+    out.at_visits.push_back(advance_to(stop));
     x = sampled_state_at(traj, model, stop);
     out.phase_starts.push_back(x);
     t = stop;
   }
-  out.at_final = replay.advance(x, t, t_end);
+  out.at_final = advance_to(t_end);
   return out;
 }
 
@@ -449,6 +474,9 @@ const OptionTable<VerifyOptions>& verify_option_table() {
                   "Largest violation of a torque, speed or position limit of the robot, relative to the limit "
                   "(position: to the range width)")
           .number("substeps", "--substeps", &O::substeps, closed(1, 10000), "RK4 steps per sample interval")
+          .number("shooting_interval", "--shooting-interval", &O::shooting_interval, at_least(0),
+                  "Per-phase replay: longest stretch replayed from one state [s] (0: 0.25 s under gravity, whole "
+                  "phases otherwise)")
           .choice("replay", "--replay", &O::replay,
                   {{to_string(R::PerPhase), R::PerPhase}, {to_string(R::OpenLoop), R::OpenLoop}},
                   "The judged replay: per-phase (each phase from the result's own state at its start) or "
@@ -532,8 +560,12 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
   for (std::size_t i = 0; i < traj.size(); ++i) limits.sample(traj, i);
   const Replay observed(model, traj, options.substeps,
                         [&limits](double t, const State& x) { limits.replayed(t, x); });
-  const Figures per_phase =
-      judge(model, result, replay_per_phase(observed, traj, model, rest, traj.t.front(), stop_times, traj.t.back()));
+  const double shooting_interval = options.shooting_interval > 0.0  ? options.shooting_interval
+                                   : instance.robot.gravity != 0.0 ? kGravityShootingInterval
+                                                                   : 0.0;
+  const ReplayedStates per_phase_states =
+      replay_per_phase(observed, traj, model, rest, traj.t.front(), stop_times, traj.t.back(), shooting_interval);
+  const Figures per_phase = judge(model, result, per_phase_states);
   const Figures& judged = options.replay == ReplayMode::PerPhase ? per_phase : open_loop;
 
   VerifyReport report;
@@ -553,6 +585,9 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
     report.junction_speed_defect = judged.speed_defect;
     report.junction_speed_defect_visit = static_cast<int>(judged.speed_defect_visit) + 1;
   }
+  report.shooting_interval = shooting_interval;
+  report.shooting_angle_defect = per_phase_states.shooting_angle_gap;
+  report.shooting_speed_defect = per_phase_states.shooting_speed_gap;
   report.open_loop_max_waypoint_miss = open_loop.max_waypoint_miss;
   report.open_loop_worst_waypoint_id = open_loop.worst_waypoint_id;
   report.open_loop_worst_waypoint_visit = any_visit ? static_cast<int>(open_loop.worst_visit) + 1 : 0;
@@ -618,6 +653,16 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
         result.order[k], report.junction_speed_defect_visit, result.passage_times[k],
         report.junction_speed_defect, options.junction_speed_tolerance));
   }
+  if (exceeds(report.shooting_angle_defect, options.junction_angle_tolerance))
+    report.failures.push_back(format("Inside a phase, where the replay restarts every %.3g s, it is %.3g rad from "
+                                     "the result's own joint angles, above the tolerance %.3g rad.",
+                                     report.shooting_interval, report.shooting_angle_defect,
+                                     options.junction_angle_tolerance));
+  if (exceeds(report.shooting_speed_defect, options.junction_speed_tolerance))
+    report.failures.push_back(format("Inside a phase, where the replay restarts every %.3g s, it is %.3g rad/s "
+                                     "from the result's own joint speeds, above the tolerance %.3g rad/s.",
+                                     report.shooting_interval, report.shooting_speed_defect,
+                                     options.junction_speed_tolerance));
   if (exceeds(report.energy_relative_error, options.energy_relative_tolerance))
     report.failures.push_back(format(
         "The energy recomputed from the torque samples, %.9g, differs from the reported %.9g "
@@ -655,6 +700,9 @@ nlohmann::json verify_report_to_json(const VerifyReport& report) {
       {"junction_angle_defect_visit", report.junction_angle_defect_visit},
       {"junction_speed_defect", report.junction_speed_defect},
       {"junction_speed_defect_visit", report.junction_speed_defect_visit},
+      {"shooting_interval", report.shooting_interval},
+      {"shooting_angle_defect", report.shooting_angle_defect},
+      {"shooting_speed_defect", report.shooting_speed_defect},
       {"open_loop_max_waypoint_miss", report.open_loop_max_waypoint_miss},
       {"open_loop_worst_waypoint_id", report.open_loop_worst_waypoint_id},
       {"open_loop_worst_waypoint_visit", report.open_loop_worst_waypoint_visit},

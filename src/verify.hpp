@@ -52,6 +52,13 @@ struct VerifyOptions {
   // range width (over 1 rad when the range is half-open).
   double limit_relative_tolerance = 1e-3;
   int substeps = 4;                       // RK4 steps per torque sample interval
+  // Per-phase replay: the longest stretch replayed from one state [s]; a longer phase is
+  // restarted from the result's own state at that spacing, and the gaps there are judged
+  // by the junction tolerances. Under gravity the arm is unstable about almost every pose
+  // (errors grow like exp(t sqrt(g / l))), so a replay of a long phase says nothing about
+  // the result; without gravity phases are replayed whole. 0 = automatic: 0.25 s under
+  // gravity, whole phases otherwise.
+  double shooting_interval = 0.0;
   // The replay the waypoint, goal and final-speed tolerances judge.
   ReplayMode replay = ReplayMode::PerPhase;
 
@@ -110,6 +117,10 @@ struct VerifyReport {
   int junction_angle_defect_visit = 0;  // 1-based visit at whose passage time; 0: none
   double junction_speed_defect = 0.0;   // largest max_j |qd_j gap| [rad/s]
   int junction_speed_defect_visit = 0;
+  // The same gaps where a long phase was restarted inside (shooting_interval); 0 when none.
+  double shooting_angle_defect = 0.0;   // [rad]
+  double shooting_speed_defect = 0.0;   // [rad/s]
+  double shooting_interval = 0.0;       // the spacing used [s]; 0: whole phases
 
   // The open-loop replay's figures, whatever `replay` is; not judged in per-phase mode.
   double open_loop_max_waypoint_miss = 0.0;

@@ -673,8 +673,33 @@ TEST(Verify, GravityAndFrictionMotionPasses) {
   // Open loop, gravity makes the arm swinging up unstable: the small error of the first
   // phase (the same in both replays) grows about tenfold per phase (measured: 1.2e-5 m at
   // visit 1, 0.30 m at visit 5). Information only, as ever.
-  EXPECT_DOUBLE_EQ(report.open_loop_waypoint_miss[0], report.waypoint_miss[0]);
+  // Under gravity the per-phase replay restarts every 0.25 s by default; replayed in whole
+  // phases, its first phase is the open loop's.
+  EXPECT_EQ(report.shooting_interval, 0.25);
+  EXPECT_LT(report.shooting_angle_defect, 1e-4);
+  EXPECT_LT(report.shooting_speed_defect, 1e-3);
+  VerifyOptions whole_phases;
+  whole_phases.shooting_interval = 1e6;
+  const VerifyReport whole = verify_result(result, whole_phases);
+  EXPECT_EQ(whole.shooting_angle_defect, 0.0);
+  EXPECT_DOUBLE_EQ(report.open_loop_waypoint_miss[0], whole.waypoint_miss[0]);
   EXPECT_GT(report.open_loop_waypoint_miss[4], 100.0 * report.open_loop_waypoint_miss[1]);
+}
+
+// A long phase under gravity: replayed whole, an error of the samples grows with the arm's
+// instability until the goal is missed; restarted every 0.25 s, the replay follows the
+// motion. Without gravity nothing restarts by default.
+TEST(Verify, ShootingIntervalRestartsLongPhasesUnderGravityOnly) {
+  const Result result = closed_form_result(2001, heavy_robot());
+  const VerifyReport automatic = verify_result(result, VerifyOptions{});
+  VerifyOptions whole_phases;
+  whole_phases.shooting_interval = 1e6;
+  const VerifyReport whole = verify_result(result, whole_phases);
+  EXPECT_GT(automatic.shooting_interval, 0.0);
+  EXPECT_LE(automatic.max_waypoint_miss, whole.max_waypoint_miss);
+  Result horizontal = result;
+  horizontal.instance.robot.gravity = 0.0;
+  EXPECT_EQ(verify_result(horizontal, VerifyOptions{}).shooting_interval, 0.0);
 }
 
 // The same samples judged against another robot: the replay goes elsewhere.
@@ -700,8 +725,10 @@ TEST(Verify, SameSamplesAgainstAnotherRobotFail) {
     std::cout << c.name << ": max waypoint miss " << report.max_waypoint_miss << " m, goal miss "
               << report.goal_miss << " m\n";
     EXPECT_FALSE(report.passed) << c.name;
-    EXPECT_GT(report.max_waypoint_miss, 1e-2) << c.name;
-    EXPECT_TRUE(any_failure_mentions(report, "Waypoint")) << c.name;
+    // Restarted every 0.25 s under gravity, the replay fails where it first drifts: at a
+    // waypoint or inside a phase.
+    EXPECT_GT(std::max(report.max_waypoint_miss, report.shooting_angle_defect), 1e-3) << c.name;
+    EXPECT_TRUE(any_failure_mentions(report, "Waypoint") || any_failure_mentions(report, "Inside a phase")) << c.name;
   }
 }
 

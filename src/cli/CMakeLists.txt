@@ -12,6 +12,7 @@ add_executable(multigoal
   cmd_surrogate.cpp
   cmd_generate.cpp
   cmd_bench.cpp
+  cmd_tradeoff.cpp
 )
 target_link_libraries(multigoal PRIVATE multigoal_bonmin multigoal_minlp multigoal_baselines multigoal_heuristic
   multigoal_reports multigoal_core CLI11::CLI11)

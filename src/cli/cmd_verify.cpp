@@ -79,6 +79,9 @@ Action register_verify(CLI::App& root) {
         std::printf("phase junctions:  %.3e rad, %.3e rad/s (tolerances %.1e, %.1e)\n", rep.junction_angle_defect,
                     rep.junction_speed_defect, args->options.junction_angle_tolerance,
                     args->options.junction_speed_tolerance);
+      if (rep.shooting_interval > 0)
+        std::printf("restarts:         every %.3g s inside phases (gravity): gaps %.3e rad, %.3e rad/s\n",
+                    rep.shooting_interval, rep.shooting_angle_defect, rep.shooting_speed_defect);
       std::printf("energy:           reported %.6f, from torque samples %.6f (relative error %.2e; tolerance %.1e)\n",
                   rep.energy_reported, rep.energy_recomputed, rep.energy_relative_error,
                   args->options.energy_relative_tolerance);

@@ -34,6 +34,7 @@ Action register_bonmin(CLI::App& root);
 Action register_surrogate(CLI::App& root);
 Action register_generate(CLI::App& root);
 Action register_bench(CLI::App& root);
+Action register_tradeoff(CLI::App& root);
 
 // "12,11,10" or "reference:NAME" (an order stored in the instance). Throws InputError.
 std::vector<int> parse_order(const Instance& instance, const std::string& text);

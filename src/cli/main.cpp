@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
   const Action surrogate = register_surrogate(root);
   const Action generate = register_generate(root);
   const Action bench = register_bench(root);
+  const Action tradeoff = register_tradeoff(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -105,6 +106,7 @@ int main(int argc, char** argv) {
     if (root.got_subcommand("surrogate")) return surrogate();
     if (root.got_subcommand("generate")) return generate();
     if (root.got_subcommand("bench")) return bench();
+    if (root.got_subcommand("tradeoff")) return tradeoff();
     return kExitBadInput;
   } catch (const multigoal::InputError& e) {
     std::cerr << "multigoal: " << e.what() << '\n';
