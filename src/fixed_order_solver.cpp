@@ -40,6 +40,15 @@ const char* to_string(DurationGuess guess) {
   return guess == DurationGuess::Surrogate ? "surrogate" : "spline";
 }
 
+const char* to_string(BranchGuess guess) {
+  switch (guess) {
+    case BranchGuess::Instance: return "instance";
+    case BranchGuess::Nearest: return "nearest";
+    case BranchGuess::Best: return "best";
+  }
+  return "?";
+}
+
 const OptionTable<FixedOrderOptions>& fixed_order_option_table() {
   using namespace option_range;
   using G = DurationGuess;
@@ -49,6 +58,12 @@ const OptionTable<FixedOrderOptions>& fixed_order_option_table() {
       .choice("guess", "--guess", &FixedOrderOptions::guess,
               {{to_string(G::Surrogate), G::Surrogate}, {to_string(G::Spline), G::Spline}},
               "Phase durations of the initial guess: the energy surrogate's (default) or a minimum-jerk profile")
+      .choice("branches", "--branches", &FixedOrderOptions::branches,
+              {{to_string(BranchGuess::Instance), BranchGuess::Instance},
+               {to_string(BranchGuess::Nearest), BranchGuess::Nearest},
+               {to_string(BranchGuess::Best), BranchGuess::Best}},
+              "Elbow branch of the guess at each visit: the instance's, the nearest configuration, or (with position "
+              "limits) the better of the two solves")
       .number("min_phase_duration", "--min-phase", &FixedOrderOptions::min_phase_duration, above(0),
               "Shortest time between two visits [s], below t_final / phases")
       .number("samples", "--samples", &FixedOrderOptions::samples, closed(2, 1000000),
@@ -92,6 +107,21 @@ TranscriptionSetup fixed_order_setup(const Instance& instance, const std::vector
   setup.t_final = instance.t_final;
   setup.segments = options.segments;
   setup.min_phase_duration = options.min_phase_duration;
+  if (options.branches == BranchGuess::Nearest) {
+    // At each visit the configuration nearest the previous one, whichever its branch.
+    const RobotModel robot(instance.robot);
+    Vec2 previous = setup.start_q;
+    for (const Vec2& p : setup.visit_points) {
+      const auto down = robot.next_configuration(p, Elbow::Down, previous);
+      const auto up = robot.next_configuration(p, Elbow::Up, previous);
+      auto distance = [&](const std::optional<Vec2>& q) {
+        return q ? std::abs((*q)[0] - previous[0]) + std::abs((*q)[1] - previous[1]) : kNoLimit;
+      };
+      const bool take_up = distance(up) < distance(down);
+      setup.visit_elbows.push_back(take_up ? Elbow::Up : Elbow::Down);
+      if (take_up ? up : down) previous = take_up ? *up : *down;
+    }
+  }
   return setup;
 }
 
@@ -151,6 +181,30 @@ std::string mesh_summary(const std::vector<int>& segments) {
 Result solve_fixed_order(const Instance& instance, const std::vector<int>& order, const FixedOrderOptions& options,
                          const NlpPoint* start, NlpPoint* solution, std::vector<double>* final_x,
                          const StopToken& stop) {
+  if (options.branches == BranchGuess::Best && start == nullptr && instance.robot.limits.has_position()) {
+    // Position limits make the branch at each visit a choice the NLP rarely changes on its
+    // own: solve from both guesses and keep the better.
+    FixedOrderOptions each = options;
+    each.branches = BranchGuess::Instance;
+    NlpPoint first_solution;
+    std::vector<double> first_x;
+    Result a = solve_fixed_order(instance, order, each, nullptr, &first_solution, &first_x, stop);
+    each.branches = BranchGuess::Nearest;
+    NlpPoint second_solution;
+    std::vector<double> second_x;
+    Result b = solve_fixed_order(instance, order, each, nullptr, &second_solution, &second_x, stop);
+    const bool second = has_solution(b.status) && (!has_solution(a.status) || ranks_before(b.status, b.energy, a.status, a.energy));
+    Result& kept = second ? b : a;
+    if (solution != nullptr) *solution = second ? second_solution : first_solution;
+    if (final_x != nullptr) *final_x = second ? second_x : first_x;
+    kept.nlp_solves = a.nlp_solves + b.nlp_solves;
+    kept.wall_time_s = a.wall_time_s + b.wall_time_s;
+    kept.solver["branches"] = {{"chosen", second ? "nearest" : "instance"},
+                               {"instance", {{"status", to_string(a.status)}, {"energy", has_solution(a.status) ? nlohmann::json(a.energy) : nlohmann::json(nullptr)}}},
+                               {"nearest", {{"status", to_string(b.status)}, {"energy", has_solution(b.status) ? nlohmann::json(b.energy) : nlohmann::json(nullptr)}}}};
+    kept.solver["options"] = options.to_json();
+    return kept;
+  }
   const auto began = std::chrono::steady_clock::now();
   check_visit_order(instance, order);
   options.validate(instance);

@@ -44,9 +44,18 @@ enum class DurationGuess {
 };
 const char* to_string(DurationGuess guess);
 
+// The elbow branch at each visit of the initial guess (README, "Limits"; docs/limits.md).
+enum class BranchGuess {
+  Instance,  // the instance's elbow branch wherever a configuration within the limits fits
+  Nearest,   // at each visit the configuration nearest the previous one, on either branch
+  Best,      // with position limits: both of the above, the better result kept; without: Instance
+};
+const char* to_string(BranchGuess guess);
+
 struct FixedOrderOptions {
   int segments = 3;                 // S, collocation segments per phase of the first pass
   DurationGuess guess = DurationGuess::Surrogate;
+  BranchGuess branches = BranchGuess::Best;
   double min_phase_duration = 0.02; // [s], lower bound on the time between two visits
   // Trajectory samples written to the result; 0 = chosen from the mesh: at least 4001 and
   // at least 16 per segment of the shortest segment, so that verify's linear interpolation

@@ -270,5 +270,31 @@ TEST(Limits, PositionRangeChoosesTheElbowBranchOfEveryVisit) {
   for (Elbow e : free.visit_elbows) EXPECT_EQ(e, Elbow::Down);
 }
 
+// Joint 1 kept in [0, 3] rad (the start then fits only elbow up): which branch each visit
+// takes is a choice the NLP does not change on its own. The guess on the instance's
+// branch wherever it fits and the guess nearest the previous configuration end in
+// different motions; the default (Best) solves both and keeps the better.
+TEST(Limits, BranchChoiceUnderPositionLimitsKeepsTheBetterGuess) {
+  Instance in = load_instance(std::string(MULTIGOAL_INSTANCES_DIR) + "/LAT-12.json");
+  in.elbow = Elbow::Up;
+  in.robot.limits.position_lower = {0.0, -3.0};
+  in.robot.limits.position_upper = {3.0, 3.0};
+  const std::vector<int> order = in.reference_orders.at("paper-multistart");
+  FixedOrderOptions o;
+  o.branches = BranchGuess::Instance;
+  const Result instance_branch = solve_fixed_order(in, order, o);
+  o.branches = BranchGuess::Nearest;
+  const Result nearest = solve_fixed_order(in, order, o);
+  o.branches = BranchGuess::Best;
+  const Result best = solve_fixed_order(in, order, o);
+  ASSERT_TRUE(is_accurate(instance_branch.status) && is_accurate(nearest.status) && is_accurate(best.status));
+  EXPECT_NE(instance_branch.visit_elbows, nearest.visit_elbows);
+  EXPECT_NEAR(best.energy, std::min(instance_branch.energy, nearest.energy), 1e-9 * best.energy);
+  EXPECT_EQ(best.nlp_solves, instance_branch.nlp_solves + nearest.nlp_solves);
+  for (std::size_t i = 0; i < best.trajectory.size(); ++i) EXPECT_GE(best.trajectory.q1[i], -1e-3);
+  std::cout << "branches: instance " << instance_branch.energy << ", nearest " << nearest.energy << ", kept "
+            << best.solver["branches"]["chosen"] << '\n';
+}
+
 }  // namespace
 }  // namespace multigoal
