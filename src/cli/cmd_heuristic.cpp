@@ -42,12 +42,23 @@ Action register_heuristic(CLI::App& root) {
       std::printf("status:        %s\n", to_string(r.status));
       std::printf("order:         %s\n", format_order(r.order).c_str());
       if (has_solution(r.status)) std::printf("energy:        %.6f N^2 m^2 s\n", r.energy);
+      if (r.extra.contains("limits")) {
+        const auto& l = r.extra["limits"];
+        const auto& free = l["unlimited_search"];
+        std::printf("without limits: %s (the order search without the joint limits); %d of its %d best orders "
+                    "feasible with them, %d infeasible\n",
+                    free["energy"].is_number() ? format_value(free["energy"].get<double>()).c_str() : "none",
+                    l.value("starts_feasible", 0), l.value("starts_solved", 0), l.value("starts_infeasible", 0));
+      }
       if (args->options.improve) {
         const auto& paper = r.extra["paper_faithful"];
         if (paper["energy"].is_number()) {
           const double e0 = paper["energy"].get<double>();
-          std::printf("multi-start:   %.6f (paper's steps 1-6, %d NLP solves, %.3f s); improvement %.2f%%\n", e0,
-                      paper.value("nlp_solves", 0), paper.value("wall_time_s", 0.0), 100.0 * (e0 - r.energy) / e0);
+          std::printf(r.extra.contains("limits")
+                          ? "limited start: %.6f (the best of those orders, both stages' %d NLP solves, %.3f s); "
+                            "improvement %.2f%%\n"
+                          : "multi-start:   %.6f (paper's steps 1-6, %d NLP solves, %.3f s); improvement %.2f%%\n",
+                      e0, paper.value("nlp_solves", 0), paper.value("wall_time_s", 0.0), 100.0 * (e0 - r.energy) / e0);
         }
         const auto& stats = r.extra["local_search"];
         std::printf("local search:  %d NLP solves, %zu improvements, stopped: %s\n", stats.value("nlp_solves", 0),
@@ -56,8 +67,11 @@ Action register_heuristic(CLI::App& root) {
         std::printf("best rank:     %d by turning angle\n", r.extra.value("best_rank", -1));
       }
       const auto& s = r.extra["candidate_summary"];
-      std::printf("candidates:    %d generated, %d distinct\n", s.value("orders_generated", 0),
-                  s.value("distinct_orders", 0));
+      std::printf("candidates:    %d generated, %d distinct", s.value("orders_generated", 0), s.value("distinct_orders", 0));
+      if (s.value("unsolved", 0) > 0)
+        std::printf("; of those solved, %d infeasible, %d without a solution in all", s.value("infeasible", 0),
+                    s.value("unsolved", 0));
+      std::printf("\n");
       std::printf("NLP solves:    %d\n", r.nlp_solves);
       std::printf("wall time:     %.3f s\n", r.wall_time_s);
     }
