@@ -6,6 +6,7 @@ add_library(multigoal_heuristic
   local_search.cpp
   local_search_options.cpp
   heuristic.cpp
+  tradeoff.cpp
 )
 target_include_directories(multigoal_heuristic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(multigoal_heuristic PUBLIC multigoal_core)

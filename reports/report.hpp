@@ -70,6 +70,12 @@ std::string html_escape(const std::string& s);
 std::string md_escape(const std::string& s);
 std::string csv_field(const std::string& s);  // quoted when it holds , " or a line break
 
+// An instance's robot beyond the default arm, in one short line: its joint limits, gravity
+// and friction, e.g. "limits: torque 1.2325/1.5569 N m, speed 3/3 rad/s; gravity 9.81 m/s^2;
+// friction viscous 0.1/0.1 N m s/rad, Coulomb 0.05/0.05 N m" (joint 1/joint 2, "none" for
+// a joint without that limit). Empty when it has none of them.
+std::string robot_summary(const Instance& instance);
+
 // ---- The data behind the report (exposed for tests and for other commands) ----
 
 // One (instance, method label): the results-table row of the file kept for the pair, with
@@ -162,7 +168,11 @@ ReportData build_report_data(const std::vector<std::string>& files, const Verify
 
 // results.csv: one row per (instance, label), missing methods included (status
 // "missing"): instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,nodes,
-// verified,order,file.
+// verified,order,file, then (appended, so the columns before keep their positions)
+// peak_torque,peak_speed [N m, rad/s; largest over joints and samples], torque_share,
+// speed_share [peak / limit as a fraction, largest over the joints with that limit; empty
+// without one], limits_violated (empty when no limit was checked, "none" when all hold,
+// else the kinds verify found violated, "torque speed position").
 std::string report_csv(const ReportData& data);
 
 // rho(tau) of a profile curve: fraction of instances whose ratio is <= tau.

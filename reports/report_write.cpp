@@ -79,6 +79,42 @@ std::string csv_field(const std::string& s) {
 
 namespace {
 
+// "1.2325/1.5569": joint 1 / joint 2, "none" for an infinite (absent) value.
+std::string pair_text(const Vec2& v) {
+  auto one = [](double x) { return std::isfinite(x) ? format_number("%g", x) : std::string("none"); };
+  return one(v[0]) + "/" + one(v[1]);
+}
+
+}  // namespace
+
+std::string robot_summary(const Instance& instance) {
+  const RobotParams& robot = instance.robot;
+  const JointLimits& lim = robot.limits;
+  std::vector<std::string> parts;
+  std::string limits;
+  auto add = [&limits](const std::string& s) { limits += (limits.empty() ? "" : ", ") + s; };
+  if (lim.has_torque()) add("torque " + pair_text(lim.torque) + " N m");
+  if (lim.has_speed()) add("speed " + pair_text(lim.speed) + " rad/s");
+  if (lim.has_position()) {
+    std::string pos = "position";
+    for (int j = 0; j < 2; ++j)
+      if (std::isfinite(lim.position_lower[j]) || std::isfinite(lim.position_upper[j]))
+        pos += " q" + std::to_string(j + 1) + " [" + format_number("%g", lim.position_lower[j]) + ", " +
+               format_number("%g", lim.position_upper[j]) + "]";
+    add(pos + " rad");
+  }
+  if (!limits.empty()) parts.push_back("limits: " + limits);
+  if (robot.gravity != 0.0) parts.push_back("gravity " + format_number("%g", robot.gravity) + " m/s^2");
+  if (robot.friction.any())
+    parts.push_back("friction viscous " + pair_text(robot.friction.viscous) + " N m s/rad, Coulomb " +
+                    pair_text(robot.friction.coulomb) + " N m");
+  std::string line;
+  for (const auto& p : parts) line += (line.empty() ? "" : "; ") + p;
+  return line;
+}
+
+namespace {
+
 std::string html_table(const Table& t) {
   std::ostringstream o;
   o << "<table" << (t.cls.empty() ? "" : " class=\"" + t.cls + "\"") << ">\n<thead><tr>";
@@ -166,6 +202,18 @@ Table methods_table(const ReportData& d) {
   return t;
 }
 
+Table instances_table(const ReportData& d) {
+  Table t;
+  t.head = {"instance", "waypoints", "t_final [s]", "robot: limits, gravity, friction"};
+  for (const auto& inst : d.instances) {
+    const std::string robot = robot_summary(inst.instance);
+    t.add({{inst.name}, {std::to_string(inst.instance.waypoints.size()), true},
+           {format_number("%g", inst.instance.t_final), true},
+           {robot.empty() ? "none (no limits, no gravity, no friction)" : robot, false, robot.empty() ? "dim" : ""}});
+  }
+  return t;
+}
+
 Table virtual_best_table(const ReportData& d) {
   Table t;
   t.head = {"instance", "best known energy", "method", "wall time [s]", "order"};
@@ -183,11 +231,30 @@ Table virtual_best_table(const ReportData& d) {
   return t;
 }
 
+std::string peak_text(const std::optional<double>& v) { return v ? format_number("%.3f", *v) : ""; }
+std::string share_text(const std::optional<double>& v) { return v ? format_number("%.1f%%", 100.0 * *v) : ""; }
+std::string optional_csv(const char* fmt, const std::optional<double>& v) { return v ? format_number(fmt, *v) : ""; }
+
+bool any_limits(const ReportData& d) {
+  return std::any_of(d.instances.begin(), d.instances.end(),
+                     [](const InstanceReport& i) { return i.instance.robot.limits.any(); });
+}
+
 Table results_table(const ReportData& d) {
   Table t;
   t.cls = "results";
+  // the share and limit columns only when some instance has limits (otherwise all empty)
+  const bool limits = any_limits(d);
   t.head = {"instance", "method", "status", "energy", "gap to best verified accurate", "own bound gap", "wall time [s]",
-            "NLP solves", "nodes", "verify", "order"};
+            "NLP solves", "nodes", "peak torque [N m]"};
+  if (limits) t.head.push_back("torque share");
+  t.head.push_back("peak speed [rad/s]");
+  if (limits) {
+    t.head.push_back("speed share");
+    t.head.push_back("limits");
+  }
+  t.head.push_back("verify");
+  t.head.push_back("order");
   for (const auto& inst : d.instances) {
     bool first = true;
     for (const auto& e : inst.entries) {
@@ -204,8 +271,20 @@ Table results_table(const ReportData& d) {
           {e.present ? time_text(e.result.wall_time_s) : "", true},
           {e.present ? std::to_string(e.result.nlp_solves) : "", true},
           {nodes_text(e.nodes), true},
-          {verify_text(e), false, e.verified ? "" : "bad"},
-          {order_text(e.result.order), false, "order"}};
+          {peak_text(e.peak_torque), true}};
+      // red where verify found that limit violated (a share a hair above 100% may be within its tolerance)
+      const auto share_cls = [&e](const char* kind) {
+        return std::find(e.limits_violated.begin(), e.limits_violated.end(), kind) != e.limits_violated.end() ? "bad"
+                                                                                                                : "";
+      };
+      if (limits) row.push_back({share_text(e.torque_share), true, share_cls("torque")});
+      row.push_back({peak_text(e.peak_speed), true});
+      if (limits) {
+        row.push_back({share_text(e.speed_share), true, share_cls("speed")});
+        row.push_back({limits_text(e), false, e.limits_violated.empty() ? "" : "bad"});
+      }
+      row.push_back({verify_text(e), false, e.verified ? "" : "bad"});
+      row.push_back({order_text(e.result.order), false, "order"});
       t.add(std::move(row), first);
       first = false;
     }
@@ -359,7 +438,8 @@ std::string definitions(const ReportOptions& o) {
   return "Every result is replayed by verify (RK4 from the start at rest, tolerances: waypoint " +
          format_number("%g", v.waypoint_tolerance) + " m, goal " + format_number("%g", v.goal_tolerance) +
          " m, final speed " + format_number("%g", v.final_speed_tolerance) + " rad/s, energy " +
-         format_number("%g", v.energy_relative_tolerance) +
+         format_number("%g", v.energy_relative_tolerance) + " relative, joint limits " +
+         format_number("%g", v.limit_relative_tolerance) +
          " relative). Status is that of the NLP solve of the order a result returns; a search stopped "
          "short (by its time or node limit, an interrupt, or a limit of Bonmin's own) shows how it stopped "
          "first, e.g. \"time_limit (order optimal)\"; bnb's and Bonmin's trees count as complete when "
@@ -372,6 +452,13 @@ std::string definitions(const ReportOptions& o) {
          "are summarised by the shifted geometric mean exp(mean(ln(t + 1 s))) - 1 s over the instances where "
          "the method has a result (any status).";
 }
+
+const char* kPeakText =
+    "Peak torque and peak speed: the largest |tau_j| [N m] and |qd_j| [rad/s] over both joints and every sample "
+    "of the result's trajectory. Share: the peak as a share of its limit, the largest over the joints that have "
+    "that limit (empty when the instance has none; above 100% when exceeded). Limits: whether verify found every "
+    "limit of the instance (torque, speed, position) kept, on the samples and, for speed and position, in its "
+    "replay between them; \"VIOLATED\" names the kinds exceeded beyond verify's tolerance.";
 
 const char* kProfileText =
     "Dolan-Moré performance profiles over all instances of the report: rho_s(tau) is the fraction of "
@@ -410,7 +497,8 @@ std::string html_head(const std::string& title) {
 
 std::string report_csv(const ReportData& d) {
   std::ostringstream o;
-  o << "instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,nodes,verified,order,file\n";
+  o << "instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,nodes,verified,order,file,"
+       "peak_torque,peak_speed,torque_share,speed_share,limits_violated\n";
   for (const auto& inst : d.instances)
     for (const auto& e : inst.entries) {
       o << csv_field(inst.name) << ',' << csv_field(e.label) << ',' << status_text(e) << ','
@@ -419,7 +507,9 @@ std::string report_csv(const ReportData& d) {
         << (e.present ? format_number("%.4f", e.result.wall_time_s) : "") << ','
         << (e.present ? std::to_string(e.result.nlp_solves) : "") << ',' << nodes_text(e.nodes) << ','
         << (e.verified ? "true" : "false") << ',' << csv_field(order_text(e.result.order)) << ','
-        << csv_field(e.file) << '\n';
+        << csv_field(e.file) << ',' << optional_csv("%.9g", e.peak_torque) << ','
+        << optional_csv("%.9g", e.peak_speed) << ',' << optional_csv("%.6g", e.torque_share) << ','
+        << optional_csv("%.6g", e.speed_share) << ',' << limits_violated_csv(e) << '\n';
     }
   return o.str();
 }
@@ -474,6 +564,7 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
                                (d.skipped.empty() ? "" : ", " + std::to_string(d.skipped.size()) + " skipped") +
                                "; " + std::to_string(d.instances.size()) + " instances, " +
                                std::to_string(d.labels.size()) + " methods.";
+  const Table t_instances = instances_table(d);
   const Table t_methods = methods_table(d), t_best = virtual_best_table(d), t_results = results_table(d),
               t_paper = paper_table(d), t_claims = claims_table(d), t_profile = profile_table(d);
 
@@ -489,7 +580,8 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
   if (!figs.note.empty()) h << "<p class=\"note\">" << html_escape(figs.note) << "</p>\n";
   h << "<h2 id=\"summary\">Summary</h2>\n<p class=\"small\">" << html_escape(definitions(options)) << "</p>\n"
     << html_table(t_methods) << "<h3>Virtual best per instance</h3>\n" << html_table(t_best);
-  h << "<h2 id=\"instances\">Results per instance</h2>\n" << html_table(t_results);
+  h << "<h2 id=\"instances\">Results per instance</h2>\n<h3>Instances</h3>\n" << html_table(t_instances)
+    << "<h3>Results</h3>\n<p class=\"small\">" << html_escape(kPeakText) << "</p>\n" << html_table(t_results);
   h << "<h2 id=\"paper\">Paper reproduction</h2>\n"
     << "<p class=\"small\">Our best order (the virtual best) next to the paper's two orders, each solved by our "
        "fixed-order optimiser (results labelled fixed-order reference:paper-multistart / "
@@ -506,6 +598,8 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
     const auto& f = figs.per_instance[i];
     h << "<h3 id=\"fig-" << html_escape(f.workspace.name.substr(10)) << "\">" << html_escape(d.instances[i].name)
       << "</h3>\n";
+    const std::string robot = robot_summary(d.instances[i].instance);
+    if (!robot.empty()) h << "<p class=\"small\">" << html_escape(robot) << "</p>\n";
     if (!f.caption.empty()) h << "<p class=\"small\">" << html_escape(f.caption) << "</p>\n";
     h << html_figure(f.workspace, "workspace", d.instances[i].name + ": workspace")
       << html_figure(f.motion, "motion", d.instances[i].name + ": joint velocities and torques");
@@ -527,7 +621,8 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
   m << "# " << options.title << "\n\n" << overview << "\n\n";
   if (!figs.note.empty()) m << "> " << figs.note << "\n\n";
   m << "## Summary\n\n" << definitions(options) << "\n\n" << md_table(t_methods) << "\n### Virtual best per instance\n\n"
-    << md_table(t_best) << "\n## Results per instance\n\n" << md_table(t_results)
+    << md_table(t_best) << "\n## Results per instance\n\n### Instances\n\n" << md_table(t_instances)
+    << "\n### Results\n\n" << kPeakText << "\n\n" << md_table(t_results)
     << "\n## Paper reproduction\n\n" << md_table(t_paper) << "\n### The paper's stated comparisons\n\n"
     << md_table(t_claims) << "\n## Performance profiles\n\n" << kProfileText << "\n\n" << md_table(t_profile) << '\n'
     << md_figure(figs.energy_profile, "performance profile of energy")
@@ -535,6 +630,8 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
   for (std::size_t i = 0; i < d.instances.size(); ++i) {
     const auto& f = figs.per_instance[i];
     m << "### " << d.instances[i].name << "\n\n";
+    const std::string robot = robot_summary(d.instances[i].instance);
+    if (!robot.empty()) m << robot << "\n\n";
     if (!f.caption.empty()) m << f.caption << "\n\n";
     m << md_figure(f.workspace, d.instances[i].name + " workspace")
       << md_figure(f.motion, d.instances[i].name + " joint velocities and torques");

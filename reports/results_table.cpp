@@ -4,11 +4,31 @@
 #include <cmath>
 #include <sstream>
 
+#include "report.hpp"  // csv_field
 #include "report_common.hpp"
 
 namespace multigoal {
 
 namespace {
+
+double peak_abs(const std::vector<double>& v) {
+  double peak = 0.0;
+  for (double x : v) peak = std::isnan(x) || std::isnan(peak) ? NAN : std::max(peak, std::abs(x));
+  return peak;
+}
+
+// The peaks and shares of a solved row, from its samples; none when the samples are not
+// one consistent set.
+void add_peaks(ResultRow& row) {
+  const SampledTrajectory& tr = row.result.trajectory;
+  const std::size_t n = tr.size();
+  if (n == 0 || tr.tau1.size() != n || tr.tau2.size() != n || tr.dq1.size() != n || tr.dq2.size() != n) return;
+  const JointLimits& limits = row.result.instance.robot.limits;
+  row.peak_torque = peak_of(tr.tau1, tr.tau2);
+  row.peak_speed = peak_of(tr.dq1, tr.dq2);
+  row.torque_share = share_of_limit(tr.tau1, tr.tau2, limits.torque);
+  row.speed_share = share_of_limit(tr.dq1, tr.dq2, limits.speed);
+}
 
 ResultRow verified_row(const std::string& file, Result result, const VerifyOptions& verify) {
   ResultRow row;
@@ -19,10 +39,16 @@ ResultRow verified_row(const std::string& file, Result result, const VerifyOptio
     row.verify_note = std::string("no solution (status ") + to_string(row.result.status) + ")";
     return row;
   }
+  add_peaks(row);
   try {
     const VerifyReport rep = verify_result(row.result, verify);
     row.verified = rep.passed;
     if (!rep.passed) row.verify_note = "verify failed: " + (rep.failures.empty() ? "" : rep.failures.front());
+    row.limits_checked = rep.torque_limit || rep.speed_limit || rep.position_limit;
+    const std::pair<const char*, const std::optional<LimitCheck>*> checks[] = {
+        {"torque", &rep.torque_limit}, {"speed", &rep.speed_limit}, {"position", &rep.position_limit}};
+    for (const auto& [kind, check] : checks)
+      if (*check && !(*check)->passed) row.limits_violated.push_back(kind);
   } catch (const std::exception& e) {
     row.verify_note = std::string("verify failed: ") + e.what();
   }
@@ -44,6 +70,14 @@ void apply_gap_rule(ResultsTable& table) {
   }
 }
 
+std::string share_text(const std::optional<double>& share) {
+  return share ? format_number("%.1f%%", 100.0 * *share) : "";
+}
+
+std::string optional_csv(const char* fmt, const std::optional<double>& v) {
+  return v ? format_number(fmt, *v) : "";
+}
+
 std::string verify_text(const ResultRow& row) {
   if (row.verified) return "pass";
   if (!row.solved) return "no solution";
@@ -51,6 +85,39 @@ std::string verify_text(const ResultRow& row) {
 }
 
 }  // namespace
+
+double peak_of(const std::vector<double>& joint1, const std::vector<double>& joint2) {
+  const double a = peak_abs(joint1), b = peak_abs(joint2);
+  return std::isnan(a) || std::isnan(b) ? NAN : std::max(a, b);
+}
+
+std::optional<double> share_of_limit(const std::vector<double>& joint1, const std::vector<double>& joint2,
+                                     const Vec2& limit) {
+  std::optional<double> share;
+  const double peaks[2] = {peak_abs(joint1), peak_abs(joint2)};
+  for (int j = 0; j < 2; ++j) {
+    if (!std::isfinite(limit[j])) continue;
+    const double s = limit[j] > 0.0 ? peaks[j] / limit[j] : (peaks[j] > 0.0 ? INFINITY : 0.0);
+    if (!share || std::isnan(s) || s > *share) share = s;
+    if (std::isnan(s)) break;
+  }
+  return share;
+}
+
+std::string limits_violated_csv(const ResultRow& row) {
+  if (!row.limits_checked) return "";
+  std::string s;
+  for (const auto& kind : row.limits_violated) s += (s.empty() ? "" : " ") + kind;
+  return s.empty() ? "none" : s;
+}
+
+std::string limits_text(const ResultRow& row) {
+  if (!row.limits_checked) return "";
+  if (row.limits_violated.empty()) return "within";
+  std::string s;
+  for (const auto& kind : row.limits_violated) s += (s.empty() ? "" : ", ") + kind;
+  return "VIOLATED: " + s;
+}
 
 ResultsTable load_results_table(const std::vector<std::string>& files, const VerifyOptions& verify) {
   ResultsTable table;
@@ -71,15 +138,18 @@ ResultsTable load_results_table(const std::vector<std::string>& files, const Ver
 
 std::string results_markdown(const ResultsTable& table) {
   std::ostringstream out;
-  out << "| instance | method | status | energy | gap to best verified accurate | wall time [s] | NLP solves | verify "
-         "| order |\n"
-      << "|---|---|---|---|---|---|---|---|---|\n";
+  out << "| instance | method | status | energy | gap to best verified accurate | wall time [s] | NLP solves "
+         "| peak torque [N m] | torque share | peak speed [rad/s] | speed share | limits | verify | order |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& row : table.rows) {
     const Result& r = row.result;
     out << "| " << r.instance.name << " | " << label_of(r) << " | " << status_label(r) << " | "
         << (row.solved ? format_number("%.6f", r.energy) : "") << " | "
         << (row.gap_percent ? format_number("%.2f%%", *row.gap_percent) : "") << " | "
-        << format_number("%.2f", r.wall_time_s) << " | " << r.nlp_solves << " | " << verify_text(row) << " | "
+        << format_number("%.2f", r.wall_time_s) << " | " << r.nlp_solves << " | "
+        << (row.peak_torque ? format_number("%.3f", *row.peak_torque) : "") << " | " << share_text(row.torque_share)
+        << " | " << (row.peak_speed ? format_number("%.3f", *row.peak_speed) : "") << " | "
+        << share_text(row.speed_share) << " | " << limits_text(row) << " | " << verify_text(row) << " | "
         << order_text(r.order) << " |\n";
   }
   out << '\n' << kGapRule << '\n';
@@ -90,14 +160,17 @@ std::string results_markdown(const ResultsTable& table) {
 
 std::string results_csv(const ResultsTable& table) {
   std::ostringstream out;
-  out << "instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,verified,order,file\n";
+  out << "instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,verified,order,file,"
+         "peak_torque,peak_speed,torque_share,speed_share,limits_violated\n";
   for (const auto& row : table.rows) {
     const Result& r = row.result;
-    out << r.instance.name << ',' << label_of(r) << ',' << status_label(r) << ','
+    out << csv_field(r.instance.name) << ',' << csv_field(label_of(r)) << ',' << csv_field(status_label(r)) << ','
         << (row.solved ? format_number("%.9g", r.energy) : "") << ','
         << (row.gap_percent ? format_number("%.6f", *row.gap_percent) : "") << ','
         << format_number("%.4f", r.wall_time_s) << ',' << r.nlp_solves << ',' << (row.verified ? "true" : "false")
-        << ',' << order_text(r.order) << ',' << row.file << '\n';
+        << ',' << order_text(r.order) << ',' << csv_field(row.file) << ',' << optional_csv("%.9g", row.peak_torque) << ','
+        << optional_csv("%.9g", row.peak_speed) << ',' << optional_csv("%.6g", row.torque_share) << ','
+        << optional_csv("%.6g", row.speed_share) << ',' << limits_violated_csv(row) << '\n';
   }
   return out.str();
 }

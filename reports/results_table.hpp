@@ -29,7 +29,33 @@ struct ResultRow {
   bool verified = false;    // solved and the replay passed
   std::string verify_note;  // why it is not verified; empty when verified
   std::optional<double> gap_percent;  // (E - E_best) / E_best * 100 by kGapRule; verified rows only
+
+  // Solved rows with samples only (none otherwise): the largest |tau_j| [N m] and |qd_j|
+  // [rad/s] over both joints and every sample of the trajectory.
+  std::optional<double> peak_torque, peak_speed;
+  // The peak as a share of its limit, the largest over the joints that have one
+  // (max_j peak_j / limit_j, over the samples; above 1 when exceeded); none when the
+  // instance has no limit of that kind or the row has no peaks.
+  std::optional<double> torque_share, speed_share;
+  // The instance has limits and verify checked them (it ran on a solved result).
+  bool limits_checked = false;
+  // The kinds of limit verify found violated ("torque", "speed", "position"), in that
+  // order; empty when every checked limit holds or none was checked.
+  std::vector<std::string> limits_violated;
 };
+
+// A row's limits as the tables show them: "" when the instance has none or they were not
+// checked, "within" when every limit holds, else "VIOLATED: torque, speed".
+std::string limits_text(const ResultRow& row);
+// The same for the CSV column limits_violated: "" when none was checked, "none" when every
+// limit holds, else the kinds violated separated by spaces ("torque speed").
+std::string limits_violated_csv(const ResultRow& row);
+// The largest |value| over the samples of both joints, and that over the joints as a
+// share of the limit (max_j peak_j / limit_j over the joints with a finite limit; none
+// when no joint has one). Shared by the tables and their tests.
+double peak_of(const std::vector<double>& joint1, const std::vector<double>& joint2);
+std::optional<double> share_of_limit(const std::vector<double>& joint1, const std::vector<double>& joint2,
+                                     const Vec2& limit);
 
 struct ResultsTable {
   std::vector<ResultRow> rows;                // the files that are results, in input order
@@ -43,7 +69,11 @@ ResultsTable load_results_table(const std::vector<std::string>& files, const Ver
 
 // One line per result (the skipped files and kGapRule below the table).
 std::string results_markdown(const ResultsTable& table);
-// instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,verified,order,file
+// instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,verified,order,file,
+// then (appended, so the columns before keep their positions) peak_torque,peak_speed,
+// torque_share,speed_share,limits_violated: shares as fractions (0.987), empty without
+// that limit; limits_violated empty when no limit was checked, "none" when all hold, else
+// the kinds violated separated by spaces ("torque speed").
 std::string results_csv(const ResultsTable& table);
 
 }  // namespace multigoal

@@ -20,8 +20,10 @@
 
 #include <gtest/gtest.h>
 
+#include "bench_suite.hpp"
 #include "fixed_order_solver.hpp"
 #include "report.hpp"
+#include "report_common.hpp"
 #include "report_figures.hpp"
 #include "result.hpp"
 #include "results_table.hpp"
@@ -73,6 +75,20 @@ struct Solved {
   std::string file;
   double energy;
 };
+
+// results.csv's columns before peaks and limits were added (their positions must stay), and
+// the columns appended after them; the summary's CSV the same without "nodes".
+constexpr const char* kReportCsvOldHeader =
+    "instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,nodes,verified,order,file";
+constexpr const char* kSummaryCsvOldHeader =
+    "instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,verified,order,file";
+constexpr const char* kCsvNewColumns = "peak_torque,peak_speed,torque_share,speed_share,limits_violated";
+
+double peak_abs(const std::vector<double>& v) {
+  double p = 0.0;
+  for (double x : v) p = std::max(p, std::fabs(x));
+  return p;
+}
 
 class Report : public ::testing::Test {
  protected:
@@ -251,12 +267,12 @@ TEST_F(Report, CsvHasOneRowPerInstanceAndMethod) {
   std::ifstream in(out / "results.csv");
   std::string line;
   ASSERT_TRUE(std::getline(in, line));
-  EXPECT_EQ(line, "instance,method,status,energy,gap_percent,wall_time_s,nlp_solves,nodes,verified,order,file");
+  EXPECT_EQ(line, std::string(kReportCsvOldHeader) + "," + kCsvNewColumns);
   std::set<std::pair<std::string, std::string>> pairs;
   std::map<std::pair<std::string, std::string>, std::vector<std::string>> rows;
   while (std::getline(in, line)) {
     const auto f = split_csv(line);
-    ASSERT_EQ(f.size(), 11u) << line;
+    ASSERT_EQ(f.size(), 16u) << line;
     EXPECT_TRUE(pairs.insert({f[0], f[1]}).second) << "duplicate row: " << line;
     rows[{f[0], f[1]}] = f;
   }
@@ -432,6 +448,248 @@ TEST_F(Report, ASearchStoppedByALimitIsNeverLabelledOptimal) {
   EXPECT_NE(md.find("time_limit (order optimal)"), std::string::npos);
   const std::string summary = results_markdown(load_results_table({cut_file}, VerifyOptions{}));
   EXPECT_NE(summary.find("| time_limit (order optimal) |"), std::string::npos) << summary;
+}
+
+// A result of TINY-2 as the result of an instance with torque limits: the same motion,
+// its instance renamed and given limits (verify judges the embedded robot), its energy
+// scaled by `factor` (within verify's 1% tolerance).
+Solved with_torque_limits(const std::string& from, const std::string& name, const Vec2& torque, double factor,
+                          const std::string& file) {
+  Result r = load_result(from);
+  r.instance.name = name;
+  r.instance.robot.limits.torque = torque;
+  r.energy *= factor;
+  write_json_file(file, result_to_json(r));
+  return {file, r.energy};
+}
+
+TEST_F(Report, PeaksAndLimitSharesComeFromTheSamples) {
+  const Result plain = load_result(tiny_fixed_.file);
+  const SampledTrajectory& tr = plain.trajectory;
+  ASSERT_GT(tr.size(), 2u);
+  const double tau1 = peak_abs(tr.tau1), tau2 = peak_abs(tr.tau2), qd1 = peak_abs(tr.dq1), qd2 = peak_abs(tr.dq2);
+  ASSERT_GT(tau1, 0.0);
+  ASSERT_GT(tau2, 0.0);
+  // within: joint 1 at 80% of its limit, joint 2 at 50%; violated: joint 1 at 200%
+  fs::create_directories(dir_ / "limits");
+  const Vec2 within{tau1 / 0.8, tau2 / 0.5}, tight{tau1 / 2.0, tau2 * 4.0};
+  const Solved limited =
+      with_torque_limits(tiny_fixed_.file, "TINY-2-T", within, 0.995, (dir_ / "limits" / "t80.json").string());
+  const Solved violated =
+      with_torque_limits(tiny_fixed_.file, "TINY-2-T50", tight, 1.0, (dir_ / "limits" / "t50.json").string());
+  // the expected shares, by hand from the samples: the larger over the joints
+  const double share_within = std::max(tau1 / within[0], tau2 / within[1]);
+  const double share_violated = std::max(tau1 / tight[0], tau2 / tight[1]);
+  ASSERT_NEAR(share_within, 0.8, 1e-12);
+  ASSERT_NEAR(share_violated, 2.0, 1e-12);
+  const std::vector<std::string> files = {tiny_fixed_.file, limited.file, violated.file};
+
+  const ReportData d = build_report_data(files, VerifyOptions{});
+  ASSERT_EQ(d.instances.size(), 3u);
+  const ReportEntry& none = entry(d, "TINY-2", "fixed-order");
+  const ReportEntry& ok = entry(d, "TINY-2-T", "fixed-order");
+  const ReportEntry& bad = entry(d, "TINY-2-T50", "fixed-order");
+  for (const ReportEntry* e : {&none, &ok, &bad}) {
+    ASSERT_TRUE(e->peak_torque.has_value()) << e->instance;
+    ASSERT_TRUE(e->peak_speed.has_value()) << e->instance;
+    EXPECT_DOUBLE_EQ(*e->peak_torque, std::max(tau1, tau2)) << e->instance;
+    EXPECT_DOUBLE_EQ(*e->peak_speed, std::max(qd1, qd2)) << e->instance;
+    EXPECT_FALSE(e->speed_share.has_value()) << e->instance << ": no speed limit";
+  }
+  EXPECT_FALSE(none.torque_share.has_value());
+  EXPECT_FALSE(none.limits_checked);
+  ASSERT_TRUE(ok.torque_share.has_value());
+  EXPECT_NEAR(*ok.torque_share, share_within, 1e-12);
+  EXPECT_TRUE(ok.verified) << ok.verify_note;
+  EXPECT_TRUE(ok.limits_checked);
+  EXPECT_TRUE(ok.limits_violated.empty());
+  ASSERT_TRUE(bad.torque_share.has_value());
+  EXPECT_NEAR(*bad.torque_share, share_violated, 1e-12);
+  EXPECT_FALSE(bad.verified);
+  EXPECT_TRUE(bad.limits_checked);
+  EXPECT_EQ(bad.limits_violated, std::vector<std::string>{"torque"});
+
+  // the best known is per instance name: TINY-2-T's lower energy (same motion, other
+  // limits) is not TINY-2's best; TINY-2-T50 has no verified result, so no best
+  std::map<std::string, const InstanceReport*> by_name;
+  for (const auto& inst : d.instances) by_name[inst.name] = &inst;
+  ASSERT_TRUE(by_name.at("TINY-2")->best_energy.has_value());
+  ASSERT_TRUE(by_name.at("TINY-2-T")->best_energy.has_value());
+  EXPECT_DOUBLE_EQ(*by_name.at("TINY-2")->best_energy, tiny_fixed_.energy);
+  EXPECT_DOUBLE_EQ(*by_name.at("TINY-2-T")->best_energy, limited.energy);
+  EXPECT_FALSE(by_name.at("TINY-2-T50")->best_energy.has_value());
+  ASSERT_TRUE(none.gap_percent.has_value());
+  EXPECT_NEAR(*none.gap_percent, 0.0, 1e-12);
+
+  // results.csv: the old columns where they were, the new ones after them
+  ReportOptions options;
+  options.gnuplot.clear();
+  const fs::path out = dir_ / "limits-report";
+  write_report(files, out.string(), options);
+  std::istringstream csv(read_text(out / "results.csv"));
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  const auto head = split_csv(line);
+  const auto old_head = split_csv(kReportCsvOldHeader);
+  ASSERT_EQ(head.size(), old_head.size() + 5);
+  EXPECT_TRUE(std::equal(old_head.begin(), old_head.end(), head.begin())) << line;
+  EXPECT_EQ(line.substr(std::string(kReportCsvOldHeader).size()), "," + std::string(kCsvNewColumns));
+  std::map<std::string, std::vector<std::string>> rows;
+  while (std::getline(csv, line)) {
+    const auto f = split_csv(line);
+    ASSERT_EQ(f.size(), head.size()) << line;
+    rows[f[0]] = f;
+  }
+  ASSERT_EQ(rows.size(), 3u);
+  const auto& f_none = rows.at("TINY-2");
+  const auto& f_ok = rows.at("TINY-2-T");
+  const auto& f_bad = rows.at("TINY-2-T50");
+  // old columns: energy 3, gap 4, verified 8, order 9, file 10
+  EXPECT_NEAR(std::stod(f_none[3]), tiny_fixed_.energy, 1e-8 * tiny_fixed_.energy);
+  EXPECT_NEAR(std::stod(f_none[4]), 0.0, 1e-9);
+  EXPECT_EQ(f_none[8], "true");
+  EXPECT_EQ(f_none[9], "1 2");
+  EXPECT_EQ(f_none[10], tiny_fixed_.file);
+  EXPECT_EQ(f_ok[8], "true");
+  EXPECT_EQ(f_bad[8], "false");
+  EXPECT_EQ(f_bad[10], violated.file);
+  // new columns: peak_torque 11, peak_speed 12, torque_share 13, speed_share 14, limits_violated 15
+  for (const auto* f : {&f_none, &f_ok, &f_bad}) {
+    EXPECT_NEAR(std::stod((*f)[11]), std::max(tau1, tau2), 1e-8 * std::max(tau1, tau2));
+    EXPECT_NEAR(std::stod((*f)[12]), std::max(qd1, qd2), 1e-8 * std::max(qd1, qd2));
+    EXPECT_EQ((*f)[14], "") << "no speed limit: empty speed share";
+  }
+  EXPECT_EQ(f_none[13], "") << "no torque limit: empty torque share";
+  EXPECT_EQ(f_none[15], "");
+  EXPECT_NEAR(std::stod(f_ok[13]), share_within, 1e-5);
+  EXPECT_EQ(f_ok[15], "none");
+  EXPECT_NEAR(std::stod(f_bad[13]), share_violated, 1e-5);
+  EXPECT_EQ(f_bad[15], "torque");
+
+  // the tables: the share as a percentage, the violation said, the instance's limits shown
+  const std::string share_text = format_number("%.1f%%", 100.0 * share_within);
+  const std::string limits_line =
+      "limits: torque " + format_number("%g", within[0]) + "/" + format_number("%g", within[1]) + " N m";
+  for (const char* name : {"index.html", "index.md"}) {
+    const std::string text = read_text(out / name);
+    EXPECT_NE(text.find(share_text), std::string::npos) << name;
+    EXPECT_NE(text.find("200.0%"), std::string::npos) << name;
+    EXPECT_NE(text.find("VIOLATED: torque"), std::string::npos) << name;
+    EXPECT_NE(text.find(limits_line), std::string::npos) << name;
+    EXPECT_NE(text.find("torque share"), std::string::npos) << name;
+  }
+  // the Markdown row of TINY-2: peak cells filled, share cells empty
+  const std::string md = read_text(out / "index.md");
+  const auto row_at = md.find("| TINY-2 | fixed-order |");
+  ASSERT_NE(row_at, std::string::npos) << md;
+  std::vector<std::string> cells;
+  {
+    const std::string row = md.substr(row_at, md.find('\n', row_at) - row_at);
+    std::string cell;
+    for (std::size_t i = 1; i < row.size(); ++i) {
+      if (row[i] == '|') {
+        cells.push_back(cell.size() >= 2 ? cell.substr(1, cell.size() - 2) : "");
+        cell.clear();
+      } else {
+        cell += row[i];
+      }
+    }
+  }
+  const auto md_head_at = md.find("| instance | method | status | energy | gap to best verified accurate | own bound");
+  ASSERT_NE(md_head_at, std::string::npos);
+  std::vector<std::string> md_head;
+  {
+    const std::string row = md.substr(md_head_at, md.find('\n', md_head_at) - md_head_at);
+    std::string cell;
+    for (std::size_t i = 1; i < row.size(); ++i) {
+      if (row[i] == '|') {
+        md_head.push_back(cell.substr(1, cell.size() - 2));
+        cell.clear();
+      } else {
+        cell += row[i];
+      }
+    }
+  }
+  ASSERT_EQ(cells.size(), md_head.size());
+  auto cell_of = [&](const std::string& column) {
+    const auto it = std::find(md_head.begin(), md_head.end(), column);
+    EXPECT_NE(it, md_head.end()) << column;
+    return it == md_head.end() ? std::string("?") : cells[it - md_head.begin()];
+  };
+  EXPECT_EQ(cell_of("torque share"), "");
+  EXPECT_EQ(cell_of("speed share"), "");
+  EXPECT_EQ(cell_of("limits"), "");
+  EXPECT_EQ(cell_of("peak torque [N m]"), format_number("%.3f", std::max(tau1, tau2)));
+  EXPECT_EQ(cell_of("peak speed [rad/s]"), format_number("%.3f", std::max(qd1, qd2)));
+
+  // the summary's table: the same shares, its old CSV columns in place
+  const ResultsTable table = load_results_table(files, VerifyOptions{});
+  ASSERT_EQ(table.rows.size(), 3u);
+  EXPECT_FALSE(table.rows[0].torque_share.has_value());
+  ASSERT_TRUE(table.rows[1].torque_share.has_value());
+  EXPECT_NEAR(*table.rows[1].torque_share, share_within, 1e-12);
+  EXPECT_DOUBLE_EQ(table.best_energy.at("TINY-2"), tiny_fixed_.energy);
+  EXPECT_DOUBLE_EQ(table.best_energy.at("TINY-2-T"), limited.energy);
+  std::istringstream summary(results_csv(table));
+  ASSERT_TRUE(std::getline(summary, line));
+  EXPECT_EQ(line, std::string(kSummaryCsvOldHeader) + "," + kCsvNewColumns);
+  std::vector<std::vector<std::string>> srows;
+  while (std::getline(summary, line)) srows.push_back(split_csv(line));
+  ASSERT_EQ(srows.size(), 3u);
+  EXPECT_EQ(srows[0][0], "TINY-2");
+  EXPECT_EQ(srows[0][7], "true");
+  EXPECT_EQ(srows[0][8], "1 2");
+  EXPECT_EQ(srows[0][9], tiny_fixed_.file);
+  EXPECT_EQ(srows[0][12], "");
+  EXPECT_NEAR(std::stod(srows[1][12]), share_within, 1e-5);
+  EXPECT_EQ(srows[1][14], "none");
+  EXPECT_EQ(srows[2][14], "torque");
+  EXPECT_NE(results_markdown(table).find("VIOLATED: torque"), std::string::npos);
+}
+
+TEST(ReportRobot, LimitsGravityAndFrictionInOneLine) {
+  const std::string dir = MULTIGOAL_INSTANCES_DIR;
+  EXPECT_EQ(robot_summary(load_instance(dir + "/LIN-12A.json")), "");
+  EXPECT_EQ(robot_summary(load_instance(dir + "/LAT-18-T60.json")), "limits: torque 1.2325/1.5569 N m");
+  EXPECT_EQ(robot_summary(load_instance(dir + "/LIN-12A-VF.json")),
+            "limits: torque 40/20 N m, speed 3/3 rad/s; gravity 9.81 m/s^2; friction viscous 0.1/0.1 N m s/rad, "
+            "Coulomb 0.05/0.05 N m");
+  Instance in = load_instance(dir + "/LIN-12A.json");
+  in.robot.limits.position_lower = {-1.5, -kNoLimit};
+  in.robot.limits.position_upper = {1.5, kNoLimit};
+  EXPECT_EQ(robot_summary(in), "limits: position q1 [-1.5, 1.5] rad");
+}
+
+// The suites of the limit instances load and expand as intended (bench_suite's reader).
+TEST(ReportSuites, LimitsSuiteAndNightlyLimitsGroup) {
+  const std::string dir = MULTIGOAL_INSTANCES_DIR;
+  const BenchSuite limits = load_suite(dir + "/suites/limits.json");
+  EXPECT_EQ(limits.name, "limits");
+  std::set<std::string> names;
+  for (const auto& i : limits.instances) names.insert(i.name);
+  EXPECT_EQ(names, (std::set<std::string>{"LAT-12-T60", "LAT-18-T60", "LIN-18B-T60", "LIN-12A-VF"}));
+  std::map<std::string, std::set<std::string>> runs;  // method -> instances
+  for (const auto& t : limits.tasks) runs[limits.methods[t.method].name].insert(limits.instances[t.instance].name);
+  for (const char* m : {"heuristic-default", "heuristic", "nearest", "shortest-path"}) EXPECT_EQ(runs[m], names) << m;
+  for (const char* m : {"bnb", "bonmin"})
+    EXPECT_EQ(runs[m], (std::set<std::string>{"LAT-12-T60", "LIN-12A-VF"})) << m;
+  for (const auto& m : limits.methods) {
+    if (m.name == "bnb" || m.name == "bonmin") {
+      EXPECT_EQ(m.time_limit_s, 20.0) << m.name;
+    }
+    if (m.name.rfind("heuristic", 0) == 0) {
+      EXPECT_EQ(m.seeds, std::vector<std::uint64_t>{1}) << m.name;
+    }
+  }
+  EXPECT_EQ(limits.tasks.size(), 4u * 4u + 2u * 2u);
+
+  const BenchSuite nightly = load_suite(dir + "/suites/nightly.json");
+  std::map<std::string, std::set<std::string>> nightly_runs;
+  for (const auto& t : nightly.tasks)
+    if (nightly.instances[t.instance].group == "limits")
+      nightly_runs[nightly.methods[t.method].name].insert(nightly.instances[t.instance].name);
+  for (const char* m : {"heuristic", "nearest", "shortest-path"}) EXPECT_EQ(nightly_runs[m], names) << m;
+  for (const char* m : {"bnb", "bonmin", "min-turn", "paper-multistart-order"}) EXPECT_EQ(nightly_runs.count(m), 0u) << m;
 }
 
 TEST_F(Report, HtmlHasOneWorkspaceFigurePerInstance) {
