@@ -173,7 +173,7 @@ double surrogate_curve_energy(const RobotModel& robot, const std::vector<Vec2>& 
       }
       JointPoint y;
       y << q[0], q[1], qd[0], qd[1], qdd[0], qdd[1];
-      const EffortDerivatives phi = torque_effort(robot, y);
+      const EffortDerivatives phi = torque_effort(robot, y, false);
       energy += hp * w * phi.value;
       if (!gradient) continue;
       direct[p] += w * phi.value;

@@ -20,10 +20,12 @@ using JointHessian = Eigen::Matrix<double, 6, 6>;
 struct TorqueDerivatives {
   Vec2 tau;
   std::array<JointGradient, 2> gradient;  // of tau1, tau2
-  std::array<JointHessian, 2> hessian;
+  std::array<JointHessian, 2> hessian;    // left unset when not asked for
 };
 
-TorqueDerivatives joint_torques(const RobotModel& model, const JointPoint& y);
+// The Hessians only when `with_hessian`: gradients alone are most of the calls (the cost's
+// gradient, the surrogate), and the Hessians cost more than the rest.
+TorqueDerivatives joint_torques(const RobotModel& model, const JointPoint& y, bool with_hessian = true);
 
 struct EffortDerivatives {
   double value;
@@ -31,7 +33,7 @@ struct EffortDerivatives {
   JointHessian hessian;
 };
 
-EffortDerivatives torque_effort(const TorqueDerivatives& torques);
-EffortDerivatives torque_effort(const RobotModel& model, const JointPoint& y);
+EffortDerivatives torque_effort(const TorqueDerivatives& torques, bool with_hessian = true);
+EffortDerivatives torque_effort(const RobotModel& model, const JointPoint& y, bool with_hessian = true);
 
 }  // namespace multigoal

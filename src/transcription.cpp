@@ -442,7 +442,7 @@ void FixedOrderTranscription::objective_gradient(const double* x, double* gradie
     const double H = segment_length(x, cp.phase);
     local_values(cp.vars, x, z);
     const Eigen::Matrix<double, 6, Eigen::Dynamic> P = cp.P0 + H * cp.P1;
-    const EffortDerivatives e = torque_effort(robot_, P * z);
+    const EffortDerivatives e = torque_effort(robot_, P * z, false);
     const Eigen::VectorXd gz = cp.weight * H * (P.transpose() * e.gradient);
     for (int i = 0; i < z.size(); ++i) gradient[cp.vars[i]] += gz(i);
     const double dy_dH_dot_grad = e.gradient.dot(cp.P1 * z);
@@ -500,7 +500,7 @@ void FixedOrderTranscription::jacobian_values(const double* x, double* values) c
     const Eigen::Matrix<double, 6, Eigen::Dynamic> P = lp.P0 + H * lp.P1;
     const JointPoint dy_dH = lp.P1 * z;
     const bool torque = lp.rows.front().kind == LimitKind::Torque;
-    const TorqueDerivatives t = torque ? joint_torques(robot_, P * z) : TorqueDerivatives{};
+    const TorqueDerivatives t = torque ? joint_torques(robot_, P * z, false) : TorqueDerivatives{};
     for (const auto& r : lp.rows) {
       if (r.kind == LimitKind::Torque) {
         const JointGradient& gf = t.gradient[r.joint];
