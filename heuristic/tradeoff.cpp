@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "fixed_order_solver.hpp"  // monotonic_seconds, solve_fixed_order
+#include "gnuplot_quote.hpp"
 #include "number_format.hpp"
 
 namespace multigoal {
@@ -500,19 +501,6 @@ std::string tradeoff_table(const TradeoffReport& rep) {
 
 namespace {
 
-// A gnuplot double-quoted string (noenhanced terminal: no other markup).
-std::string gp_quote(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    if (c == '\n') {
-      q += "\\n";
-      continue;
-    }
-    q += c;
-  }
-  return q + "\"";
-}
 
 std::string gp_num(double v) {
   char b[64];
@@ -527,8 +515,8 @@ std::string tradeoff_gnuplot_script(const TradeoffReport& rep, const std::string
   o << "set terminal svg size 800,500 noenhanced font \"sans-serif,12\" background \"#ffffff\"\n"
        "set encoding utf8\n"
        "set output "
-    << gp_quote(svg_file) << "\n";
-  o << "set title " << gp_quote(rep.instance.name + ": energy against cycle time t_final") << "\n";
+    << gnuplot_quote(svg_file) << "\n";
+  o << "set title " << gnuplot_quote(rep.instance.name + ": energy against cycle time t_final") << "\n";
   o << "set xlabel \"t_final [s]\"\nset ylabel \"energy J [N^2 m^2 s]\"\n";
   o << "set grid\nset key top right opaque box\nset logscale y\n";
   std::vector<const TradeoffPoint*> feasible_grid, infeasible_grid, feasible_steps, infeasible_steps;
@@ -583,7 +571,7 @@ std::string tradeoff_gnuplot_script(const TradeoffReport& rep, const std::string
     char label[256];
     std::snprintf(label, sizeof label, "shortest feasible T = %.4g s, bracket [%.4g, %.4g] s%s", sc.t_feasible,
                   sc.t_infeasible, sc.t_feasible, sc.lower_is_floor ? " (lower end: the floor)" : "");
-    plots.push_back("NaN with lines linecolor rgb \"#d62728\" dashtype 2 linewidth 1.5 title " + gp_quote(label));
+    plots.push_back("NaN with lines linecolor rgb \"#d62728\" dashtype 2 linewidth 1.5 title " + gnuplot_quote(label));
   }
   if (plots.empty()) plots.push_back("NaN notitle");
   o << "plot ";

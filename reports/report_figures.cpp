@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "gnuplot_quote.hpp"
 #include "report_common.hpp"
 #include "robot_model.hpp"
 
@@ -29,19 +30,6 @@ std::string read_file_text(const std::string& path) {
   return ss.str();
 }
 
-// A gnuplot double-quoted string (the terminal is noenhanced, so no other markup).
-std::string gp_quote(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    if (c == '\n') {
-      q += "\\n";
-      continue;
-    }
-    q += c;
-  }
-  return q + "\"";
-}
 
 std::string num(double v) { return format_number("%.7g", v); }
 
@@ -54,7 +42,7 @@ std::string terminal(int width, int height, const std::string& svg_file) {
   return "set terminal svg size " + std::to_string(width) + "," + std::to_string(height) +
          " noenhanced font \"sans-serif,12\" background \"#ffffff\"\n"
          "set encoding utf8\n"
-         "set output " + gp_quote(svg_file) + "\n";
+         "set output " + gnuplot_quote(svg_file) + "\n";
 }
 
 std::string entry_caption(const InstanceReport& inst, const ReportEntry& e) {
@@ -284,7 +272,7 @@ std::string workspace_script(const InstanceReport& inst, const ReportEntry& entr
                     wp = "$wp using 1:2 with points pt 7 ps 0.8 lc rgb \"#d62728\"",
                     start = "$ends every ::0::0 using 1:2 with points pt 5 ps 1.3 lc rgb \"#2ca02c\"",
                     goal = "$ends every ::1::1 using 1:2 with points pt 9 ps 1.6 lc rgb \"#9467bd\"";
-  s << "set multiplot layout 1,2 title " << gp_quote(entry_caption(inst, entry)) << "\n"
+  s << "set multiplot layout 1,2 title " << gnuplot_quote(entry_caption(inst, entry)) << "\n"
     << "set size ratio -1\nset xlabel \"x [m]\"\nset ylabel \"y [m]\"\nset grid lc rgb \"#e6e6e6\"\n";
   // left: the whole arm
   s << "set title \"the arm at the passage times\"\nset key below horizontal maxrows 2 samplen 2 height 1\n";
@@ -323,7 +311,7 @@ std::string workspace_script(const InstanceReport& inst, const ReportEntry& entr
         }
       }
       obstacles.push_back(best_at);
-      s << "set label " << gp_quote(std::to_string(w.id)) << " at " << num(best_at[0]) << "," << num(best_at[1])
+      s << "set label " << gnuplot_quote(std::to_string(w.id)) << " at " << num(best_at[0]) << "," << num(best_at[1])
         << " center font \",10\" tc rgb \"#7a1010\" front\n";
     }
   }
@@ -352,10 +340,10 @@ std::string motion_script(const InstanceReport& inst, const ReportEntry& entry, 
   for (std::size_t k = 0; k < visits; ++k)
     s << "set arrow from " << num(entry.result.passage_times[k]) << ", graph 0 to "
       << num(entry.result.passage_times[k]) << ", graph 1 nohead lc rgb \"#b0b0b0\" dt 2 back\n";
-  s << "set multiplot layout 2,1 title " << gp_quote(entry_caption(inst, entry)) << "\n";
+  s << "set multiplot layout 2,1 title " << gnuplot_quote(entry_caption(inst, entry)) << "\n";
   // waypoint ids above the upper panel, alternating in height so that close ones stay legible
   for (std::size_t k = 0; k < visits; ++k)
-    s << "set label " << gp_quote(std::to_string(entry.result.order[k])) << " at first "
+    s << "set label " << gnuplot_quote(std::to_string(entry.result.order[k])) << " at first "
       << num(entry.result.passage_times[k]) << ", graph " << (k % 2 ? "1.09" : "1.03")
       << " center font \",9\" tc rgb \"#555555\"\n";
   s << "set ylabel \"joint velocity [rad/s]\"\nset format x \"\"\nset tmargin 3\nset bmargin 1\n"
@@ -377,8 +365,8 @@ std::string profile_script(const std::vector<ProfileCurve>& curves, const std::s
   const double tau_max = log_tau ? std::max(2.0, largest * 1.5) : std::max(1.05, 1.0 + 1.1 * (largest - 1.0));
   std::ostringstream s;
   s << terminal(720, 440, svg_file);
-  s << "set title " << gp_quote(title) << "\n"
-    << "set xlabel " << gp_quote(xlabel) << "\nset ylabel \"fraction of instances with ratio ≤ τ\"\n"
+  s << "set title " << gnuplot_quote(title) << "\n"
+    << "set xlabel " << gnuplot_quote(xlabel) << "\nset ylabel \"fraction of instances with ratio ≤ τ\"\n"
     << "set grid lc rgb \"#e0e0e0\"\nset key below Left reverse samplen 3 height 1\n"
     << "set xrange [1:" << num(tau_max) << "]\nset yrange [0:1.05]\n"
     << (log_tau ? "set logscale x\n" : "");
@@ -394,7 +382,7 @@ std::string profile_script(const std::vector<ProfileCurve>& curves, const std::s
     s << num(tau_max) << ' ' << num(profile_fraction(c, tau_max)) << "\nEOD\n";
     plot += (k ? ", \\\n     " : "") + std::string("$c") + std::to_string(k) + " using 1:2 with steps lw " +
             (k % 2 ? "2" : "2.5") + " dt " + std::to_string(1 + k % 4) + " lc rgb \"" +
-            kColors[k % (sizeof kColors / sizeof *kColors)] + "\" title " + gp_quote(c.label);
+            kColors[k % (sizeof kColors / sizeof *kColors)] + "\" title " + gnuplot_quote(c.label);
   }
   if (curves.empty()) plot += "NaN notitle";
   s << plot << '\n';

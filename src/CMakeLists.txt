@@ -5,6 +5,7 @@ add_library(multigoal_core
   result.cpp
   file_write.cpp
   number_format.cpp
+  gnuplot_quote.cpp
   option_table.cpp
   search_outcome.cpp
   run_control.cpp
