@@ -115,7 +115,7 @@ Result run_heuristic(const Instance& instance, const HeuristicOptions& options, 
     // Limits only remove motions, so the orders that are good without them are the likely
     // good ones with them; and the NLP of an order without a feasible motion is slow to
     // say so. The search without limits finds the orders; the limited search starts from
-    // them (README, "Limits").
+    // them (docs/limits.md).
     Instance unlimited = instance;
     unlimited.robot.limits = JointLimits{};
     HeuristicOptions first = options;

@@ -35,7 +35,7 @@ struct HeuristicProgress {
 // order of a neighbouring problem) are solved beside the multi-start's candidates, and
 // the local search may start from them.
 // With joint limits and options.improve, the order search runs first without the limits
-// (README, "Limits"): its best orders, solved with the limits, start the local search on
+// (docs/limits.md): its best orders, solved with the limits, start the local search on
 // the limited instance.
 Result run_heuristic(const Instance& instance, const HeuristicOptions& options, const HeuristicProgress& progress = {},
                      const StopToken& stop = StopToken::signals(),

@@ -44,7 +44,7 @@ enum class DurationGuess {
 };
 const char* to_string(DurationGuess guess);
 
-// The elbow branch at each visit of the initial guess (README, "Limits"; docs/limits.md).
+// The elbow branch at each visit of the initial guess (docs/limits.md).
 enum class BranchGuess {
   Instance,  // the instance's elbow branch wherever a configuration within the limits fits
   Nearest,   // at each visit the configuration nearest the previous one, on either branch
