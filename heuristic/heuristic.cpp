@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 #include "fixed_order_solver.hpp"  // monotonic_seconds
 #include "worker_pool.hpp"         // resolve_jobs
@@ -57,13 +58,15 @@ namespace {
 
 // Solves each order on `instance` in this process and adds it to the multi-start result's
 // candidates (rank 0: not from the paper's list), where the local search takes its starts.
-void add_seed_candidates(const Instance& instance, const std::vector<std::vector<int>>& orders,
+// Returns the best of them that has a solution (ranks_before), trajectory included.
+std::optional<Result> add_seed_candidates(const Instance& instance, const std::vector<std::vector<int>>& orders,
                          const FixedOrderOptions& solve, const char* origin, Result& multistart,
                          const ProgressSink& progress, const StopToken& stop) {
   if (!multistart.extra.contains("candidates")) multistart.extra["candidates"] = nlohmann::json::array();
+  std::optional<Result> best;
   for (const auto& order : orders) {
     if (stop.stop_requested()) break;
-    const Result s = solve_fixed_order(instance, order, solve, stop);
+    Result s = solve_fixed_order(instance, order, solve, stop);
     multistart.nlp_solves += s.nlp_solves;
     multistart.extra["candidates"].push_back(
         {{"rank", 0},
@@ -79,7 +82,10 @@ void add_seed_candidates(const Instance& instance, const std::vector<std::vector
                     has_solution(s.status) ? std::to_string(s.energy).c_str() : "", s.wall_time_s);
       progress(line);
     }
+    if (has_solution(s.status) && (!best || ranks_before(s.status, s.energy, best->status, best->energy)))
+      best = std::move(s);
   }
+  return best;
 }
 
 // Distinct orders of a finished search, best first: its result's, then those its local
@@ -135,39 +141,30 @@ Result run_heuristic(const Instance& instance, const HeuristicOptions& options, 
     std::vector<std::vector<int>> tries = seed_orders;
     for (const auto& o : orders_worth_trying(free, options.local_search.starts + kExtraLimitedStarts))
       if (std::find(tries.begin(), tries.end(), o) == tries.end()) tries.push_back(o);
-    add_seed_candidates(instance, tries, options.multistart.solve, "unlimited-search", starts, progress.multistart,
-                        stop);
+    const std::optional<Result> best =
+        add_seed_candidates(instance, tries, options.multistart.solve, "unlimited-search", starts, progress.multistart,
+                            stop);
     int feasible = 0, infeasible = 0;
     for (const auto& c : starts.extra["candidates"]) {
       const Status st = status_from_string(c.value("status", "not_run"));
       if (has_solution(st)) ++feasible;
       if (st == Status::Infeasible) ++infeasible;
-      if (has_solution(st) && (!has_solution(starts.status) || ranks_before(st, c["energy"].get<double>(), starts.status, starts.energy))) {
-        starts.status = st;
-        starts.energy = c["energy"].get<double>();
-        starts.order = c["order"].get<std::vector<int>>();
-      }
     }
-    if (!has_solution(starts.status) && !starts.extra["candidates"].empty())
+    if (best) {
+      // improve_multistart keeps this result when it finds nothing better: the best
+      // order's own solve, trajectory included.
+      const nlohmann::json extra = starts.extra;
+      const int solves = starts.nlp_solves;
+      starts = *best;
+      starts.method = "multistart";
+      starts.search = SearchOutcome::Complete;
+      starts.extra = extra;
+      starts.nlp_solves = solves;
+    } else if (!starts.extra["candidates"].empty()) {
       starts.status = status_from_string(starts.extra["candidates"][0].value("status", "not_run"));
+    }
     starts.nlp_solves += free.nlp_solves;
     starts.wall_time_s = monotonic_seconds() - began;
-    // improve_multistart keeps this result when it finds nothing better: give it the
-    // trajectory of its best order.
-    if (has_solution(starts.status)) {
-      const Result best = solve_fixed_order(instance, starts.order, options.multistart.solve, stop);
-      if (has_solution(best.status)) {
-        const nlohmann::json extra = starts.extra;
-        const int solves = starts.nlp_solves + best.nlp_solves;
-        const double wall = starts.wall_time_s;
-        starts = best;
-        starts.method = "multistart";
-        starts.search = SearchOutcome::Complete;
-        starts.extra = extra;
-        starts.nlp_solves = solves;
-        starts.wall_time_s = wall;
-      }
-    }
     Result r = improve_multistart(instance, starts, composed_local_search(options), progress.improve,
                                   whole_limit > 0 ? began + whole_limit : 0.0, stop);
     r.extra["limits"] = {{"unlimited_search",

@@ -435,7 +435,8 @@ std::string md_figure(const Figure& f, const std::string& caption) {
 
 std::string definitions(const ReportOptions& o) {
   const VerifyOptions& v = o.verify;
-  return "Every result is replayed by verify (RK4 from the start at rest, tolerances: waypoint " +
+  return "Every result is replayed by verify (RK4 phase by phase, each from the result's own state at its "
+         "start, under gravity restarted every 0.25 s; tolerances: waypoint " +
          format_number("%g", v.waypoint_tolerance) + " m, goal " + format_number("%g", v.goal_tolerance) +
          " m, final speed " + format_number("%g", v.final_speed_tolerance) + " rad/s, energy " +
          format_number("%g", v.energy_relative_tolerance) + " relative, joint limits " +

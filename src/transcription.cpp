@@ -107,53 +107,36 @@ FixedOrderTranscription::PointMap FixedOrderTranscription::map_point(int p, int 
   const int n0 = first_node(p) + 2 * s;
   const int node[3] = {n0, n0 + 1, n0 + 2};
   const int point[3] = {4 * s, 4 * s + 2, 4 * s + 4};
-  // Each y component is a list of (var, c0, c1): y = sum (c0 + c1 H) z_var.
-  struct Term {
-    int var;
-    double c0, c1;
-  };
-  std::vector<Term> y[6];
+  // Each y component is a list of terms (component, var, c0, c1): y = sum (c0 + c1 H) z_var.
+  std::vector<PointTerm> y[6];
   if (m % 2 == 0) {
     const int n = node[m / 2];
-    if (with_q1) y[0] = {{state_index(n, 0), 1.0, 0.0}};
-    y[1] = {{state_index(n, 1), 1.0, 0.0}};
-    y[2] = {{state_index(n, 2), 1.0, 0.0}};
-    y[3] = {{state_index(n, 3), 1.0, 0.0}};
+    if (with_q1) y[0] = {{0, state_index(n, 0), 1.0, 0.0}};
+    y[1] = {{1, state_index(n, 1), 1.0, 0.0}};
+    y[2] = {{2, state_index(n, 2), 1.0, 0.0}};
+    y[3] = {{3, state_index(n, 3), 1.0, 0.0}};
   } else {
     const auto& A = gl5::kInterpolation[m / 2].A;
     const auto& B = gl5::kInterpolation[m / 2].B;
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 2; ++j) {
         if (j == 0 && !with_q1) continue;
-        y[j].push_back({state_index(node[i], j), A[i], 0.0});
-        y[j].push_back({state_index(node[i], 2 + j), 0.0, B[i]});
+        y[j].push_back({j, state_index(node[i], j), A[i], 0.0});
+        y[j].push_back({j, state_index(node[i], 2 + j), 0.0, B[i]});
       }
       for (int j = 0; j < 2; ++j) {
-        y[2 + j].push_back({state_index(node[i], 2 + j), A[i], 0.0});
-        y[2 + j].push_back({control_index(p, point[i], j), 0.0, B[i]});
+        y[2 + j].push_back({2 + j, state_index(node[i], 2 + j), A[i], 0.0});
+        y[2 + j].push_back({2 + j, control_index(p, point[i], j), 0.0, B[i]});
       }
     }
   }
   const int pt = 4 * s + m;
-  y[4] = {{control_index(p, pt, 0), 1.0, 0.0}};
-  y[5] = {{control_index(p, pt, 1), 1.0, 0.0}};
+  y[4] = {{4, control_index(p, pt, 0), 1.0, 0.0}};
+  y[5] = {{5, control_index(p, pt, 1), 1.0, 0.0}};
 
-  PointMap map;
-  map.phase = p;
-  for (const auto& comp : y)
-    for (const auto& t : comp)
-      if (std::find(map.vars.begin(), map.vars.end(), t.var) == map.vars.end()) map.vars.push_back(t.var);
-  const int n = static_cast<int>(map.vars.size());
-  map.P0 = Eigen::MatrixXd::Zero(6, n);
-  map.P1 = Eigen::MatrixXd::Zero(6, n);
-  for (int r = 0; r < 6; ++r) {
-    for (const auto& t : y[r]) {
-      const int local = static_cast<int>(std::find(map.vars.begin(), map.vars.end(), t.var) - map.vars.begin());
-      map.P0(r, local) += t.c0;
-      map.P1(r, local) += t.c1;
-    }
-  }
-  return map;
+  std::vector<PointTerm> terms;  // component by component: the variables' order as before
+  for (const auto& component : y) terms.insert(terms.end(), component.begin(), component.end());
+  return assemble_point(p, terms);
 }
 
 FixedOrderTranscription::PointMap FixedOrderTranscription::map_point_at(int p, int s, double tau, bool with_q1) const {
@@ -175,10 +158,8 @@ FixedOrderTranscription::PointMap FixedOrderTranscription::map_point_at(int p, i
       if (k != m) l *= (tau - gl5::kPointTau[k]) / (gl5::kPointTau[m] - gl5::kPointTau[k]);
     lagrange[m] = l;
   }
-  PointMap map;
-  map.phase = p;
-  std::vector<std::pair<int, std::array<double, 3>>> terms;
-  auto add = [&](int component, int var, double c0, double c1) { terms.push_back({var, {double(component), c0, c1}}); };
+  std::vector<PointTerm> terms;
+  auto add = [&](int component, int var, double c0, double c1) { terms.push_back({component, var, c0, c1}); };
   for (int i = 0; i < 3; ++i) {
     const int node = n0 + i;
     for (int j = 0; j < 2; ++j) {
@@ -193,15 +174,21 @@ FixedOrderTranscription::PointMap FixedOrderTranscription::map_point_at(int p, i
   }
   for (int m = 0; m < 5; ++m)
     for (int j = 0; j < 2; ++j) add(4 + j, control_index(p, 4 * s + m, j), lagrange[m], 0.0);
+  return assemble_point(p, terms);
+}
+
+FixedOrderTranscription::PointMap FixedOrderTranscription::assemble_point(int phase, const std::vector<PointTerm>& terms) {
+  PointMap map;
+  map.phase = phase;
   for (const auto& t : terms)
-    if (std::find(map.vars.begin(), map.vars.end(), t.first) == map.vars.end()) map.vars.push_back(t.first);
+    if (std::find(map.vars.begin(), map.vars.end(), t.var) == map.vars.end()) map.vars.push_back(t.var);
   const int n = static_cast<int>(map.vars.size());
   map.P0 = Eigen::MatrixXd::Zero(6, n);
   map.P1 = Eigen::MatrixXd::Zero(6, n);
   for (const auto& t : terms) {
-    const int local = static_cast<int>(std::find(map.vars.begin(), map.vars.end(), t.first) - map.vars.begin());
-    map.P0(static_cast<int>(t.second[0]), local) += t.second[1];
-    map.P1(static_cast<int>(t.second[0]), local) += t.second[2];
+    const int local = static_cast<int>(std::find(map.vars.begin(), map.vars.end(), t.var) - map.vars.begin());
+    map.P0(t.component, local) += t.c0;
+    map.P1(t.component, local) += t.c1;
   }
   return map;
 }
@@ -322,18 +309,19 @@ void FixedOrderTranscription::build_patterns() {
       if (t.c2 != 0.0) pairs.push_back({h, h});
     }
   }
-  for (const auto& cp : cost_points_) {
-    std::vector<int> g = {duration_index(cp.phase)};
-    g.insert(g.end(), cp.vars.begin(), cp.vars.end());
+  // A point's h and local variables, every pair among them.
+  auto point_globals = [this](const PointMap& m) {
+    std::vector<int> g = {duration_index(m.phase)};
+    g.insert(g.end(), m.vars.begin(), m.vars.end());
+    return g;
+  };
+  auto add_point_pairs = [&](const PointMap& m) {
+    const std::vector<int> g = point_globals(m);
     for (std::size_t a = 0; a < g.size(); ++a)
       for (std::size_t b = 0; b <= a; ++b) pairs.push_back(lower(g[a], g[b]));
-  }
-  for (const auto& lp : limit_points_) {
-    std::vector<int> g = {duration_index(lp.phase)};
-    g.insert(g.end(), lp.vars.begin(), lp.vars.end());
-    for (std::size_t a = 0; a < g.size(); ++a)
-      for (std::size_t b = 0; b <= a; ++b) pairs.push_back(lower(g[a], g[b]));
-  }
+  };
+  for (const auto& cp : cost_points_) add_point_pairs(cp);
+  for (const auto& lp : limit_points_) add_point_pairs(lp);
   for (const auto& pc : point_constraints_) {
     const int i1 = state_index(pc.node, 0), i2 = state_index(pc.node, 1);
     pairs.push_back({i1, i1});
@@ -356,22 +344,15 @@ void FixedOrderTranscription::build_patterns() {
     for (const auto& t : d.terms)
       if (t.c2 != 0.0) d.hessian_hh = index(h, h);
   }
-  for (auto& cp : cost_points_) {
-    std::vector<int> g = {duration_index(cp.phase)};
-    g.insert(g.end(), cp.vars.begin(), cp.vars.end());
+  auto index_point = [&](PointMap& m) {
+    const std::vector<int> g = point_globals(m);
     const int n = static_cast<int>(g.size());
-    cp.hessian_index.resize(n, n);
+    m.hessian_index.resize(n, n);
     for (int a = 0; a < n; ++a)
-      for (int b = 0; b <= a; ++b) cp.hessian_index(a, b) = cp.hessian_index(b, a) = index(g[a], g[b]);
-  }
-  for (auto& lp : limit_points_) {
-    std::vector<int> g = {duration_index(lp.phase)};
-    g.insert(g.end(), lp.vars.begin(), lp.vars.end());
-    const int n = static_cast<int>(g.size());
-    lp.hessian_index.resize(n, n);
-    for (int a = 0; a < n; ++a)
-      for (int b = 0; b <= a; ++b) lp.hessian_index(a, b) = lp.hessian_index(b, a) = index(g[a], g[b]);
-  }
+      for (int b = 0; b <= a; ++b) m.hessian_index(a, b) = m.hessian_index(b, a) = index(g[a], g[b]);
+  };
+  for (auto& cp : cost_points_) index_point(cp);
+  for (auto& lp : limit_points_) index_point(lp);
   for (auto& pc : point_constraints_) {
     const int i1 = state_index(pc.node, 0), i2 = state_index(pc.node, 1);
     pc.hessian[0] = index(i1, i1);

@@ -166,6 +166,13 @@ class FixedOrderTranscription : public NlpProblem {
     int hessian[3];  // (q1,q1), (q2,q1), (q2,q2)
   };
 
+  // y_component += (c0 + c1 H) x_var
+  struct PointTerm {
+    int component, var;
+    double c0, c1;
+  };
+  // The map of the terms: variables in order of first appearance.
+  static PointMap assemble_point(int phase, const std::vector<PointTerm>& terms);
   PointMap map_point(int phase, int segment, int point, bool with_q1) const;
   // The same at any local time tau of the segment: q and qd from the quintic Hermite
   // interpolants, qdd from the quartic through the segment's five controls.
