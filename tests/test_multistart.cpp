@@ -392,14 +392,19 @@ TEST(Multistart, TinyTimeLimitEndsTheRunHonestly) {
 
   const json& cands = r.extra["candidates"];
   ASSERT_EQ(cands.size(), static_cast<std::size_t>(options.nlp_top));
-  int solved = 0, ran = 0, stopped = 0;
+  int solved = 0, ran = 0, stopped = 0, passes = 0;
   double lowest = std::numeric_limits<double>::infinity();
   std::map<std::string, int> statuses;
   for (const auto& c : cands) {
     ASSERT_TRUE(c.contains("rank") && c.contains("order") && c.contains("status")) << c.dump();
     const Status st = status_from_string(c["status"].get<std::string>());
     ++statuses[c["status"].get<std::string>()];
-    if (c["solve_time_s"].is_number()) ++ran;
+    if (c["solve_time_s"].is_number()) {
+      ++ran;
+      // A solve that ran may have refined its mesh: one NLP solve per pass.
+      passes += c["nlp_solves"].get<int>();
+      EXPECT_GE(c["nlp_solves"].get<int>(), 1) << c.dump();
+    }
     if (has_solution(st)) {
       ++solved;
       lowest = std::min(lowest, c["energy"].get<double>());
@@ -416,7 +421,7 @@ TEST(Multistart, TinyTimeLimitEndsTheRunHonestly) {
     }
   }
   EXPECT_GT(stopped, 0) << "30 LAT-18 solves cannot fit in 0.05 s";
-  EXPECT_EQ(r.nlp_solves, ran);
+  EXPECT_EQ(r.nlp_solves, passes);
   if (solved == 0) {
     EXPECT_EQ(r.status, Status::TimeLimit) << to_string(r.status);
     EXPECT_TRUE(std::isnan(r.energy));
