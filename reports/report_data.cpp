@@ -10,6 +10,7 @@
 #include <set>
 #include <system_error>
 
+#include "file_write.hpp"
 #include "report.hpp"
 #include "report_common.hpp"
 
@@ -114,6 +115,9 @@ std::vector<std::string> expand_report_inputs(const std::vector<std::string>& in
   for (const auto& input : inputs) {
     std::error_code ec;
     if (!fs::is_directory(input, ec)) {
+      // A typo in a path is an error, not an empty report; a file that is there but is
+      // not a result is skipped and listed, as in a folder.
+      check_input_file(input, "result file");
       files.push_back(input);
       continue;
     }

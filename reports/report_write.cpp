@@ -544,7 +544,7 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
     fs::create_directories(out_dir, ec);
     if (ec || !fs::is_directory(out_dir))
       throw InputError("report: --out: cannot create folder '" + out_dir + "'" + (ec ? ": " + ec.message() : ""));
-    check_writable(out_dir + "/index.html");
+    for (const char* name : {"index.html", "index.md", "results.csv"}) check_output_file(out_dir + "/" + name);
   }
   const ReportData d = build_report_data(files, options.verify);
   const AllFigures figs = draw_figures(d, out_dir, options);
@@ -658,7 +658,7 @@ ReportSummary write_sections_report(const std::string& out_dir, const ReportOpti
   fs::create_directories(out_dir, ec);
   if (ec || !fs::is_directory(out_dir))
     throw InputError("report: --out: cannot create folder '" + out_dir + "'" + (ec ? ": " + ec.message() : ""));
-  check_writable(out_dir + "/index.html");
+  for (const char* name : {"index.html", "index.md"}) check_output_file(out_dir + "/" + name);
   std::ostringstream h, m;
   h << html_head(options.title);
   m << "# " << options.title << "\n\n";

@@ -1,13 +1,20 @@
 #include "result.hpp"
 
-#include "file_write.hpp"
+#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 
-#include <unistd.h>
+#include "build_info.hpp"
+#include "file_write.hpp"
+#include "known_keys.hpp"
 
 namespace multigoal {
 
@@ -22,6 +29,8 @@ std::string status_label(const Result& r) {
 json result_to_json(const Result& r) {
   json j;
   j["instance"] = instance_to_json(r.instance);
+  j["instance_fingerprint"] = instance_fingerprint(r.instance);
+  j["provenance"] = {{"program", "multigoal"}, {"version", build_version()}, {"commit", build_commit()}};
   j["method"] = r.method;
   j["status"] = to_string(r.status);
   if (r.search) j["search_outcome"] = to_string(*r.search);
@@ -66,6 +75,15 @@ Result result_from_json(const json& j) {
   if (!j.is_object()) throw InputError("result: expected a JSON object");
   Result r;
   r.instance = instance_from_json(field(j, "instance"));
+  // Older results have no fingerprint; one that is there must be the instance's own, or
+  // the instance was edited after the run and the numbers belong to another problem.
+  if (j.contains("instance_fingerprint")) {
+    const std::string written = get_as<std::string>(j, "instance_fingerprint");
+    const std::string actual = instance_fingerprint(r.instance);
+    if (written != actual)
+      throw InputError("result: instance_fingerprint " + written + " is not that of its instance (" + actual +
+                       "): the instance was changed after the run");
+  }
   r.method = get_as<std::string>(j, "method");
   try {
     r.status = status_from_string(get_as<std::string>(j, "status"));
@@ -95,6 +113,7 @@ Result result_from_json(const json& j) {
   if (j.contains("solver")) r.solver = j["solver"];
   const json& tj = field(j, "trajectory");
   if (!tj.is_object()) throw InputError("result: trajectory must be an object");
+  reject_unknown_keys(tj, {"t", "q1", "q2", "dq1", "dq2", "tau1", "tau2"}, "result: trajectory.");
   auto& tr = r.trajectory;
   tr.t = get_as<std::vector<double>>(tj, "t");
   tr.q1 = get_as<std::vector<double>>(tj, "q1");
@@ -103,19 +122,27 @@ Result result_from_json(const json& j) {
   tr.dq2 = get_as<std::vector<double>>(tj, "dq2");
   tr.tau1 = get_as<std::vector<double>>(tj, "tau1");
   tr.tau2 = get_as<std::vector<double>>(tj, "tau2");
-  static const char* kKnown[] = {"instance",    "method",     "status", "search_outcome", "order",     "energy",
-                                 "passage_times", "visit_elbows", "wall_time_s", "nlp_solves", "solver",   "trajectory"};
+  // Methods add their own top-level keys (README, "Result format"), so an unknown key is
+  // kept; one a letter or two away from a contract key is a typo of it and refused.
+  static const std::initializer_list<const char*> kKnown = {
+      "instance", "instance_fingerprint", "provenance", "method",       "status",      "search_outcome", "order",
+      "energy",   "passage_times",        "visit_elbows", "wall_time_s", "nlp_solves", "solver",         "trajectory"};
   for (const auto& [key, value] : j.items()) {
-    bool known = false;
-    for (const char* k : kKnown) known = known || key == k;
-    if (!known) r.extra[key] = value;
+    if (std::any_of(kKnown.begin(), kKnown.end(), [&key = key](const char* k) { return key == k; })) continue;
+    // The one method key near a contract key: the baseline's count of orders solved.
+    const char* typo_of = key == "solved" ? nullptr : nearest_key(key, kKnown);
+    if (typo_of)
+      throw InputError("result: " + key + ": unknown key (did you mean \"" + typo_of + "\"?)");
+    r.extra[key] = value;
   }
   return r;
 }
 
 Result load_result(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError("result file '" + path + "' is a folder");
   std::ifstream in(path);
-  if (!in) throw InputError("cannot read result file '" + path + "'");
+  if (!in) throw InputError("cannot read result file '" + path + "': " + std::strerror(errno));
   json j;
   try {
     in >> j;
@@ -129,16 +156,8 @@ Result load_result(const std::string& path) {
   }
 }
 
-void check_writable(const std::string& path) {
-  // Probe with the same temporary name write_json_file uses, so the probe tests the
-  // directory as well as the target, and leaves an existing file untouched.
-  const std::string probe = path + ".tmp" + std::to_string(::getpid());
-  std::ofstream out(probe);
-  if (!out) throw InputError("cannot write to '" + path + "'");
-  out.close();
-  std::remove(probe.c_str());
-}
-
 void write_json_file(const std::string& path, const json& j) { write_file_atomically(path, j.dump(1) + "\n"); }
+
+void write_json_file_or_rescue(const std::string& path, const json& j) { write_file_or_rescue(path, j.dump(1) + "\n"); }
 
 }  // namespace multigoal

@@ -52,7 +52,8 @@ Result load_result(const std::string& path);
 // Writes atomically (temporary file, then rename) so that an interrupted write never
 // leaves a truncated result. Throws InputError when the path cannot be written.
 void write_json_file(const std::string& path, const nlohmann::json& j);
-// Throws InputError when `path` cannot be created or written, before any long work.
-void check_writable(const std::string& path);
+// As write_json_file, but a failed write keeps the text in a rescue file that the
+// InputError's message names (file_write.hpp).
+void write_json_file_or_rescue(const std::string& path, const nlohmann::json& j);
 
 }  // namespace multigoal

@@ -795,8 +795,10 @@ TEST_F(Report, CommandLine) {
   EXPECT_EQ(run((dir_ / "results").string() + " --out " + lin_ms_.file + "/x --no-plots"), 2);
   fs::create_directories(dir_ / "empty-cli");
   EXPECT_EQ(run((dir_ / "empty-cli").string() + " --out " + (dir_ / "cli2").string()), 2);
-  // a path that is not there is skipped with a note, like any file that is not a result
-  EXPECT_EQ(run((dir_ / "no-such.json").string() + " --out " + (dir_ / "cli4").string() + " --no-plots"), 0);
+  // a path that is not there is an error (a typo must not pass as a run); a file that is
+  // there but is not a result is skipped with a note (above, broken.json)
+  EXPECT_EQ(run((dir_ / "no-such.json").string() + " --out " + (dir_ / "cli4").string() + " --no-plots"), 2);
+  EXPECT_FALSE(fs::exists(dir_ / "cli4" / "index.html"));
   EXPECT_EQ(run("--out " + (dir_ / "cli3").string()), 2);
 }
 

@@ -1,5 +1,7 @@
 #include "bench_history.hpp"
 
+#include <sys/stat.h>
+
 #include <ctime>
 #include <sstream>
 #include <stdexcept>
@@ -7,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sqlite3.h>
 
+#include "file_write.hpp"
 #include "instance.hpp"
 
 namespace multigoal {
@@ -175,6 +178,18 @@ std::string utc_now() {
 }
 
 BenchHistory::BenchHistory(const std::string& path, bool create) : path_(path) {
+  // SQLite would open a device or a folder's name; only a regular file is a history.
+  if (create) {
+    try {
+      check_output_file(path);
+    } catch (const InputError& e) {
+      throw InputError(std::string("--db: ") + e.what());
+    }
+  } else {
+    struct stat st{};
+    if (::stat(path.c_str(), &st) != 0) throw InputError("--db: history '" + path + "' does not exist");
+    if (!S_ISREG(st.st_mode)) throw InputError("--db: '" + path + "' is not a file");
+  }
   const int flags = SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0);
   const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
   auto refuse = [this, &path](const std::string& why) {

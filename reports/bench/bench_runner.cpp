@@ -21,6 +21,8 @@
 #include <sstream>
 #include <thread>
 
+#include "build_info.hpp"
+#include "file_write.hpp"
 #include "nlp_solve.hpp"
 #include "result.hpp"
 
@@ -192,7 +194,7 @@ std::string duration_text(double s) {
 RunRecord find_or_begin_run(BenchHistory& history, const BenchSuite& suite, const BenchOptions& options,
                             const std::function<void(const std::string&)>& say) {
   const ShardSpec& shard = options.shard;
-  const std::string commit = describe_commit(suite.file.empty() ? "." : fs::path(suite.file).parent_path().string());
+  const std::string commit = describe_commit();
   const std::string which = "suite '" + suite.name + "'" + (shard.whole() ? "" : " shard " + shard.text()) +
                             (options.batch.empty() ? "" : " batch '" + options.batch + "'");
   if (options.resume) {
@@ -401,19 +403,7 @@ void BenchOptions::validate() const {
     throw InputError("batch (--batch): '" + batch + "' is not a name of at most 100 letters, digits, '.', '_' or '-'");
 }
 
-std::string describe_commit(const std::string& dir) {
-  const std::string at = "git -C " + shell_quote(dir.empty() ? "." : dir);
-  std::string commit = command_output(at + " rev-parse HEAD 2>/dev/null");
-  if (!commit.empty()) {
-    if (!command_output(at + " status --porcelain --untracked-files=no 2>/dev/null").empty()) commit += "-dirty";
-    return commit;
-  }
-#ifdef MULTIGOAL_COMMIT
-  return MULTIGOAL_COMMIT;
-#else
-  return "unknown";
-#endif
-}
+std::string describe_commit() { return build_commit(); }
 
 
 BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, const BenchProgress& progress) {
@@ -426,7 +416,7 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
     std::error_code ec;
     fs::create_directories(options.results_dir, ec);
     if (ec) throw InputError("--results-dir: cannot create '" + options.results_dir + "': " + ec.message());
-    check_writable((fs::path(options.results_dir) / "probe.json").string());
+    check_output_file((fs::path(options.results_dir) / "probe.json").string());
   }
   const RunRecord run = find_or_begin_run(history, suite, options, say);
 

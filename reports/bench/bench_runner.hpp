@@ -72,9 +72,8 @@ using BenchProgress = std::function<void(const std::string& line)>;
 // task. Throws InputError on bad options.
 BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, const BenchProgress& progress = {});
 
-// The commit being measured: `git rev-parse HEAD` run in `dir` at run time, with
-// "-dirty" when tracked files differ from it; MULTIGOAL_COMMIT (a compile-time
-// definition, when the build gives one) when git cannot say; else "unknown".
-std::string describe_commit(const std::string& dir);
+// The commit being measured: the one this binary was built from (build_info.hpp), so
+// that it is known wherever the binary runs, not only inside the checkout.
+std::string describe_commit();
 
 }  // namespace multigoal

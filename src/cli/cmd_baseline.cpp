@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "file_write.hpp"
 #include "option_flags.hpp"
 #include "order_baselines.hpp"
 
@@ -55,11 +56,11 @@ Action register_baseline(CLI::App& root) {
   return [args]() {
     const Instance instance = load_instance(args->instance_path);
     args->options.validate(instance);
-    if (!args->out.empty()) check_writable(args->out);
+    if (!args->out.empty()) check_output_file(args->out);
     BaselineProgress progress;
     if (!args->quiet) progress = [](const std::string& line) { std::cerr << "[baseline] " << line << std::endl; };
     const Result r = run_baseline(instance, args->options, progress);
-    if (!args->out.empty()) write_json_file(args->out, result_to_json(r));
+    if (!args->out.empty()) write_json_file_or_rescue(args->out, result_to_json(r));
     if (!args->quiet) print_summary(r);
     if (!has_solution(r.status))
       std::cerr << "multigoal baseline: no solution: " << to_string(r.status) << '\n';

@@ -4,6 +4,7 @@
 
 #include "branch_and_bound.hpp"
 #include "commands.hpp"
+#include "file_write.hpp"
 #include "option_flags.hpp"
 
 namespace multigoal::cli {
@@ -58,11 +59,11 @@ Action register_bnb(CLI::App& root) {
     const Instance instance = load_instance(args->instance_path);
     const BranchAndBoundOptions& o = args->options;
     o.validate(instance);
-    if (!args->out.empty()) check_writable(args->out);
+    if (!args->out.empty()) check_output_file(args->out);
     std::function<void(const std::string&)> log;
     if (!args->quiet) log = [](const std::string& line) { std::cerr << "[bnb] " << line << std::endl; };
     const Result r = run_branch_and_bound(instance, o, log);
-    if (!args->out.empty()) write_json_file(args->out, result_to_json(r));
+    if (!args->out.empty()) write_json_file_or_rescue(args->out, result_to_json(r));
     if (!args->quiet) print_summary(r);
     return exit_code(r.status);
   };

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "file_write.hpp"
 #include "option_flags.hpp"
 #include "run_bonmin.hpp"
 
@@ -68,11 +69,11 @@ Action register_bonmin(CLI::App& root) {
     }
     o.bonmin_log = !args->quiet;
     o.validate(instance);
-    if (!args->out.empty()) check_writable(args->out);
+    if (!args->out.empty()) check_output_file(args->out);
     std::function<void(const std::string&)> log;
     if (!args->quiet) log = [](const std::string& line) { std::cerr << "[bonmin] " << line << std::endl; };
     const Result r = run_bonmin(instance, o, log);
-    if (!args->out.empty()) write_json_file(args->out, result_to_json(r));
+    if (!args->out.empty()) write_json_file_or_rescue(args->out, result_to_json(r));
     if (!args->quiet) print_summary(r);
     if (!has_solution(r.status)) std::cerr << "multigoal bonmin: no solution: " << to_string(r.status) << '\n';
     return exit_code(r.status);

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "file_write.hpp"
 #include "instance_families.hpp"
 #include "option_flags.hpp"
 #include "result.hpp"
@@ -54,13 +55,13 @@ Action register_generate(CLI::App& root) {
                   : lines->parsed() ? Family::Lines
                   : random->parsed() ? Family::Random
                   : Family::Ring;
-    if (!args->out.empty()) check_writable(args->out);
+    if (!args->out.empty()) check_output_file(args->out);
     const Instance instance = generate_instance(spec);
     const nlohmann::json j = generated_instance_json(instance, spec);
     if (args->out.empty()) {
       std::cout << j.dump(1) << '\n';
     } else {
-      write_json_file(args->out, j);
+      write_json_file_or_rescue(args->out, j);
       std::printf("%s: %zu waypoints, t_final %g s -> %s\n", instance.name.c_str(), instance.waypoints.size(),
                   instance.t_final, args->out.c_str());
     }

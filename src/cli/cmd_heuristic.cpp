@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "file_write.hpp"
 #include "heuristic.hpp"
 #include "option_flags.hpp"
 
@@ -28,14 +29,14 @@ Action register_heuristic(CLI::App& root) {
   return [args]() {
     const Instance instance = load_instance(args->instance_path);
     args->options.validate(instance);
-    if (!args->out.empty()) check_writable(args->out);
+    if (!args->out.empty()) check_output_file(args->out);
     HeuristicProgress progress;
     if (!args->quiet) {
       progress.multistart = [](const std::string& line) { std::cerr << "[multistart] " << line << std::endl; };
       progress.improve = [](const std::string& line) { std::cerr << "[improve] " << line << std::endl; };
     }
     const Result r = run_heuristic(instance, args->options, progress);
-    if (!args->out.empty()) write_json_file(args->out, result_to_json(r));
+    if (!args->out.empty()) write_json_file_or_rescue(args->out, result_to_json(r));
     if (!args->quiet) {
       std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
       std::printf("method:        %s\n", r.method.c_str());

@@ -131,7 +131,7 @@ Action register_paper(CLI::App& root) {
     const BenchOutcome run = run_bench(suite, bo, say);
     std::fprintf(stderr, "[paper] run %lld of suite '%s' (hash %s, commit %s) in %s: %d of %d tasks, %d failed\n",
                  static_cast<long long>(run.run_id), suite.name.c_str(), suite.hash.c_str(),
-                 describe_commit(fs::path(suite_path).parent_path().string()).c_str(), bo.db_path.c_str(),
+                 describe_commit().c_str(), bo.db_path.c_str(),
                  run.recorded, run.total, run.failed);
     if (run.failed > 0)
       std::fprintf(stderr, "[paper] the failed tasks left no result (their errors are in the lines above and in the "

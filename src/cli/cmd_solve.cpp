@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "file_write.hpp"
 #include "fixed_order_solver.hpp"
 #include "option_flags.hpp"
 
@@ -46,10 +47,10 @@ Action register_solve(CLI::App& root) {
     const Instance instance = load_instance(args->instance_path);
     const std::vector<int> order = parse_order(instance, args->order);
     args->options.validate(instance);
-    if (!args->out.empty()) check_writable(args->out);
+    if (!args->out.empty()) check_output_file(args->out);
     Result r = solve_fixed_order(instance, order, args->options);
     if (args->order.rfind("reference:", 0) == 0) r.extra["order_source"] = args->order;
-    if (!args->out.empty()) write_json_file(args->out, result_to_json(r));
+    if (!args->out.empty()) write_json_file_or_rescue(args->out, result_to_json(r));
     if (!args->quiet) print_summary(r);
     if (!has_solution(r.status))
       std::cerr << "multigoal solve: no solution: " << to_string(r.status) << '\n';

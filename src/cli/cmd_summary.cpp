@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "file_write.hpp"
 #include "results_table.hpp"
 
 namespace multigoal::cli {
@@ -24,14 +25,13 @@ Action register_summary(CLI::App& root) {
   cmd->add_option("--csv", args->csv, "Also write the table as CSV here");
 
   return [args]() {
-    if (!args->csv.empty()) check_writable(args->csv);
+    if (!args->csv.empty()) check_output_file(args->csv);
+    // A typo in a path is an error, not a table that looks complete without it; a file
+    // that is there but is not a result is skipped and listed.
+    for (const auto& file : args->files) check_input_file(file, "result file");
     const ResultsTable table = load_results_table(args->files, VerifyOptions{});
     std::cout << results_markdown(table);
-    if (!args->csv.empty()) {
-      std::ofstream out(args->csv);
-      out << results_csv(table);
-      if (!out) throw InputError("cannot write '" + args->csv + "'");
-    }
+    if (!args->csv.empty()) write_file_or_rescue(args->csv, results_csv(table));
     for (const auto& s : table.skipped) std::cerr << "multigoal summary: skipped: " << s << '\n';
     for (const auto& row : table.rows)
       if (!row.verified) std::cerr << "multigoal summary: " << row.file << ": " << row.verify_note << '\n';

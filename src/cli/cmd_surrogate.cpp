@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "energy_surrogate.hpp"
+#include "file_write.hpp"
 #include "fixed_order_solver.hpp"
 #include "option_flags.hpp"
 #include "result.hpp"
@@ -31,7 +32,7 @@ int run_one(const SurrogateArgs& args, const Instance& instance) {
     j["method"] = "surrogate";
     j["order"] = order;
     j["options"] = args.study.surrogate.to_json();
-    write_json_file(args.out, j);
+    write_json_file_or_rescue(args.out, j);
   }
   if (!args.quiet) {
     std::printf("instance:      %s (%zu waypoints, t_final %.3g s)\n", instance.name.c_str(),
@@ -61,7 +62,7 @@ int run_study(const SurrogateArgs& args, const Instance& instance) {
   if (!args.quiet) progress = [](const std::string& line) { std::cerr << "[surrogate] " << line << std::endl; };
   const SurrogateStudyResult r = run_surrogate_study(instance, args.study, progress);
 
-  if (!args.out.empty()) write_json_file(args.out, surrogate_study_to_json(r));
+  if (!args.out.empty()) write_json_file_or_rescue(args.out, surrogate_study_to_json(r));
   if (!args.quiet) {
     const int n = static_cast<int>(r.rows.size()), candidates = r.candidate_orders();
     std::printf("instance:    %s (%zu waypoints), %d orders (%d multi-start candidates, %d random), seed %llu\n",
@@ -109,7 +110,7 @@ Action register_surrogate(CLI::App& root) {
       surrogate_study_option_table().validate(study);  // the study's flags, when given anyway
       study.surrogate.validate(instance);
     }
-    if (!args->out.empty()) check_writable(args->out);
+    if (!args->out.empty()) check_output_file(args->out);
     return args->study.orders ? run_study(*args, instance) : run_one(*args, instance);
   };
 }

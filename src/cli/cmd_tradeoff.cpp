@@ -26,7 +26,7 @@ void check_out_dir(const std::string& dir) {
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
     throw InputError("--out: cannot use '" + dir + "' as a folder" + (ec ? ": " + ec.message() : ": not a folder"));
-  for (const char* name : {"tradeoff.json", "tradeoff.csv", "tradeoff.svg"}) check_writable(dir + "/" + name);
+  for (const char* name : {"tradeoff.json", "tradeoff.csv", "tradeoff.svg"}) check_output_file(dir + "/" + name);
 }
 }  // namespace
 
@@ -63,7 +63,7 @@ Action register_tradeoff(CLI::App& root) {
     const TradeoffReport report = run_tradeoff(instance, args->options, progress);
     std::string written_line;
     if (!args->out.empty()) {
-      write_json_file(args->out + "/tradeoff.json", tradeoff_to_json(report));
+      write_json_file_or_rescue(args->out + "/tradeoff.json", tradeoff_to_json(report));
       write_file_atomically(args->out + "/tradeoff.csv", tradeoff_csv(report));
       std::string written = "tradeoff.json, tradeoff.csv";
       bool drawn = false;

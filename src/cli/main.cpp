@@ -5,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "build_info.hpp"
 #include "commands.hpp"
 #include "nlp_solve.hpp"
 #include "number_format.hpp"
@@ -71,7 +72,8 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App root{"multigoal: energy-optimal motion of a planar RR arm through waypoints in a free order"};
   root.require_subcommand(1);
-  root.set_version_flag("--version", "multigoal 0.1");
+  root.set_version_flag("--version", std::string("multigoal ") + multigoal::build_version() + " (commit " +
+                                          multigoal::build_commit() + ")");
   const Action solve = register_solve(root);
   const Action verify = register_verify(root);
   const Action heuristic = register_heuristic(root);
