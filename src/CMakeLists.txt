@@ -2,6 +2,7 @@ add_library(multigoal_core
   robot_model.cpp
   status.cpp
   instance.cpp
+  known_keys.cpp
   result.cpp
   file_write.cpp
   number_format.cpp
@@ -19,10 +20,19 @@ add_library(multigoal_core
   mesh_refinement.cpp
   verify.cpp
   worker_pool.cpp
+  worker_message.cpp
   task_runner.cpp
   warm_start.cpp
   instance_families.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp
 )
+# The commit is read at every build, not at configure time, so that it follows the tree.
+add_custom_target(multigoal_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/build_info.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp
+  COMMENT "Reading the source commit")
+add_dependencies(multigoal_core multigoal_build_info)
 target_include_directories(multigoal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(multigoal_core
   PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "known_keys.hpp"
 #include "number_format.hpp"
 
 // Validation rules beyond "right type, finite, present" (README, "Instance format"):
@@ -113,45 +115,6 @@ Vec2 read_point(const json& value, const std::string& field) {
   if (!value.is_array() || value.size() != 2)
     fail(field, type_error("an array [x, y] of two numbers", value));
   return {read_number(value[0], field + "[0]"), read_number(value[1], field + "[1]")};
-}
-
-// Levenshtein distance, for suggesting the key a typo meant.
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t k = 0; k <= b.size(); ++k) row[k] = k;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t k = 1; k <= b.size(); ++k) {
-      const std::size_t substitute = diagonal + (a[i - 1] == b[k - 1] ? 0 : 1);
-      diagonal = row[k];
-      row[k] = std::min({row[k] + 1, row[k - 1] + 1, substitute});
-    }
-  }
-  return row[b.size()];
-}
-
-// Refuses any key of `object` not in `known`: "<prefix><key>: unknown key (did you mean
-// "x"?)" when a known key is within edit distance 2 (and nearer than the typo is long),
-// else the list of the known keys.
-void reject_unknown_keys(const json& object, std::initializer_list<const char*> known,
-                         const std::string& prefix) {
-  for (auto it = object.begin(); it != object.end(); ++it) {
-    const std::string& key = it.key();
-    bool found = false;
-    const char* nearest = nullptr;
-    std::size_t best = 3;  // suggest only within distance 2
-    for (const char* k : known) {
-      if (key == k) found = true;
-      const std::size_t d = edit_distance(key, k);
-      if (d < best && d < key.size()) best = d, nearest = k;
-    }
-    if (found) continue;
-    if (nearest) fail(prefix + key, std::string("unknown key (did you mean \"") + nearest + "\"?)");
-    std::string list;
-    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-    fail(prefix + key, "unknown key (expected " + list + ")");
-  }
 }
 
 // [a, b]: an array of two numbers, each finite.
@@ -486,6 +449,22 @@ json instance_to_json(const Instance& instance) {
   j["waypoints"] = waypoints;
   if (!instance.reference_orders.empty()) j["reference_orders"] = instance.reference_orders;
   return j;
+}
+
+std::string instance_fingerprint(const Instance& instance) {
+  json j = instance_to_json(instance);
+  j.erase("name");
+  j.erase("reference_orders");
+  // Keys sorted and numbers in their shortest round-trip form: one text per problem.
+  const std::string text = j.dump();
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
 }
 
 Vec2 start_configuration(const Instance& instance) {

@@ -43,6 +43,11 @@ struct Instance {
 Instance instance_from_json(const nlohmann::json& j);
 Instance load_instance(const std::string& path);
 nlohmann::json instance_to_json(const Instance& instance);
+// What identifies the problem an instance poses: 16 hex digits of a hash (FNV-1a, 64
+// bits) of its canonical JSON without the name and the reference orders. Two files that
+// differ only in layout, number spelling or key order get the same fingerprint; a changed
+// t_final, robot or waypoint gives another.
+std::string instance_fingerprint(const Instance& instance);
 
 // The start's joint angles: the configuration on the instance's elbow branch that lies
 // within robot.limits.position (of several, the one closest to

@@ -15,6 +15,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "worker_message.hpp"
+
 namespace multigoal {
 
 namespace {
@@ -47,20 +49,19 @@ bool read_all(int fd, void* data, std::size_t size) {
   return true;
 }
 
-// A message is an 8-byte length followed by the JSON text.
 bool send_message(int fd, const nlohmann::json& j) {
-  const std::string text = j.dump();
-  const std::uint64_t size = text.size();
-  return write_all(fd, &size, sizeof size) && write_all(fd, text.data(), text.size());
+  const std::string bytes = encode_message(j);
+  return write_all(fd, bytes.data(), bytes.size());
 }
 
 bool receive_message(int fd, nlohmann::json& j) {
-  std::uint64_t size = 0;
-  if (!read_all(fd, &size, sizeof size) || size > (std::uint64_t{1} << 34)) return false;
-  std::string text(size, '\0');
-  if (!read_all(fd, text.data(), text.size())) return false;
-  j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  return !j.is_discarded();
+  std::string bytes(kMessageHeaderSize, '\0');
+  if (!read_all(fd, bytes.data(), bytes.size())) return false;
+  const std::optional<std::uint64_t> size = message_body_size(bytes);
+  if (!size) return false;
+  bytes.resize(kMessageHeaderSize + *size);
+  if (!read_all(fd, bytes.data() + kMessageHeaderSize, *size)) return false;
+  return decode_message(bytes, j);
 }
 
 std::string describe_exit(int wstatus) {

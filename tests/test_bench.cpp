@@ -79,7 +79,7 @@ TEST_F(Bench, SuiteMistakesAreRefusedNamingTheEntry) {
     return json{{"name", "t"}, {"instances", instances}, {"methods", methods}};
   };
   const std::vector<std::pair<json, std::string>> cases = {
-      {json{{"name", "t"}, {"instance", json::array({good_instance})}, {"methods", {good_method}}}, "unknown key 'instance'"},
+      {json{{"name", "t"}, {"instance", json::array({good_instance})}, {"methods", {good_method}}}, "instance: unknown key (did you mean \"instances\"?)"},
       {suite({good_instance}, {{{"command", {"solve", "--out", "x.json"}}}}), "--out is added by the runner"},
       {suite({good_instance}, {{{"command", {"heuristic"}}, {"groups", {"nope"}}}}), "no instance is in group 'nope'"},
       {suite({good_instance}, {{{"command", json::array()}}}), "methods[0].command"},

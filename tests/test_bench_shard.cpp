@@ -270,7 +270,7 @@ TEST_F(Shards, ResumingABatchShardRunsOnlyWhatIsMissing) {
     RunRecord r;
     r.suite = "resume";
     r.suite_hash = loaded.hash;
-    r.commit = describe_commit(dir_.string());
+    r.commit = describe_commit();
     r.started_at = utc_now();
     r.state = "interrupted";
     r.shard_index = 1;

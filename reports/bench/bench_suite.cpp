@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "known_keys.hpp"
+
 namespace multigoal {
 
 namespace {
@@ -21,14 +23,7 @@ constexpr double kDefaultTimeLimit = 60.0;  // [s] per task, when neither method
 
 void check_keys(const json& object, const std::string& where, std::initializer_list<const char*> allowed) {
   if (!object.is_object()) fail(where, "expected an object, got " + object.dump());
-  for (const auto& [key, value] : object.items()) {
-    (void)value;
-    if (std::none_of(allowed.begin(), allowed.end(), [&key](const char* k) { return key == k; })) {
-      std::string list;
-      for (const char* k : allowed) list += (list.empty() ? "" : ", ") + std::string(k);
-      fail(where, "unknown key '" + key + "' (expected " + list + ")");
-    }
-  }
+  reject_unknown_keys(object, allowed, where + ".");
 }
 
 std::string read_string(const json& v, const std::string& where) {
