@@ -41,6 +41,22 @@ bool stopped_by_time_limit(const std::string& result_json) {
 
 namespace {
 
+// The fingerprint a recorded result carries, or that of the instance it embeds (results
+// recorded before fingerprints existed); empty when neither can be read.
+std::string fingerprint_of(const std::string& result_json) {
+  if (result_json.empty()) return "";
+  const nlohmann::json r = nlohmann::json::parse(result_json, nullptr, false);
+  if (!r.is_object()) return "";
+  if (r.contains("instance_fingerprint") && r["instance_fingerprint"].is_string())
+    return r["instance_fingerprint"].get<std::string>();
+  if (!r.contains("instance")) return "";
+  try {
+    return instance_fingerprint(instance_from_json(r["instance"]));
+  } catch (const InputError&) {
+    return "";
+  }
+}
+
 std::string cell_text(const HistoryCell& c) {
   if (!c.present) return "";
   const std::string time = c.time_s ? format("%.2f s", *c.time_s) : "";
@@ -61,6 +77,11 @@ std::vector<Regression> compare(const HistoryCell& previous, const HistoryCell& 
                                 std::optional<double> run_sigma, const HistoryThresholds& t, std::string& note) {
   std::vector<Regression> out;
   if (!previous.present || !latest.present) return out;
+  if (!previous.fingerprint.empty() && !latest.fingerprint.empty() && previous.fingerprint != latest.fingerprint) {
+    note = "not compared: the instance changed between the runs (fingerprint " + previous.fingerprint.substr(0, 8) +
+           " -> " + latest.fingerprint.substr(0, 8) + ")";
+    return out;
+  }
   if (previous.energy && !latest.energy) {
     out.push_back({"failed", *previous.energy, 0.0,
                    "solved -> " + latest.status + " (was " + format("%.6f", *previous.energy) + ")"});
@@ -218,6 +239,7 @@ HistoryData build_history(const BenchHistory& history, const std::string& suite,
       c.node = t.node;
       c.cpu_s = t.cpu_time_s;
       c.time_samples = t.time_samples;
+      c.fingerprint = fingerprint_of(t.result_json);
     }
   d.latest = d.runs.back().id;
   d.previous = d.runs.size() >= 2 ? d.runs[d.runs.size() - 2].id : 0;

@@ -59,6 +59,9 @@ struct HistoryCell {
   std::optional<double> cpu_s;       // user + system time of the task
   std::string node;                  // where it ran
   std::vector<double> time_samples;  // its timing repeats, if any
+  // Of the instance the task solved (instance_fingerprint); empty when its result has
+  // none to read. Two runs of one task on different instances are not compared.
+  std::string fingerprint;
 };
 
 struct Regression {

@@ -147,6 +147,7 @@ ReportData build_report_data(const std::vector<std::string>& files, const Verify
   ResultsTable table = load_results_table(files, verify);
   data.results = static_cast<int>(table.rows.size());
   data.skipped = table.skipped;
+  data.notes = table.notes;
 
   // instance -> label -> rows of that pair, in input order
   std::map<std::string, std::map<std::string, std::vector<ResultRow*>>> groups;
@@ -159,7 +160,7 @@ ReportData build_report_data(const std::vector<std::string>& files, const Verify
     if (fresh) {
       first_file[name] = row.file;
     } else if (instance_to_json(it->second) != instance_to_json(row.result.instance)) {
-      data.notes.push_back("instance " + name + ": " + row.file + " embeds different instance data than " +
+      data.notes.push_back("instance " + name + ": " + row.file + " embeds other reference orders than " +
                            first_file[name] + " (the report uses the latter's)");
     }
     const std::string label = label_of(row.result);

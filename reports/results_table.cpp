@@ -55,6 +55,29 @@ ResultRow verified_row(const std::string& file, Result result, const VerifyOptio
   return row;
 }
 
+// Two different problems under one name (a t_final edited, a waypoint moved) must not
+// share a best known energy: each gets its own name.
+void separate_instances_sharing_a_name(ResultsTable& table) {
+  std::map<std::string, std::vector<std::string>> fingerprints;  // name -> distinct, in input order
+  std::vector<std::string> of_row;
+  for (const auto& row : table.rows) {
+    of_row.push_back(instance_fingerprint(row.result.instance));
+    auto& seen = fingerprints[row.result.instance.name];
+    if (std::find(seen.begin(), seen.end(), of_row.back()) == seen.end()) seen.push_back(of_row.back());
+  }
+  for (const auto& [name, seen] : fingerprints) {
+    if (seen.size() < 2) continue;
+    std::string list;
+    for (const auto& f : seen) list += (list.empty() ? "" : ", ") + name + "@" + f.substr(0, 8);
+    table.notes.push_back("instance " + name + ": the results are of " + std::to_string(seen.size()) +
+                          " different instances (their content differs), compared apart as " + list);
+  }
+  for (std::size_t i = 0; i < table.rows.size(); ++i) {
+    std::string& name = table.rows[i].result.instance.name;
+    if (fingerprints[name].size() > 1) name += "@" + of_row[i].substr(0, 8);
+  }
+}
+
 // kGapRule: an inaccurate energy (mesh error over its tolerance) or one the replay does
 // not reproduce is not trusted to be the best known, whatever its number.
 void apply_gap_rule(ResultsTable& table) {
@@ -132,6 +155,7 @@ ResultsTable load_results_table(const std::vector<std::string>& files, const Ver
     }
     table.rows.push_back(verified_row(file, std::move(result), verify));
   }
+  separate_instances_sharing_a_name(table);
   apply_gap_rule(table);
   return table;
 }
@@ -153,8 +177,9 @@ std::string results_markdown(const ResultsTable& table) {
         << order_text(r.order) << " |\n";
   }
   out << '\n' << kGapRule << '\n';
-  if (!table.skipped.empty()) out << '\n';
+  if (!table.skipped.empty() || !table.notes.empty()) out << '\n';
   for (const auto& s : table.skipped) out << "- skipped: " << s << '\n';
+  for (const auto& n : table.notes) out << "- " << n << '\n';
   return out.str();
 }
 

@@ -61,10 +61,15 @@ struct ResultsTable {
   std::vector<ResultRow> rows;                // the files that are results, in input order
   std::vector<std::string> skipped;           // "file: why", one per file that is not a result
   std::map<std::string, double> best_energy;  // instance name -> E_best, for the instances that have one
+  // Said once per name that several different instances share (README, "Result format":
+  // instance_fingerprint); their rows are named NAME@FINGERPRINT and compared apart.
+  std::vector<std::string> notes;
 };
 
 // Reads and verifies each file. A file that cannot be read is skipped with its reason, so
-// that one bad file does not hide the others.
+// that one bad file does not hide the others. Results whose instances share a name but not
+// a fingerprint are renamed NAME@<first 8 hex digits> and noted, so that no gap is ever
+// taken between two different problems.
 ResultsTable load_results_table(const std::vector<std::string>& files, const VerifyOptions& verify);
 
 // One line per result (the skipped files and kGapRule below the table).

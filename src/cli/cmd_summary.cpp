@@ -33,6 +33,7 @@ Action register_summary(CLI::App& root) {
     std::cout << results_markdown(table);
     if (!args->csv.empty()) write_file_or_rescue(args->csv, results_csv(table));
     for (const auto& s : table.skipped) std::cerr << "multigoal summary: skipped: " << s << '\n';
+    for (const auto& n : table.notes) std::cerr << "multigoal summary: " << n << '\n';
     for (const auto& row : table.rows)
       if (!row.verified) std::cerr << "multigoal summary: " << row.file << ": " << row.verify_note << '\n';
     return kExitSolved;
