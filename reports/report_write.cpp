@@ -439,7 +439,10 @@ std::string definitions(const ReportOptions& o) {
          "start, under gravity restarted every 0.25 s; tolerances: waypoint " +
          format_number("%g", v.waypoint_tolerance) + " m, goal " + format_number("%g", v.goal_tolerance) +
          " m, final speed " + format_number("%g", v.final_speed_tolerance) + " rad/s, energy " +
-         format_number("%g", v.energy_relative_tolerance) + " relative, joint limits " +
+         (v.energy_relative_tolerance > 0.0
+              ? format_number("%g", v.energy_relative_tolerance) + " relative"
+              : std::string("twice the result's mesh accuracy plus twice the samples' quadrature error, relative")) +
+         ", joint limits " +
          format_number("%g", v.limit_relative_tolerance) +
          " relative). Status is that of the NLP solve of the order a result returns; a search stopped "
          "short (by its time or node limit, an interrupt, or a limit of Bonmin's own) shows how it stopped "

@@ -257,6 +257,32 @@ double trapezoid_energy(const SampledTrajectory& traj) {
   return energy;
 }
 
+// The trapezoidal rule on every other sample (the last interval alone when their number is
+// odd): its distance to the full rule estimates the quadrature error of the samples.
+double trapezoid_energy_every_other(const SampledTrajectory& traj) {
+  auto power = [&traj](std::size_t i) { return traj.tau1[i] * traj.tau1[i] + traj.tau2[i] * traj.tau2[i]; };
+  double energy = 0.0;
+  std::size_t i = 0;
+  for (; i + 2 < traj.size(); i += 2) energy += 0.5 * (power(i) + power(i + 2)) * (traj.t[i + 2] - traj.t[i]);
+  if (i + 1 < traj.size()) energy += 0.5 * (power(i) + power(i + 1)) * (traj.t[i + 1] - traj.t[i]);
+  return energy;
+}
+
+// What the result's solver says about its energy's accuracy, relative: the mesh
+// refinement's tolerance, or the last pass's energy change when that is larger (a result
+// the refinement could not bring to tolerance). Nothing without a refined mesh record.
+std::optional<double> mesh_energy_accuracy(const Result& result) {
+  const nlohmann::json& mesh = result.solver.value("mesh", nlohmann::json::object());
+  if (!mesh.is_object() || !mesh.contains("tolerance") || !mesh["tolerance"].is_number()) return std::nullopt;
+  double accuracy = mesh["tolerance"].get<double>();
+  const nlohmann::json passes = mesh.value("passes", nlohmann::json::array());
+  if (passes.is_array() && !passes.empty() && passes.back().is_object()) {
+    const nlohmann::json& gap = passes.back().value("energy_gap_relative", nlohmann::json());
+    if (gap.is_number()) accuracy = std::max(accuracy, std::abs(gap.get<double>()));
+  }
+  return accuracy;
+}
+
 // Written as !(value <= tolerance) so that a NaN from a diverged replay also fails.
 bool exceeds(double value, double tolerance) { return !(value <= tolerance); }
 
@@ -465,7 +491,8 @@ const OptionTable<VerifyOptions>& verify_option_table() {
           .number("final_speed_tolerance", "--speed-tol", &O::final_speed_tolerance, at_least(0),
                   "Largest final joint speed [rad/s]")
           .number("energy_relative_tolerance", "--energy-tol", &O::energy_relative_tolerance, at_least(0),
-                  "Largest relative energy error")
+                  "Largest relative energy error (0: automatic, from the result's mesh accuracy and the "
+                  "samples' quadrature error)")
           .number("junction_angle_tolerance", "--junction-angle-tol", &O::junction_angle_tolerance, at_least(0),
                   "Per-phase replay: largest joint-angle gap where two phases join [rad]")
           .number("junction_speed_tolerance", "--junction-speed-tol", &O::junction_speed_tolerance, at_least(0),
@@ -614,6 +641,22 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
   // the absolute error is reported and judged against the same tolerance instead.
   report.energy_relative_error =
       report.energy_reported != 0.0 ? energy_error / std::abs(report.energy_reported) : energy_error;
+  if (options.energy_relative_tolerance > 0.0) {
+    report.energy_tolerance = options.energy_relative_tolerance;
+    report.energy_tolerance_source = "given";
+  } else if (const std::optional<double> mesh = mesh_energy_accuracy(result)) {
+    // Twice each part: the mesh's figure is an estimate (the change between two passes),
+    // and so is the quadrature's; what an edit of a tenth of a percent must not pass.
+    const double scale = std::max(std::abs(report.energy_recomputed), 1e-300);
+    report.energy_mesh_part = 2.0 * *mesh;
+    report.energy_quadrature_part =
+        2.0 * std::abs(report.energy_recomputed - trapezoid_energy_every_other(traj)) / scale;
+    report.energy_tolerance = report.energy_mesh_part + report.energy_quadrature_part;
+    report.energy_tolerance_source = "automatic";
+  } else {
+    report.energy_tolerance = 1e-2;
+    report.energy_tolerance_source = "automatic, no mesh record (a uniform mesh has no accuracy check)";
+  }
 
   // Says which replay a judged figure comes from, so a failure reads right in either mode.
   const char* replay_words = options.replay == ReplayMode::PerPhase
@@ -663,13 +706,13 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
                                      "from the result's own joint speeds, above the tolerance %.3g rad/s.",
                                      report.shooting_interval, report.shooting_speed_defect,
                                      options.junction_speed_tolerance));
-  if (exceeds(report.energy_relative_error, options.energy_relative_tolerance))
+  if (exceeds(report.energy_relative_error, report.energy_tolerance))
     report.failures.push_back(format(
         "The energy recomputed from the torque samples, %.9g, differs from the reported %.9g "
-        "by %.3g (%s), above the tolerance %.3g.",
+        "by %.3g (%s), above the tolerance %.3g (%s).",
         report.energy_recomputed, report.energy_reported, report.energy_relative_error,
         report.energy_reported != 0.0 ? "relative" : "absolute, the reported energy being 0",
-        options.energy_relative_tolerance));
+        report.energy_tolerance, report.energy_tolerance_source.c_str()));
   const std::pair<LimitKind, const std::optional<LimitCheck>*> limit_checks[] = {
       {LimitKind::Torque, &report.torque_limit},
       {LimitKind::Speed, &report.speed_limit},
@@ -713,6 +756,11 @@ nlohmann::json verify_report_to_json(const VerifyReport& report) {
       {"energy_reported", report.energy_reported},
       {"energy_recomputed", report.energy_recomputed},
       {"energy_relative_error", report.energy_relative_error},
+      {"energy_tolerance",
+       {{"value", report.energy_tolerance},
+        {"source", report.energy_tolerance_source},
+        {"mesh_part", report.energy_mesh_part},
+        {"quadrature_part", report.energy_quadrature_part}}},
       {"peak_torque", report.peak_torque},
       {"peak_speed", report.peak_speed},
       {"limits", limits},

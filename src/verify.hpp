@@ -42,7 +42,11 @@ struct VerifyOptions {
   double waypoint_tolerance = 1e-3;       // [m], largest miss at the passage times
   double goal_tolerance = 1e-3;           // [m], end-effector miss at t_final
   double final_speed_tolerance = 1e-2;    // [rad/s], largest |qd| at t_final
-  double energy_relative_tolerance = 1e-2;  // |E_replayed - E_reported| / E_reported
+  // |E_samples - E_reported| / E_reported. 0 = automatic: twice what the result's own
+  // accuracy allows (its mesh refinement's energy tolerance, or the last pass's energy
+  // change when larger) plus twice the quadrature error of the samples (trapezoid at the
+  // sample spacing against every other sample); 1e-2 for a result without a mesh record.
+  double energy_relative_tolerance = 0.0;
   // Per-phase replay only: the largest gap, at a passage time, between the end of that
   // phase's replay and the result's own state the next phase starts from.
   double junction_angle_tolerance = 1e-3;  // [rad], max_j |q_j gap|
@@ -140,6 +144,11 @@ struct VerifyReport {
   double energy_reported = 0.0;
   double energy_recomputed = 0.0;   // trapezoidal integral of the torque samples
   double energy_relative_error = 0.0;
+  // The tolerance the energy was judged by, and how it was set: "given" (the option),
+  // or "automatic" with its two parts, the mesh's and the samples' quadrature.
+  double energy_tolerance = 0.0;
+  std::string energy_tolerance_source;
+  double energy_mesh_part = 0.0, energy_quadrature_part = 0.0;
   bool passed = false;
   std::vector<std::string> failures;  // one sentence per tolerance exceeded
   VerifyOptions options;            // the tolerances this report was judged against

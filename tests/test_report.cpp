@@ -33,6 +33,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// An energy lowered by this factor stays within verify's automatic tolerance.
+constexpr double kWithinVerify = 1.0 - 3e-6;
+
 const fs::path kFixtures = fs::path(MULTIGOAL_INSTANCES_DIR).parent_path() / "tests" / "fixtures" / "report";
 
 std::string read_text(const fs::path& p) {
@@ -133,7 +136,8 @@ class Report : public ::testing::Test {
   }
 
   // A copy of a solved file with another status, method and energy (energy * factor): a
-  // factor within verify's energy tolerance (1%) still passes verify, 0.5 does not.
+  // factor within verify's energy tolerance (a few 1e-5 here, from the mesh and the
+  // samples) still passes verify; 0.999 (an edit of 0.1%) and 0.5 do not.
   static Solved variant(const Solved& from, Status status, double factor, const std::string& method,
                         const std::string& name) {
     Result r = load_result(from.file);
@@ -318,7 +322,7 @@ TEST_F(Report, SummaryAndReportGiveTheSameGaps) {
   // known. LIN-18B: a failed result only, so no best known and no gaps.
   const Solved& lower = tiny_heur_a_.energy <= tiny_heur_b_.energy ? tiny_heur_a_ : tiny_heur_b_;
   const Solved& higher = &lower == &tiny_heur_a_ ? tiny_heur_b_ : tiny_heur_a_;
-  const Solved capped = variant(lower, Status::Inaccurate, 0.995, "capped", "capped.json");
+  const Solved capped = variant(lower, Status::Inaccurate, kWithinVerify, "capped", "capped.json");
   const Solved tampered = variant(lower, Status::Optimal, 0.5, "tampered", "tampered.json");
   const std::string failed = (kFixtures / "failed-bnb.json").string();
   const std::vector<std::string> files = {tiny_fixed_.file, higher.file, capped.file, tampered.file, failed,
@@ -397,7 +401,7 @@ TEST_F(Report, KeptFileOfAMethodHoldsTheBestKnownEnergy) {
   // passes verify with an energy below both. The report keeps the accurate lower one, so
   // that its best known energy is the summary's (the lower accurate energy).
   const Solved& lower = tiny_heur_a_.energy <= tiny_heur_b_.energy ? tiny_heur_a_ : tiny_heur_b_;
-  const Solved inaccurate = variant(lower, Status::Inaccurate, 0.995, "multistart", "multistart-inaccurate.json");
+  const Solved inaccurate = variant(lower, Status::Inaccurate, kWithinVerify, "multistart", "multistart-inaccurate.json");
   const std::vector<std::string> files = {tiny_fixed_.file, tiny_heur_a_.file, tiny_heur_b_.file, inaccurate.file};
   const double best = std::min({tiny_fixed_.energy, tiny_heur_a_.energy, tiny_heur_b_.energy});
 
@@ -452,7 +456,7 @@ TEST_F(Report, ASearchStoppedByALimitIsNeverLabelledOptimal) {
 
 // A result of TINY-2 as the result of an instance with torque limits: the same motion,
 // its instance renamed and given limits (verify judges the embedded robot), its energy
-// scaled by `factor` (within verify's 1% tolerance).
+// scaled by `factor` (within verify's energy tolerance).
 Solved with_torque_limits(const std::string& from, const std::string& name, const Vec2& torque, double factor,
                           const std::string& file) {
   Result r = load_result(from);
@@ -474,7 +478,7 @@ TEST_F(Report, PeaksAndLimitSharesComeFromTheSamples) {
   fs::create_directories(dir_ / "limits");
   const Vec2 within{tau1 / 0.8, tau2 / 0.5}, tight{tau1 / 2.0, tau2 * 4.0};
   const Solved limited =
-      with_torque_limits(tiny_fixed_.file, "TINY-2-T", within, 0.995, (dir_ / "limits" / "t80.json").string());
+      with_torque_limits(tiny_fixed_.file, "TINY-2-T", within, kWithinVerify, (dir_ / "limits" / "t80.json").string());
   const Solved violated =
       with_torque_limits(tiny_fixed_.file, "TINY-2-T50", tight, 1.0, (dir_ / "limits" / "t50.json").string());
   // the expected shares, by hand from the samples: the larger over the joints

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "fixed_order_solver.hpp"
 #include "verify.hpp"
 
 namespace multigoal {
@@ -1037,6 +1038,41 @@ TEST(Verify, LimitsJsonHasEveryKindAndField) {
   negative.limit_relative_tolerance = -1e-3;
   EXPECT_THROW(verify_result(result, negative), InputError);
   EXPECT_EQ(VerifyOptions{}.to_json().at("limit_relative_tolerance").get<double>(), 1e-3);
+}
+
+// The automatic energy tolerance follows the accuracy the mesh refinement reached, so an
+// energy edited by a tenth of a percent (or the 0.8% that once passed) fails, while the
+// solver's own energy passes with room.
+TEST(Verify, EnergyToleranceFollowsTheMeshAccuracy) {
+  const Instance instance = load_instance(std::string(MULTIGOAL_INSTANCES_DIR) + "/LIN-12A.json");
+  const Result solved = solve_fixed_order(instance, instance.reference_orders.at("paper-multistart"), FixedOrderOptions{});
+  ASSERT_TRUE(is_accurate(solved.status)) << to_string(solved.status);
+  const VerifyReport own = verify_result(solved, VerifyOptions{});
+  EXPECT_TRUE(own.passed) << failures_text(own);
+  EXPECT_EQ(own.energy_tolerance_source, "automatic");
+  const double mesh_tol = solved.solver["mesh"]["tolerance"].get<double>();
+  EXPECT_GE(own.energy_mesh_part, 2.0 * mesh_tol);
+  EXPECT_GT(own.energy_quadrature_part, 0.0);
+  EXPECT_LT(own.energy_tolerance, 1e-3);
+  EXPECT_LT(own.energy_relative_error, 0.5 * own.energy_tolerance);
+  std::cout << "LIN-12A: energy error " << own.energy_relative_error << ", tolerance " << own.energy_tolerance
+            << " (mesh " << own.energy_mesh_part << " + quadrature " << own.energy_quadrature_part << ")\n";
+  for (double edit : {1e-3, 8e-3, -1e-3}) {
+    Result edited = solved;
+    edited.energy *= 1.0 - edit;
+    const VerifyReport r = verify_result(edited, VerifyOptions{});
+    EXPECT_FALSE(r.passed) << "an energy edited by " << edit;
+    EXPECT_TRUE(any_failure_mentions(r, "energy")) << failures_text(r);
+  }
+  // A tolerance given is used as given.
+  Result edited = solved;
+  edited.energy *= 1.0 - 1e-3;
+  VerifyOptions loose;
+  loose.energy_relative_tolerance = 1e-2;
+  const VerifyReport r = verify_result(edited, loose);
+  EXPECT_TRUE(r.passed) << failures_text(r);
+  EXPECT_EQ(r.energy_tolerance_source, "given");
+  EXPECT_EQ(r.energy_tolerance, 1e-2);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "number_format.hpp"
 #include "option_flags.hpp"
 #include "verify.hpp"
 
@@ -82,9 +83,13 @@ Action register_verify(CLI::App& root) {
       if (rep.shooting_interval > 0)
         std::printf("restarts:         every %.3g s inside phases (gravity): gaps %.3e rad, %.3e rad/s\n",
                     rep.shooting_interval, rep.shooting_angle_defect, rep.shooting_speed_defect);
-      std::printf("energy:           reported %.6f, from torque samples %.6f (relative error %.2e; tolerance %.1e)\n",
-                  rep.energy_reported, rep.energy_recomputed, rep.energy_relative_error,
-                  args->options.energy_relative_tolerance);
+      std::printf("energy:           reported %.6f, from torque samples %.6f (relative error %.2e; tolerance %.1e, %s)\n",
+                  rep.energy_reported, rep.energy_recomputed, rep.energy_relative_error, rep.energy_tolerance,
+                  rep.energy_tolerance_source == "automatic"
+                      ? ("automatic: mesh " + format_number(rep.energy_mesh_part, 2) + " + quadrature " +
+                         format_number(rep.energy_quadrature_part, 2))
+                            .c_str()
+                      : rep.energy_tolerance_source.c_str());
       if (per_phase)
         std::printf("open loop:        waypoint miss %.3e m (worst: %s), goal miss %.3e m, final speed %.3e rad/s "
                     "(information, not judged)\n",
