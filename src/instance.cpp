@@ -176,6 +176,12 @@ JointLimits read_limits(const json& value) {
       if (!(range[0] < range[1]))
         fail(joint, "must have lo < hi, got [" + format_number(range[0]) + ", " +
                         format_number(range[1]) + "]");
+      // The reachable configurations are enumerated turn by turn within the range, so a
+      // range of millions of turns would never finish; no joint turns that far.
+      constexpr double kMostAngle = 8.0 * M_PI;
+      if (std::abs(range[0]) > kMostAngle || std::abs(range[1]) > kMostAngle)
+        fail(joint, "must lie within [-8 pi, 8 pi] rad (four turns either way), got [" + format_number(range[0]) +
+                        ", " + format_number(range[1]) + "]");
       limits.position_lower[i] = range[0];
       limits.position_upper[i] = range[1];
     }

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <climits>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -69,6 +71,23 @@ T get_as(const json& j, const char* key) {
   }
 }
 
+// An int field: an integer in int's range. nlohmann's get<int>() converts any number,
+// and converting a double out of int's range is undefined behaviour.
+int int_of(const json& v, const std::string& key) {
+  if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<std::uint64_t>() > INT_MAX) ||
+      (!v.is_number_unsigned() && (v.get<std::int64_t>() < INT_MIN || v.get<std::int64_t>() > INT_MAX)))
+    throw InputError("result: field '" + key + "' must be an integer, got " + v.dump());
+  return static_cast<int>(v.get<std::int64_t>());
+}
+
+std::vector<int> int_list_of(const json& j, const char* key) {
+  const json& v = field(j, key);
+  if (!v.is_array()) throw InputError(std::string("result: field '") + key + "' must be an array of integers");
+  std::vector<int> out;
+  for (const json& item : v) out.push_back(int_of(item, key));
+  return out;
+}
+
 }  // namespace
 
 Result result_from_json(const json& j) {
@@ -97,7 +116,7 @@ Result result_from_json(const json& j) {
       throw InputError(std::string("result: search_outcome: ") + e.what());
     }
   }
-  r.order = get_as<std::vector<int>>(j, "order");
+  r.order = int_list_of(j, "order");
   // An unsolved result has no energy: written as null, read back as NaN.
   r.energy = field(j, "energy").is_null() ? std::nan("") : get_as<double>(j, "energy");
   r.passage_times = get_as<std::vector<double>>(j, "passage_times");
@@ -109,7 +128,7 @@ Result result_from_json(const json& j) {
     }
   }
   if (j.contains("wall_time_s")) r.wall_time_s = get_as<double>(j, "wall_time_s");
-  if (j.contains("nlp_solves")) r.nlp_solves = get_as<int>(j, "nlp_solves");
+  if (j.contains("nlp_solves")) r.nlp_solves = int_of(j["nlp_solves"], "nlp_solves");
   if (j.contains("solver")) r.solver = j["solver"];
   const json& tj = field(j, "trajectory");
   if (!tj.is_object()) throw InputError("result: trajectory must be an object");

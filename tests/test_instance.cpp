@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "instance.hpp"
+#include "result.hpp"
 
 namespace multigoal {
 namespace {
@@ -780,6 +781,8 @@ TEST(LoadInstance, EveryInstanceFileOfTheRepositoryLoads) {
     for (const auto& entry : fs::recursive_directory_iterator(root)) {
       if (entry.path().extension() != ".json") continue;
       if (entry.path().parent_path().filename() == "suites") continue;
+      // Fuzzing inputs are bad on purpose (FuzzRegressions, below).
+      if (entry.path().string().find("/fuzz/") != std::string::npos) continue;
       SCOPED_TRACE(entry.path().string());
       std::ifstream in(entry.path());
       const json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
@@ -814,6 +817,29 @@ TEST(CheckVisitOrder, AcceptsPermutationsOnly) {
   EXPECT_NE(message.find("[1]"), std::string::npos) << message;
   message = input_error_of([&] { check_visit_order(instance, {2, 1, 2}); });
   EXPECT_NE(message.find("id 2 repeated"), std::string::npos) << message;
+}
+
+// Inputs the fuzzers found that once crashed a reader or ran out of memory: each is now
+// an InputError naming a field, like any other bad input.
+TEST(FuzzRegressions, EveryFoundInputIsAnInputError) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(MULTIGOAL_TESTS_DIR) / "fuzz" / "regressions";
+  int checked = 0;
+  for (const char* reader : {"instance", "result"}) {
+    if (!fs::is_directory(root / reader)) continue;
+    for (const auto& entry : fs::directory_iterator(root / reader)) {
+      SCOPED_TRACE(entry.path().string());
+      std::ifstream in(entry.path());
+      const json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+      ASSERT_FALSE(j.is_discarded());
+      if (std::string(reader) == "instance")
+        EXPECT_THROW(instance_from_json(j), InputError);
+      else
+        EXPECT_THROW(result_from_json(j), InputError);
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 3);
 }
 
 }  // namespace
