@@ -58,6 +58,7 @@ struct Batch {
   std::optional<json> best_result;
   int evaluated = 0, solved = 0, failed = 0, solves_run = 0;
   bool interrupted = false;
+  std::vector<TaskFailure> task_failures;  // tasks lost to a worker's death or budget
 };
 
 Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>& orders,
@@ -201,6 +202,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
       if (!line_per_solve && monotonic_seconds() - last_line >= options.progress_interval_s) report("", "");
     };
     runner.run(limits, hooks);
+    b.task_failures = runner.failures();
   }
   if (!line_per_solve || b.evaluated < total) {
     final_line = true;
@@ -276,6 +278,7 @@ Result batch_result(const Instance& instance, const std::vector<std::vector<int>
   r.extra["evaluated"] = b.evaluated;
   r.extra["solved"] = b.solved;
   r.extra["failed"] = b.failed;
+  r.extra["task_failures"] = task_failures_to_json(b.task_failures);
   r.extra["not_evaluated"] = total - b.evaluated;
   r.extra["best_orders"] = std::move(best_orders);
   if (b.interrupted || stop.stop_requested()) r.extra["interrupted"] = true;

@@ -391,6 +391,7 @@ class Search {
             {"wall_time_s", monotonic_seconds() - began_}};
   }
   int nlp_solves() const { return nlp_solves_; }
+  const std::vector<TaskFailure>& task_failures() const { return runner_.failures(); }
   int surrogate_evaluations() const { return surrogate_evaluations_ + surrogate_guesses(); }
   const json& improvements() const { return improvements_; }
 
@@ -798,6 +799,7 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
 
   std::optional<Solution> best;
   json statistics, improvements = json::array();
+  std::vector<TaskFailure> failures;
   SearchOutcome outcome = SearchOutcome::Interrupted;
   int solves = 0, surrogate_evaluations = 0;
   if (!stop.stop_requested()) {
@@ -813,6 +815,7 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
     improvements = search.improvements();
     solves = search.nlp_solves();
     surrogate_evaluations = search.surrogate_evaluations();
+    failures = search.task_failures();
   } else {
     statistics = {{"nlp_solves", 0}, {"stop_reason", "interrupted"}};
   }
@@ -841,8 +844,15 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
       {"nlp_solves", multistart.nlp_solves},
       {"wall_time_s", multistart.wall_time_s}};
   result.extra["improvements"] = improvements;
+  statistics["task_failures"] = task_failures_to_json(failures);
   result.extra["local_search"] = statistics;
   result.extra["surrogate_evaluations"] = surrogate_evaluations;
+  // Both stages' lost tasks in one count, the local search's marked as such.
+  json all_failures = multistart.extra.value("task_failures", task_failures_to_json({}));
+  for (const auto& f : failures)
+    all_failures["tasks"].push_back({{"task", f.ticket}, {"failure", f.failure}, {"stage", "local search"}});
+  all_failures["count"] = all_failures["tasks"].size();
+  result.extra["task_failures"] = all_failures;
   if (stop.stop_requested()) result.extra["interrupted"] = true;
   return result;
 }

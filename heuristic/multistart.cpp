@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "nlp_solve.hpp"
+#include "number_format.hpp"
 #include "task_runner.hpp"
 #include "worker_pool.hpp"
 
@@ -84,6 +85,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   if (deadline > 0) budget = budget > 0 ? std::min(budget, options.time_limit_s + kGrace_s) : options.time_limit_s + kGrace_s;
 
   std::vector<WorkerPool::Outcome> outcomes;
+  std::vector<TaskFailure> task_failures;
   {
     WorkerPool pool(std::min(resolve_jobs(options.jobs), std::max(K, 1)), handler);
     TaskRunner runner(pool);
@@ -113,12 +115,13 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
         std::snprintf(line, sizeof line, "%s %.6f", status.c_str(), e);
         what = line;
       }
-      std::snprintf(line, sizeof line, "NLP %d/%d done: rank %d %s (%.2f s); best so far %.6f", done, K, index + 1,
-                    what.c_str(), o.wall_time_s, best);
+      std::snprintf(line, sizeof line, "NLP %d/%d done: rank %d %s (%.2f s); best so far %s", done, K, index + 1,
+                    what.c_str(), o.wall_time_s, std::isfinite(best) ? format_fixed(best).c_str() : "none");
       say(line);
       outcomes[index] = std::move(o);
     };
     runner.run(limits, hooks);
+    task_failures = runner.failures();
   }
 
   // Lowest energy among the solved candidates; ties go to the better rank, so the
@@ -202,6 +205,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   result.nlp_solves = solves;
   result.wall_time_s = monotonic_seconds() - began;
   result.extra["params"] = options.to_json();
+  result.extra["task_failures"] = task_failures_to_json(task_failures);
   result.extra["seed"] = options.candidates.seed;
   result.extra["best_rank"] = best_rank;
   result.extra["candidate_summary"] = {{"segments_found", summary.segments_found},

@@ -761,6 +761,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   result.nlp_solves = static_cast<int>(nlp_solves);
   result.extra = nlohmann::json::object();  // drop a multistart incumbent's own fields
   result.extra["nodes"] = nodes;
+  result.extra["task_failures"] = task_failures_to_json(runner.failures());
   result.extra["open_nodes"] = open.size();
   result.extra["pruned_nodes"] = pruned;
   result.extra["infeasible_nodes"] = infeasible;

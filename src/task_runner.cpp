@@ -1,11 +1,18 @@
 #include "task_runner.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <optional>
 #include <string>
 
 
 namespace multigoal {
+
+nlohmann::json task_failures_to_json(const std::vector<TaskFailure>& failures) {
+  nlohmann::json tasks = nlohmann::json::array();
+  for (const auto& f : failures) tasks.push_back({{"task", f.ticket}, {"failure", f.failure}});
+  return {{"count", failures.size()}, {"tasks", tasks}};
+}
 
 int TaskRunner::submit(nlohmann::json task, double budget_s) {
   const int ticket = pool_.submit(std::move(task), budget_s);
@@ -56,7 +63,14 @@ RunReport TaskRunner::run(const RunLimits& limits, const RunHooks& hooks) {
       wait = std::min(wait, left);
     }
     std::optional<WorkerPool::Outcome> o = pool_.wait_any(wait);
-    if (o && outstanding_.erase(o->ticket) > 0 && hooks.on_outcome) hooks.on_outcome(*o);
+    if (o && outstanding_.erase(o->ticket) > 0) {
+      if (!o->ok) {
+        failures_.push_back({o->ticket, o->failure});
+        std::fprintf(stderr, "multigoal: task %d failed: %s; the search goes on without it\n", o->ticket,
+                     o->failure.c_str());
+      }
+      if (hooks.on_outcome) hooks.on_outcome(*o);
+    }
     if (hooks.tick) hooks.tick();
   }
 

@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <set>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -54,6 +55,14 @@ struct RunReport {
   std::vector<WorkerPool::Outcome> killed;     // outstanding when the grace time ran out (killed: failed)
 };
 
+// A task whose worker died, overran its budget or sent a reply that could not be read:
+// the search goes on without it, and says so (on stderr at once, and in its result).
+struct TaskFailure {
+  int ticket = -1;
+  std::string failure;  // the pool's words: "worker process killed by signal 9 (Killed)", ...
+};
+nlohmann::json task_failures_to_json(const std::vector<TaskFailure>& failures);
+
 class TaskRunner {
  public:
   explicit TaskRunner(WorkerPool& pool) : pool_(pool) {}
@@ -67,12 +76,16 @@ class TaskRunner {
   RunReport run(const RunLimits& limits, const RunHooks& hooks);
 
   int outstanding() const { return static_cast<int>(outstanding_.size()); }
+  // Every failed task handed to on_outcome so far, over all runs (not those the runner
+  // itself killed when a stop's grace ran out: RunReport::killed).
+  const std::vector<TaskFailure>& failures() const { return failures_; }
   int workers() const { return pool_.workers(); }
 
  private:
   WorkerPool& pool_;
   std::set<int> outstanding_;  // submitted, not yet handed to on_outcome
   RunEnd stop_ = RunEnd::Finished;
+  std::vector<TaskFailure> failures_;
 };
 
 }  // namespace multigoal

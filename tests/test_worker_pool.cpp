@@ -26,6 +26,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "fixed_order_solver.hpp"  // monotonic_seconds
@@ -61,6 +63,8 @@ json handler(const json& task) {
     no_core_dump();
     ::raise(SIGSEGV);
   }
+  if (task.value("sigkill", false)) ::raise(SIGKILL);
+  if (task.contains("exit")) ::_exit(task["exit"].get<int>());  // no reply at all
   if (task.contains("sleep")) sleep_s(task["sleep"].get<double>());
   if (task.contains("throw")) throw std::runtime_error(task["throw"].get<std::string>());
   json reply = {{"pid", static_cast<long>(::getpid())}};
@@ -596,6 +600,39 @@ TEST(TaskRunner, OverBudgetTaskIsAFailedOutcomeNotACrash) {
   EXPECT_NE(outcomes[0].failure.find("budget"), std::string::npos) << outcomes[0].failure;
   ASSERT_TRUE(outcomes[1].ok) << outcomes[1].failure;
   EXPECT_EQ(outcomes[1].reply["square"].get<long>(), 4);
+}
+
+// A worker killed by SIGKILL (as the kernel's OOM killer does), one over its budget and
+// one that exits without a reply: each is counted and named by the runner, and the other
+// tasks are still answered.
+TEST(TaskRunner, LostTasksAreCountedAndNamed) {
+  WorkerPool pool(2, handler);
+  TaskRunner runner(pool);
+  const int killed = runner.submit({{"x", 1}, {"sigkill", true}}, 0.0);
+  const int slow = runner.submit({{"x", 2}, {"sleep", 30.0}}, 0.3);
+  const int gone = runner.submit({{"x", 3}, {"exit", 3}}, 0.0);
+  runner.submit({{"x", 4}}, 0.0);
+  std::vector<WorkerPool::Outcome> outcomes;
+  RunHooks hooks;
+  hooks.on_outcome = [&](WorkerPool::Outcome& o) { outcomes.push_back(std::move(o)); };
+  EXPECT_EQ(runner.run(RunLimits{}, hooks).end, RunEnd::Finished);
+  ASSERT_EQ(outcomes.size(), 4u);
+  std::map<int, std::string> failed;
+  for (const auto& f : runner.failures()) failed[f.ticket] = f.failure;
+  ASSERT_EQ(failed.size(), 3u);
+  EXPECT_NE(failed[killed].find("signal 9"), std::string::npos) << failed[killed];
+  EXPECT_NE(failed[slow].find("budget"), std::string::npos) << failed[slow];
+  EXPECT_NE(failed[gone].find("exited with code 3"), std::string::npos) << failed[gone];
+  const json j = task_failures_to_json(runner.failures());
+  EXPECT_EQ(j["count"], 3);
+  EXPECT_EQ(j["tasks"].size(), 3u);
+  int answered = 0;
+  for (const auto& o : outcomes) {
+    if (!o.ok) continue;
+    ++answered;
+    EXPECT_EQ(o.reply["square"].get<long>(), 16);
+  }
+  EXPECT_EQ(answered, 1);
 }
 
 }  // namespace

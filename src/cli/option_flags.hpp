@@ -44,6 +44,17 @@ void add_option_flags(CLI::App* cmd, const OptionTable<Record>& table, Record& r
                    },
                    help_with_range(spec))
                 ->default_str(ref.get());
+          } else if constexpr (std::is_same_v<T, std::uint64_t*>) {
+            // strtoull reads "-1" as 2^64 - 1: an unsigned option refuses a sign instead.
+            cmd->add_option(spec.flag, *ref, help_with_range(spec))
+                ->capture_default_str()
+                ->check(CLI::Validator(
+                    [](std::string& text) {
+                      return text.find('-') == std::string::npos
+                                 ? std::string()
+                                 : "must be a whole number from 0 to 18446744073709551615, got " + text;
+                    },
+                    "", "unsigned"));
           } else {
             cmd->add_option(spec.flag, *ref, help_with_range(spec))->capture_default_str();
           }
