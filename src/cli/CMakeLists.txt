@@ -18,3 +18,6 @@ target_link_libraries(multigoal PRIVATE multigoal_bonmin multigoal_minlp multigo
   multigoal_reports multigoal_core CLI11::CLI11)
 # The executable sits at the top of the build tree: build/multigoal.
 set_target_properties(multigoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# The shipped instances and suites, so that `paper` and `bench --suite NAME` find them from
+# any working folder (the checkout is where the binary was built from).
+target_compile_definitions(multigoal PRIVATE MULTIGOAL_SOURCE_INSTANCES_DIR="${PROJECT_SOURCE_DIR}/instances")

@@ -16,7 +16,7 @@ namespace multigoal::cli {
 namespace {
 
 struct BenchArgs {
-  std::string suite, suite_dir = "instances/suites";
+  std::string suite, suite_dir = MULTIGOAL_SOURCE_INSTANCES_DIR "/suites";
   BenchOptions options;
   bool list = false;
   // bench merge

@@ -21,7 +21,7 @@ namespace {
 
 struct PaperArgs {
   std::string out = "out/paper";
-  std::string instances_dir = "instances";
+  std::string instances_dir = MULTIGOAL_SOURCE_INSTANCES_DIR;
   std::string suite;  // default: INSTANCES/suites/paper.json
   double time_limit_s = 0.0;        // every method but bnb and bonmin; 0: the suite's
   double minlp_time_limit_s = 0.0;  // bnb and bonmin; 0: the suite's
