@@ -112,6 +112,9 @@ TEST_F(BadInput, CommandLineCasesExitTwoNamingTheProblem) {
       {"solve " + quote(path("typo.json")) + " --order 1,2", "did you mean \"elbow\""},
       {"solve " + quote(path("waypoint-typo.json")) + " --order 1,2", "waypoints[0].label"},
       {"heuristic " + lin + " --seed -1", "--seed"},
+      {"heuristic " + lin + " --seed 18446744073709551616", "--seed"},
+      {"heuristic " + lin + " --segments 99999999999", "--segments"},
+      {"heuristic " + lin + " --time-limit 1e999", "--time-limit"},
       {"bench --suite smoke --db " + quote(path("dir")), "is a folder"},
   };
   for (const auto& c : cases) {

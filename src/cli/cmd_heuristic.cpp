@@ -41,8 +41,16 @@ Action register_heuristic(CLI::App& root) {
       std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
       std::printf("method:        %s\n", r.method.c_str());
       std::printf("status:        %s\n", to_string(r.status));
-      std::printf("order:         %s\n", format_order(r.order).c_str());
-      if (has_solution(r.status)) std::printf("energy:        %.6f N^2 m^2 s\n", r.energy);
+      if (has_solution(r.status)) {
+        std::printf("order:         %s\n", format_order(r.order).c_str());
+        std::printf("energy:        %.6f N^2 m^2 s\n", r.energy);
+      } else {
+        // The first-ranked candidate, which no solve reached: an order, not an answer.
+        std::printf("order:         none solved (the best-ranked candidate was %s)\n", format_order(r.order).c_str());
+        std::printf("energy:        none (%s)\n", to_string(r.status));
+      }
+      const int lost = r.extra.value("task_failures", nlohmann::json::object()).value("count", 0);
+      if (lost > 0) std::printf("lost tasks:    %d (worker failures; see task_failures in the result)\n", lost);
       if (r.extra.contains("limits")) {
         const auto& l = r.extra["limits"];
         const auto& free = l["unlimited_search"];

@@ -3,6 +3,10 @@
 // (option_table.hpp): each option with a flag becomes one CLI11 option bound to the
 // record's field, its help followed by its range and its default.
 
+#include <charconv>
+#include <cstdint>
+#include <system_error>
+
 #include <CLI/CLI.hpp>
 
 #include "instance.hpp"  // InputError
@@ -45,12 +49,14 @@ void add_option_flags(CLI::App* cmd, const OptionTable<Record>& table, Record& r
                    help_with_range(spec))
                 ->default_str(ref.get());
           } else if constexpr (std::is_same_v<T, std::uint64_t*>) {
-            // strtoull reads "-1" as 2^64 - 1: an unsigned option refuses a sign instead.
+            // strtoull reads "-1" as 2^64 - 1 and clamps 2^64: the text must be a uint64 as written.
             cmd->add_option(spec.flag, *ref, help_with_range(spec))
                 ->capture_default_str()
                 ->check(CLI::Validator(
                     [](std::string& text) {
-                      return text.find('-') == std::string::npos
+                      std::uint64_t value = 0;
+                      const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+                      return error == std::errc() && end == text.data() + text.size()
                                  ? std::string()
                                  : "must be a whole number from 0 to 18446744073709551615, got " + text;
                     },
