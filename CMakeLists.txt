@@ -25,6 +25,26 @@ set_target_properties(PkgConfig::IPOPT PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIREC
 get_target_property(_bonmin_inc PkgConfig::BONMIN INTERFACE_INCLUDE_DIRECTORIES)
 set_target_properties(PkgConfig::BONMIN PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_bonmin_inc}")
 
+# The sanitizers go on every project target; system libraries (Ipopt, MUMPS, ...) stay
+# uninstrumented. CI builds one clang tree with both options on (.ci/sanitize.sh, .ci/fuzz.sh).
+option(MULTIGOAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MULTIGOAL_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; implies MULTIGOAL_SANITIZE)" OFF)
+if(MULTIGOAL_SANITIZE OR MULTIGOAL_FUZZ)
+  set(_sanitize_flags -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${_sanitize_flags})
+  add_link_options(${_sanitize_flags})
+endif()
+if(MULTIGOAL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MULTIGOAL_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  if(NOT MULTIGOAL_BUILD_TESTS)
+    message(FATAL_ERROR "MULTIGOAL_FUZZ needs MULTIGOAL_BUILD_TESTS (the harnesses are in tests/fuzz)")
+  endif()
+  # Coverage instrumentation of the libraries, which is what guides the fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 add_subdirectory(src)
 add_subdirectory(heuristic)
 add_subdirectory(reports)

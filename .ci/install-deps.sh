@@ -17,6 +17,7 @@ packages=(
   libsqlite3-dev             # the benchmark history
   libbenchmark-dev           # micro-benchmarks of the hot paths
   slurm-wlm munge            # bench slurm's test: a private single-node Slurm (tests/slurm/private_slurm.sh)
+  clang libclang-rt-dev      # .ci/sanitize.sh and .ci/fuzz.sh: ASan, UBSan and libFuzzer (the runtimes are only recommended)
 )
 
 if [ "$(id -u)" -ne 0 ]; then

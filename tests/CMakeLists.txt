@@ -3,6 +3,7 @@
 # reaching past its layer fails to link. test_support.hpp needs multigoal_heuristic
 # (SplitMix64), and tests of the command line only run the binary.
 set(links_test_assignment_state multigoal_minlp)
+set(links_test_bad_input multigoal_heuristic)  # test_support.hpp
 set(links_test_baselines multigoal_baselines)
 set(links_test_bench multigoal_reports multigoal_heuristic PkgConfig::SQLITE3)  # SQLite: writes a version-1 history itself
 set(links_test_bench_shard multigoal_bench multigoal_heuristic)
@@ -56,3 +57,7 @@ foreach(source ${test_sources})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()
+
+if(MULTIGOAL_FUZZ)
+  add_subdirectory(fuzz)
+endif()
