@@ -68,7 +68,13 @@ std::string describe(const json& value) {
   if (value.is_number_float() && !std::isfinite(value.get<double>()))
     return format_number(value.get<double>());
   std::string text = value.dump();
-  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  if (text.size() > 60) {
+    // Cut at a character boundary, so that the message stays valid UTF-8 (a JSON report
+    // of it would otherwise throw).
+    std::size_t cut = 57;
+    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+    text = text.substr(0, cut) + "...";
+  }
   return text;
 }
 

@@ -484,7 +484,8 @@ FamilySpec family_spec_from_json(const json& j) {
       s.*point = json_point(value, key);
     } else {
       std::visit(
-          [&](auto field) {
+          // Structured bindings captured by name: clang before 16 cannot capture them with [&].
+          [&, &key = key, &value = value](auto field) {
             using T = std::decay_t<decltype(field)>;
             if constexpr (std::is_same_v<T, int*>) *field = json_int(value, key);
             else if constexpr (std::is_same_v<T, double*>) *field = json_number(value, key);

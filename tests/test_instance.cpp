@@ -832,10 +832,16 @@ TEST(FuzzRegressions, EveryFoundInputIsAnInputError) {
       std::ifstream in(entry.path());
       const json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
       ASSERT_FALSE(j.is_discarded());
-      if (std::string(reader) == "instance")
-        EXPECT_THROW(instance_from_json(j), InputError);
-      else
-        EXPECT_THROW(result_from_json(j), InputError);
+      try {
+        if (std::string(reader) == "instance")
+          (void)instance_from_json(j);
+        else
+          (void)result_from_json(j);
+        ADD_FAILURE() << "accepted";
+      } catch (const InputError& e) {
+        // The message goes into JSON reports: it must be valid UTF-8.
+        EXPECT_NO_THROW(json(e.what()).dump()) << e.what();
+      }
       ++checked;
     }
   }
