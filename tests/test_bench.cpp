@@ -214,6 +214,46 @@ void fill_known_history(const std::string& file) {
   task(begin("t"), "other", 1.0, 1.0);
 }
 
+// A task whose instance changed between two runs (same name, another t_final) is not
+// compared: its energy is of another problem. One whose instance is the same is.
+TEST_F(Bench, TaskWhoseInstanceChangedIsNotCompared) {
+  const std::string file = path("changed.db");
+  {
+    BenchHistory db(file, true);
+    const auto [r1, r2] = begin_known_runs(db, 2);
+    const Instance six = load_instance(kInstances + "/LIN-12A.json");
+    Instance five = six;
+    five.t_final = 5.0;
+    ASSERT_NE(instance_fingerprint(six), instance_fingerprint(five));
+    auto task = [&db](std::int64_t run, const std::string& name, const Instance& instance, double energy) {
+      TaskRecord t;
+      t.run_id = run;
+      t.instance = name;
+      t.method = "m";
+      t.key = name + "|m";
+      t.status = "optimal";
+      t.energy = energy;
+      t.wall_time_s = 1.0;
+      Result r;
+      r.instance = instance;
+      r.status = Status::Optimal;
+      r.energy = energy;
+      t.result_json = result_to_json(r).dump();
+      db.record_task(t);
+    };
+    task(r1, "edited", six, 1.0), task(r2, "edited", five, 2.0);  // +100%, but another problem
+    task(r1, "kept", six, 1.0), task(r2, "kept", six, 2.0);       // +100% on the same problem
+  }
+  const HistoryData d = build_history(BenchHistory(file, false), "s");
+  std::map<std::string, const HistoryRow*> rows;
+  for (const auto& row : d.rows) rows[row.instance] = &row;
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_TRUE(rows.at("edited")->regressions.empty());
+  EXPECT_NE(rows.at("edited")->note.find("the instance changed"), std::string::npos) << rows.at("edited")->note;
+  ASSERT_EQ(rows.at("kept")->regressions.size(), 1u);
+  EXPECT_EQ(rows.at("kept")->regressions[0].kind, "energy");
+}
+
 TEST_F(Bench, RegressionFlagsOnKnownNumbers) {
   const std::string file = path("known.db");
   fill_known_history(file);
