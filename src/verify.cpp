@@ -272,8 +272,11 @@ double trapezoid_energy_every_other(const SampledTrajectory& traj) {
 // refinement's tolerance, or the last pass's energy change when that is larger (a result
 // the refinement could not bring to tolerance). Nothing without a refined mesh record.
 std::optional<double> mesh_energy_accuracy(const Result& result) {
-  const nlohmann::json& mesh = result.solver.value("mesh", nlohmann::json::object());
+  if (!result.solver.is_object()) return std::nullopt;
+  const nlohmann::json mesh = result.solver.value("mesh", nlohmann::json::object());
   if (!mesh.is_object() || !mesh.contains("tolerance") || !mesh["tolerance"].is_number()) return std::nullopt;
+  // A uniform mesh (--uniform-mesh) carries the tolerance it was not held to.
+  if (mesh.value("outcome", nlohmann::json()) == "off") return std::nullopt;
   double accuracy = mesh["tolerance"].get<double>();
   const nlohmann::json passes = mesh.value("passes", nlohmann::json::array());
   if (passes.is_array() && !passes.empty() && passes.back().is_object()) {
@@ -655,7 +658,7 @@ VerifyReport verify_result(const Result& result, const VerifyOptions& options) {
     report.energy_tolerance_source = "automatic";
   } else {
     report.energy_tolerance = 1e-2;
-    report.energy_tolerance_source = "automatic, no mesh record (a uniform mesh has no accuracy check)";
+    report.energy_tolerance_source = "automatic, no refined mesh (a uniform mesh has no accuracy check)";
   }
 
   // Says which replay a judged figure comes from, so a failure reads right in either mode.

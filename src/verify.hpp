@@ -45,7 +45,8 @@ struct VerifyOptions {
   // |E_samples - E_reported| / E_reported. 0 = automatic: twice what the result's own
   // accuracy allows (its mesh refinement's energy tolerance, or the last pass's energy
   // change when larger) plus twice the quadrature error of the samples (trapezoid at the
-  // sample spacing against every other sample); 1e-2 for a result without a mesh record.
+  // sample spacing against every other sample); 1e-2 for a result without a refined mesh
+  // (no mesh record, or --uniform-mesh).
   double energy_relative_tolerance = 0.0;
   // Per-phase replay only: the largest gap, at a passage time, between the end of that
   // phase's replay and the result's own state the next phase starts from.

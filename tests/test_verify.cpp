@@ -1064,6 +1064,12 @@ TEST(Verify, EnergyToleranceFollowsTheMeshAccuracy) {
     EXPECT_FALSE(r.passed) << "an energy edited by " << edit;
     EXPECT_TRUE(any_failure_mentions(r, "energy")) << failures_text(r);
   }
+  // A uniform mesh was held to no tolerance: the 1% of old.
+  Result uniform = solved;
+  uniform.solver["mesh"]["outcome"] = "off";
+  const VerifyReport u = verify_result(uniform, VerifyOptions{});
+  EXPECT_EQ(u.energy_tolerance, 1e-2);
+  EXPECT_NE(u.energy_tolerance_source.find("uniform"), std::string::npos) << u.energy_tolerance_source;
   // A tolerance given is used as given.
   Result edited = solved;
   edited.energy *= 1.0 - 1e-3;
