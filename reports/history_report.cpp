@@ -26,11 +26,7 @@ std::string format(const char* fmt, double v) {
 
 std::string seed_text(const std::optional<std::uint64_t>& seed) { return seed ? std::to_string(*seed) : ""; }
 
-}  // namespace
-
-bool stopped_by_time_limit(const std::string& result_json) {
-  if (result_json.empty()) return false;
-  const nlohmann::json r = nlohmann::json::parse(result_json, nullptr, false);
+bool stopped_by_time_limit(const nlohmann::json& r) {
   if (!r.is_object()) return false;
   if (r.value("search_outcome", "") == to_string(SearchOutcome::TimeLimit)) return true;
   // Results recorded before search_outcome existed said it in their own words.
@@ -39,13 +35,18 @@ bool stopped_by_time_limit(const std::string& result_json) {
   return ls != r.end() && ls->is_object() && ls->value("stop_reason", "") == "time limit";
 }
 
+}  // namespace
+
+bool stopped_by_time_limit(const std::string& result_json) {
+  if (result_json.empty()) return false;
+  return stopped_by_time_limit(nlohmann::json::parse(result_json, nullptr, false));
+}
+
 namespace {
 
 // The fingerprint a recorded result carries, or that of the instance it embeds (results
 // recorded before fingerprints existed); empty when neither can be read.
-std::string fingerprint_of(const std::string& result_json) {
-  if (result_json.empty()) return "";
-  const nlohmann::json r = nlohmann::json::parse(result_json, nullptr, false);
+std::string fingerprint_of(const nlohmann::json& r) {
   if (!r.is_object()) return "";
   if (r.contains("instance_fingerprint") && r["instance_fingerprint"].is_string())
     return r["instance_fingerprint"].get<std::string>();
@@ -235,11 +236,14 @@ HistoryData build_history(const BenchHistory& history, const std::string& suite,
       c.status = t.status;
       c.energy = t.energy;
       c.time_s = t.wall_time_s ? t.wall_time_s : std::optional<double>(t.process_time_s);
-      c.time_limited = stopped_by_time_limit(t.result_json);
+      // Parsed once: the time-limit mark and the fingerprint both come from it.
+      const nlohmann::json recorded =
+          t.result_json.empty() ? nlohmann::json() : nlohmann::json::parse(t.result_json, nullptr, false);
+      c.time_limited = stopped_by_time_limit(recorded);
       c.node = t.node;
       c.cpu_s = t.cpu_time_s;
       c.time_samples = t.time_samples;
-      c.fingerprint = fingerprint_of(t.result_json);
+      c.fingerprint = fingerprint_of(recorded);
     }
   d.latest = d.runs.back().id;
   d.previous = d.runs.size() >= 2 ? d.runs[d.runs.size() - 2].id : 0;
