@@ -6,6 +6,7 @@ add_library(multigoal_reports
   report_figures.cpp
   report_write.cpp
   history_report.cpp
+  history_figures.cpp
 )
 target_include_directories(multigoal_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(multigoal_reports PUBLIC multigoal_bench multigoal_core)

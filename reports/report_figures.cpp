@@ -38,12 +38,6 @@ constexpr double kPi = 3.14159265358979323846;
 const char* kColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                          "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"};
 
-std::string terminal(int width, int height, const std::string& svg_file) {
-  return "set terminal svg size " + std::to_string(width) + "," + std::to_string(height) +
-         " noenhanced font \"sans-serif,12\" background \"#ffffff\"\n"
-         "set encoding utf8\n"
-         "set output " + gnuplot_quote(svg_file) + "\n";
-}
 
 std::string entry_caption(const InstanceReport& inst, const ReportEntry& e) {
   return inst.name + ": " + e.label + ", J = " + format_number("%.6f", e.result.energy) +
@@ -71,6 +65,13 @@ struct Bounds {
 };
 
 }  // namespace
+
+std::string svg_terminal(int width, int height, const std::string& svg_file) {
+  return "set terminal svg size " + std::to_string(width) + "," + std::to_string(height) +
+         " noenhanced font \"sans-serif,12\" background \"#ffffff\"\n"
+         "set encoding utf8\n"
+         "set output " + gnuplot_quote(svg_file) + "\n";
+}
 
 GnuplotRunner::GnuplotRunner(std::string program, std::string figures_dir, double timeout_s)
     : program_(std::move(program)), dir_(std::move(figures_dir)), timeout_s_(timeout_s) {}
@@ -228,7 +229,7 @@ std::string workspace_script(const InstanceReport& inst, const ReportEntry& entr
   Bounds whole, zoom;  // the whole arm; the waypoints, start, goal and path
   whole.add({0.0, 0.0});
   std::ostringstream s;
-  s << terminal(1100, 600, svg_file);
+  s << svg_terminal(1100, 600, svg_file);
 
   // the arm at every passage time: base -> elbow -> end-effector, blank line between arms
   s << "$arms << EOD\n";
@@ -325,7 +326,7 @@ std::string workspace_script(const InstanceReport& inst, const ReportEntry& entr
 std::string motion_script(const InstanceReport& inst, const ReportEntry& entry, const std::string& svg_file) {
   const SampledTrajectory& tr = entry.result.trajectory;
   std::ostringstream s;
-  s << terminal(760, 640, svg_file);
+  s << svg_terminal(760, 640, svg_file);
   s << "$m << EOD\n";
   for (std::size_t i : plot_indices(tr.size()))
     s << num(tr.t[i]) << ' ' << num(tr.dq1[i]) << ' ' << num(tr.dq2[i]) << ' ' << num(tr.tau1[i]) << ' '
@@ -364,7 +365,7 @@ std::string profile_script(const std::vector<ProfileCurve>& curves, const std::s
     for (double r : c.ratios) largest = std::max(largest, r);
   const double tau_max = log_tau ? std::max(2.0, largest * 1.5) : std::max(1.05, 1.0 + 1.1 * (largest - 1.0));
   std::ostringstream s;
-  s << terminal(720, 440, svg_file);
+  s << svg_terminal(720, 440, svg_file);
   s << "set title " << gnuplot_quote(title) << "\n"
     << "set xlabel " << gnuplot_quote(xlabel) << "\nset ylabel \"fraction of instances with ratio ≤ τ\"\n"
     << "set grid lc rgb \"#e0e0e0\"\nset key below Left reverse samplen 3 height 1\n"
@@ -410,6 +411,17 @@ std::string inline_svg(const std::string& svg, const std::string& id_prefix, con
   const std::size_t t = s.find("<title>Gnuplot</title>");
   if (t != std::string::npos) s.replace(t, std::strlen("<title>Gnuplot</title>"), "<title>" + escaped + "</title>");
   return s;
+}
+
+std::string html_figure(const Figure& f, const std::string& cls, const std::string& caption) {
+  if (!f.drawn()) return "<p class=\"nofig\">" + html_escape(f.note) + "</p>\n";
+  return "<figure class=\"" + cls + "\" id=\"" + f.name + "\">\n" + inline_svg(f.svg, f.name + "-", caption) +
+         "\n<figcaption>" + html_escape(caption) + "</figcaption>\n</figure>\n";
+}
+
+std::string md_figure(const Figure& f, const std::string& caption) {
+  if (!f.drawn()) return "*" + md_escape(f.note) + "*\n\n";
+  return "![" + md_escape(caption) + "](" + f.file + ")\n\n";
 }
 
 }  // namespace multigoal

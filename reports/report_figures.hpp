@@ -41,6 +41,9 @@ class GnuplotRunner {
   bool missing_ = false;
 };
 
+// The script's first lines: the svg terminal of this size, UTF-8, output to svg_file.
+std::string svg_terminal(int width, int height, const std::string& svg_file);
+
 // A file-name-safe stem from an instance name or label.
 std::string figure_stem(const std::string& text);
 
@@ -60,5 +63,10 @@ std::string profile_script(const std::vector<ProfileCurve>& curves, const std::s
 // The SVG ready to sit inline in an HTML page: no XML prolog, ids prefixed so that
 // several figures in one page do not share them, the given accessible title.
 std::string inline_svg(const std::string& svg, const std::string& id_prefix, const std::string& title);
+
+// A figure in the page: the SVG inline in a <figure> of class `cls` with its caption, or
+// the note saying why it was not drawn; in Markdown, a link to its file, or the note.
+std::string html_figure(const Figure& f, const std::string& cls, const std::string& caption);
+std::string md_figure(const Figure& f, const std::string& caption);
 
 }  // namespace multigoal

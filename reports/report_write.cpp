@@ -420,17 +420,6 @@ AllFigures draw_figures(const ReportData& d, const std::string& out_dir, const R
   return all;
 }
 
-std::string html_figure(const Figure& f, const std::string& cls, const std::string& caption) {
-  if (!f.drawn()) return "<p class=\"nofig\">" + html_escape(f.note) + "</p>\n";
-  return "<figure class=\"" + cls + "\" id=\"" + f.name + "\">\n" + inline_svg(f.svg, f.name + "-", caption) +
-         "\n<figcaption>" + html_escape(caption) + "</figcaption>\n</figure>\n";
-}
-
-std::string md_figure(const Figure& f, const std::string& caption) {
-  if (!f.drawn()) return "*" + md_escape(f.note) + "*\n\n";
-  return "![" + md_escape(caption) + "](" + f.file + ")\n\n";
-}
-
 // ---- the words around the tables ----
 
 std::string definitions(const ReportOptions& o) {

@@ -14,6 +14,7 @@ set(links_test_candidate_orders multigoal_heuristic)
 set(links_test_cli multigoal_heuristic)
 set(links_test_collocation multigoal_core)
 set(links_test_energy_surrogate multigoal_heuristic)  # test_support.hpp; the surrogate itself is in multigoal_core
+set(links_test_history_dashboard multigoal_reports multigoal_heuristic)  # test_support.hpp
 set(links_test_instance multigoal_core)
 set(links_test_instance_families multigoal_core)
 set(links_test_limits multigoal_core)

@@ -8,6 +8,8 @@
 #include "bench_merge.hpp"
 #include "bench_runner.hpp"
 #include "commands.hpp"
+#include "file_write.hpp"
+#include "history_report.hpp"
 #include "option_flags.hpp"
 #include "slurm_array.hpp"
 
@@ -25,6 +27,10 @@ struct BenchArgs {
   // bench slurm
   std::string slurm_suite;
   SlurmArrayOptions slurm;
+  // bench compare
+  std::string compare_base, compare_run = "latest", compare_db, compare_base_db, compare_suite, compare_out;
+  bool fail_on_regression = false;
+  HistoryThresholds thresholds;
 };
 
 // This very executable, so that the tasks run the build being measured.
@@ -53,6 +59,30 @@ int run_merge(const BenchArgs& a) {
               m.replaced ? "; replaced the earlier merge of the batch" : "",
               m.complete() ? "complete" : "incomplete (rerun the missing or unfinished shards, then merge again)");
   return m.complete() ? kExitSolved : kExitNoSolution;
+}
+
+int run_compare(BenchArgs& a) {
+  a.thresholds.validate();
+  if (!a.compare_out.empty()) check_output_dir(a.compare_out);
+  const BenchHistory history(a.compare_db, false);
+  const RunRecord latest = select_run(history, a.compare_run, a.compare_suite, "RUN");
+  std::optional<BenchHistory> other;
+  if (!a.compare_base_db.empty()) other.emplace(a.compare_base_db, false);
+  const BenchHistory& base_history = other ? *other : history;
+  const RunRecord base = select_run(base_history, a.compare_base, latest.suite, "BASE");
+  const HistoryData d = compare_runs(base_history, base, history, latest, a.thresholds);
+  std::cout << "compare: suite " << d.suite << ", run " << latest.id << " (" << latest.started_at << ", "
+            << latest.commit.substr(0, 12) << ") against run " << base.id << " (" << base.started_at << ", "
+            << base.commit.substr(0, 12) << (other ? ", " + a.compare_base_db : "") << ")\n"
+            << comparison_summary(d, "compare: ");
+  if (!a.compare_out.empty()) {
+    ReportOptions options;
+    options.title = "multigoal bench compare: suite " + d.suite;
+    options.sections.push_back(history_section(d));
+    const ReportSummary s = write_sections_report(a.compare_out, options);
+    std::cout << "compare: " << s.html_path << ", " << s.markdown_path << '\n';
+  }
+  return a.fail_on_regression && d.regressions > 0 ? kExitNoSolution : kExitSolved;
 }
 
 }  // namespace
@@ -86,8 +116,23 @@ Action register_bench(CLI::App& root) {
   slurm->add_option("--out", s.out_dir, "Folder for the scripts, shard histories, logs and history.db")->required();
   add_option_flags(slurm, slurm_array_option_table(), s);
 
-  return [args, merge, slurm]() -> int {
+  CLI::App* compare = cmd->add_subcommand(
+      "compare",
+      "Compare RUN of a history against BASE by the rules of report --db's flags (a run: latest, previous, a run "
+      "id, a date YYYY-MM-DD, a commit prefix). Exit 0; 3 with --fail-on-regression when RUN regressed");
+  compare->add_option("base", args->compare_base, "The run compared against")->required();
+  compare->add_option("run", args->compare_run, "The run compared")->capture_default_str();
+  compare->add_option("--db", args->compare_db, "History holding RUN")->required();
+  compare->add_option("--base-db", args->compare_base_db,
+                      "History holding BASE, when another (e.g. a merged Slurm sweep against a local run)");
+  compare->add_option("--suite", args->compare_suite, "The suite whose runs are named (default: RUN's)");
+  compare->add_option("--out", args->compare_out, "Also write the comparison to DIR/index.html and DIR/index.md");
+  compare->add_flag("--fail-on-regression", args->fail_on_regression, "Exit 3 when RUN regressed against BASE");
+  add_option_flags(compare, history_threshold_option_table(), args->thresholds);
+
+  return [args, merge, slurm, compare]() -> int {
     if (merge->parsed()) return run_merge(*args);
+    if (compare->parsed()) return run_compare(*args);
     if (slurm->parsed()) {
       const BenchSuite suite = load_suite(resolve_suite_path(args->slurm_suite, args->suite_dir));
       args->slurm.binary = own_executable();

@@ -1,6 +1,3 @@
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -8,6 +5,7 @@
 
 #include "commands.hpp"
 #include "file_write.hpp"
+#include "history_figures.hpp"
 #include "history_report.hpp"
 #include "option_flags.hpp"
 #include "report.hpp"
@@ -23,6 +21,7 @@ struct ReportArgs {
   std::string db, suite;
   bool fail_on_regression = false;
   HistoryThresholds thresholds;
+  HistoryView view;
 };
 
 }  // namespace
@@ -42,19 +41,31 @@ Action register_report(CLI::App& root) {
   cmd->add_flag("--fail-on-regression", args->fail_on_regression,
                 "With --db: exit 3 when the latest run regressed against the previous one (the report is written)");
   add_option_flags(cmd, history_threshold_option_table(), args->thresholds);
+  cmd->add_option("--last", args->view.last, "With --db: runs in the wide table (older ones: history.csv, the plots)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--plot-runs", args->view.plot_runs, "With --db: runs drawn in the trend plots (the latest ones)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
 
   return [args]() {
     if (args->inputs.empty() && args->db.empty()) throw InputError("report: give result files or folders, or --db");
     if (args->db.empty() && (!args->suite.empty() || args->fail_on_regression))
       throw InputError(std::string(args->suite.empty() ? "--fail-on-regression" : "--suite") + " needs --db");
+    check_output_dir(args->out);
     if (args->no_plots) args->options.gnuplot.clear();
     args->thresholds.validate();
 
     std::optional<HistoryData> history;
     if (!args->db.empty()) {
       const BenchHistory db(args->db, false);
-      history = build_history(db, args->suite, args->thresholds);
-      args->options.sections.push_back(history_section(*history));
+      history = build_history(db, args->suite, args->thresholds, args->view);
+      // Figures drawn before the page is written; without gnuplot the page says so.
+      const HistoryFigures figs =
+          draw_history_figures(*history, args->options.gnuplot, args->out, args->options.gnuplot_timeout_s);
+      if (!figs.note.empty()) std::cerr << "multigoal report: " << figs.note << '\n';
+      args->options.sections.push_back(
+          history_section(*history, args->options.gnuplot.empty() ? nullptr : &figs.methods, figs.tasks));
     }
     if (args->inputs.empty()) {
       args->options.title = "multigoal benchmark history: suite " + history->suite;
@@ -73,24 +84,7 @@ Action register_report(CLI::App& root) {
     const std::string csv = args->out + "/history.csv";
     write_file_atomically(csv, history_csv(*history));
     std::cout << "history: suite " << history->suite << ", " << history->runs.size() << " runs shown, " << csv << '\n';
-    if (history->previous == 0) {
-      std::cout << "history: one run only, nothing to compare\n";
-      return kExitSolved;
-    }
-    std::cout << "history: run " << history->latest << " against run " << history->previous << ": "
-              << history->regressions << " regression(s)\n";
-    if (history->run_sigma)
-      std::printf("history: run-to-run time noise %.3f (log sd over %d tasks), median time ratio %.3f (CPU %s): "
-                  "time flags need more than +%.0f%%\n",
-                  *history->run_sigma, history->run_noise_tasks, *history->run_drift,
-                  history->run_cpu_drift ? std::to_string(*history->run_cpu_drift).substr(0, 5).c_str() : "not measured",
-                  100 * std::max(history->thresholds.time_relative,
-                                 std::exp(history->thresholds.spread_factor * *history->run_sigma) - 1));
-    if (history->run_regression) std::cout << "  REGRESSION " << history->run_regression->text << '\n';
-    for (const auto& row : history->rows)
-      for (const auto& r : row.regressions)
-        std::cout << "  REGRESSION " << row.instance << " " << row.method
-                  << (row.seed ? " seed=" + std::to_string(*row.seed) : "") << ": " << r.text << '\n';
+    std::cout << comparison_summary(*history, "history: ");
     return args->fail_on_regression && history->regressions > 0 ? kExitNoSolution : kExitSolved;
   };
 }
