@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian package multigoal builds and tests with.
+# Installs every Debian package multigoal builds and tests with; --tests adds those only
+# the tests use (the test command passes it; the main job does not need them).
 # Idempotent: apt-get runs only when something is missing. Run as root (or with sudo).
 set -euo pipefail
 
@@ -19,6 +20,11 @@ packages=(
   slurm-wlm munge            # bench slurm's test: a private single-node Slurm (tests/slurm/private_slurm.sh)
   clang libclang-rt-dev      # .ci/sanitize.sh and .ci/fuzz.sh: ASan, UBSan and libFuzzer (the runtimes are only recommended)
 )
+if [ "${1:-}" = "--tests" ]; then
+  packages+=(
+    chromium                 # test_browser: the reports opened in a real (headless) browser
+  )
+fi
 
 if [ "$(id -u)" -ne 0 ]; then
   if command -v sudo >/dev/null 2>&1; then exec sudo -E bash "$0" "$@"; fi

@@ -9,6 +9,7 @@ set(links_test_bench multigoal_reports multigoal_heuristic PkgConfig::SQLITE3)  
 set(links_test_bench_shard multigoal_bench multigoal_heuristic)
 set(links_test_bnb_cli multigoal_heuristic)
 set(links_test_bonmin multigoal_bonmin)
+set(links_test_browser multigoal_heuristic)  # test_support.hpp; runs the binary and Chromium
 set(links_test_branch_and_bound multigoal_minlp)
 set(links_test_candidate_orders multigoal_heuristic)
 set(links_test_cli multigoal_heuristic)
