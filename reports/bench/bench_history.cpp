@@ -2,7 +2,9 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <ctime>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -351,6 +353,34 @@ std::int64_t BenchHistory::store_merged_run(RunRecord run, const std::vector<Tas
     throw;
   }
   return run.id;
+}
+
+std::vector<std::int64_t> BenchHistory::prune_runs(const std::string& suite, int keep) {
+  if (keep < 1) throw InputError("--keep: must be at least 1 (got " + std::to_string(keep) + ")");
+  std::map<std::string, int> seen;  // per suite, newest first
+  std::vector<std::int64_t> doomed;
+  const std::vector<RunRecord> all = runs(suite);
+  for (auto it = all.rbegin(); it != all.rend(); ++it)
+    if (++seen[it->suite] > keep && it->state != "running") doomed.push_back(it->id);
+  std::reverse(doomed.begin(), doomed.end());
+  if (doomed.empty()) return doomed;
+  exec("BEGIN IMMEDIATE");
+  try {
+    for (std::int64_t id : doomed) {
+      Statement tasks(db_, "DELETE FROM tasks WHERE run_id = ?");
+      tasks.bind(1, id);
+      tasks.step();
+      Statement run(db_, "DELETE FROM runs WHERE id = ?");
+      run.bind(1, id);
+      run.step();
+    }
+    exec("COMMIT");
+  } catch (...) {
+    exec("ROLLBACK");
+    throw;
+  }
+  exec("VACUUM");  // give the space back: SQLite otherwise keeps the pages for reuse
+  return doomed;
 }
 
 std::vector<RunRecord> BenchHistory::runs(const std::string& suite) const {

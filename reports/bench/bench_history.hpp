@@ -103,6 +103,12 @@ class BenchHistory {
   // and sets its state, or adds a new run when run_id is 0. Returns the run's id.
   std::int64_t store_merged_run(RunRecord run, const std::vector<TaskRecord>& tasks);
 
+  // bench prune: removes every run of `suite` (of every suite when empty) but its newest
+  // `keep` (>= 1), with their tasks, in one transaction, then compacts the file (VACUUM).
+  // A run in state "running" stays whatever its age: a bench may be writing to it.
+  // Returns the ids removed, oldest first.
+  std::vector<std::int64_t> prune_runs(const std::string& suite, int keep);
+
  private:
   void exec(const char* sql) const;
   void insert_task(const TaskRecord& task);  // inside a transaction

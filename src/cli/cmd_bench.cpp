@@ -1,11 +1,15 @@
 #include <unistd.h>
 
 #include <climits>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
+#include <nlohmann/json.hpp>
+
 #include "bench_merge.hpp"
+#include "bench_suite.hpp"
 #include "bench_runner.hpp"
 #include "commands.hpp"
 #include "file_write.hpp"
@@ -31,6 +35,12 @@ struct BenchArgs {
   std::string compare_base, compare_run = "latest", compare_db, compare_base_db, compare_suite, compare_out;
   bool fail_on_regression = false;
   HistoryThresholds thresholds;
+  // bench init
+  std::string init_file;
+  std::vector<std::string> init_instances;
+  // bench prune
+  std::string prune_db, prune_suite;
+  int prune_keep = 0;
 };
 
 // This very executable, so that the tasks run the build being measured.
@@ -85,6 +95,58 @@ int run_compare(BenchArgs& a) {
   return a.fail_on_regression && d.regressions > 0 ? kExitNoSolution : kExitSolved;
 }
 
+// A starter suite: the given instance files (or two generated ones), the default heuristic
+// with two seeds against two ordering baselines. Checked by the suite reader before it is
+// written; an existing file is never replaced.
+int run_init(const BenchArgs& a) {
+  namespace fs = std::filesystem;
+  if (fs::exists(fs::symlink_status(a.init_file)))
+    throw InputError("bench init: '" + a.init_file + "' exists (give a new file name, or remove it)");
+  check_output_file(a.init_file);
+  const fs::path folder = fs::absolute(a.init_file).parent_path();
+  nlohmann::ordered_json instances = nlohmann::ordered_json::array();
+  for (const std::string& file : a.init_instances) {
+    check_input_file(file, "bench init: instance");
+    // Relative when the instance lies under the suite's folder (the two move together), else absolute.
+    const fs::path relative = fs::absolute(file).lexically_normal().lexically_relative(folder);
+    const bool under = !relative.empty() && *relative.begin() != "..";
+    instances.push_back({{"group", "mine"}, {"file", under ? relative.string() : fs::absolute(file).lexically_normal().string()}});
+  }
+  if (instances.empty())
+    instances.push_back({{"group", "mine"},
+                         {"generate", {{"family", "random"}, {"points", 10}, {"min_spacing", 0.1}}},
+                         {"seeds", {1, 2}}});
+  const std::string name = fs::path(a.init_file).stem().string();
+  const nlohmann::ordered_json suite = {
+      {"name", name},
+      {"description", "Made by multigoal bench init: the default heuristic against two ordering baselines."},
+      {"time_limit_s", 120},
+      {"instances", instances},
+      {"methods",
+       {{{"name", "heuristic"}, {"command", {"heuristic", "--jobs", "1"}}, {"seeds", {1, 2}}},
+        {{"name", "nearest"}, {"command", {"baseline", "--method", "nearest"}}},
+        {{"name", "min-turn"}, {"command", {"baseline", "--method", "min-turn"}}}}}};
+  const std::string text = suite.dump(2) + "\n";
+  const BenchSuite checked = suite_from_json(nlohmann::json::parse(text), folder.string(), text);
+  write_file_atomically(a.init_file, text);
+  std::printf("%s: suite '%s', %zu instances, %zu methods, %zu tasks; run it with: multigoal bench --suite %s --db "
+              "HISTORY.db\n",
+              a.init_file.c_str(), checked.name.c_str(), checked.instances.size(), checked.methods.size(),
+              checked.tasks.size(), a.init_file.c_str());
+  return kExitSolved;
+}
+
+int run_prune(const BenchArgs& a) {
+  BenchHistory history(a.prune_db, false);
+  const std::vector<std::int64_t> removed = history.prune_runs(a.prune_suite, a.prune_keep);
+  std::string ids;
+  for (std::int64_t id : removed) ids += (ids.empty() ? "" : " ") + std::to_string(id);
+  std::printf("%s: removed %zu run%s%s%s, kept the newest %d of %s\n", a.prune_db.c_str(), removed.size(),
+              removed.size() == 1 ? "" : "s", removed.empty() ? "" : " (", removed.empty() ? "" : (ids + ")").c_str(),
+              a.prune_keep, a.prune_suite.empty() ? "each suite" : ("suite " + a.prune_suite).c_str());
+  return kExitSolved;
+}
+
 }  // namespace
 
 Action register_bench(CLI::App& root) {
@@ -130,8 +192,23 @@ Action register_bench(CLI::App& root) {
   compare->add_flag("--fail-on-regression", args->fail_on_regression, "Exit 3 when RUN regressed against BASE");
   add_option_flags(compare, history_threshold_option_table(), args->thresholds);
 
-  return [args, merge, slurm, compare]() -> int {
+  CLI::App* init = cmd->add_subcommand(
+      "init", "Write a starter suite FILE: your instance files (none: two generated ones), the default heuristic "
+              "against two baselines. An existing FILE is never replaced");
+  init->add_option("file", args->init_file, "The suite file to write (its name, without .json, names the suite)")
+      ->required();
+  init->add_option("instances", args->init_instances, "Instance files (paths kept relative to the suite's folder)");
+
+  CLI::App* prune = cmd->add_subcommand(
+      "prune", "Remove all but the newest --keep runs of each suite (or of --suite) from a history, then compact it");
+  prune->add_option("--db", args->prune_db, "The history")->required();
+  prune->add_option("--keep", args->prune_keep, "Runs to keep per suite (>= 1)")->required();
+  prune->add_option("--suite", args->prune_suite, "Prune this suite only");
+
+  return [args, merge, slurm, compare, init, prune]() -> int {
     if (merge->parsed()) return run_merge(*args);
+    if (init->parsed()) return run_init(*args);
+    if (prune->parsed()) return run_prune(*args);
     if (compare->parsed()) return run_compare(*args);
     if (slurm->parsed()) {
       const BenchSuite suite = load_suite(resolve_suite_path(args->slurm_suite, args->suite_dir));
