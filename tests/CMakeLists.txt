@@ -6,7 +6,7 @@ set(links_test_assignment_state multigoal_minlp)
 set(links_test_bad_input multigoal_heuristic)  # test_support.hpp
 set(links_test_baselines multigoal_baselines)
 set(links_test_bench multigoal_reports multigoal_heuristic PkgConfig::SQLITE3)  # SQLite: writes a version-1 history itself
-set(links_test_bench_init_prune multigoal_reports multigoal_heuristic)  # test_support.hpp
+set(links_test_bench_tools multigoal_reports multigoal_heuristic)  # test_support.hpp
 set(links_test_bench_shard multigoal_bench multigoal_heuristic)
 set(links_test_bnb_cli multigoal_heuristic)
 set(links_test_bonmin multigoal_bonmin)

@@ -1,11 +1,12 @@
-// bench init (a starter suite) and bench prune (keeping a history small), as a user
-// runs them.
+// The tools around a benchmark history, as a user runs them: bench init (a starter
+// suite), bench prune (keeping a history small) and reports/bench/nightly.sh (one night).
 
 #include <filesystem>
 
 #include <gtest/gtest.h>
 
 #include "bench_history.hpp"
+#include "bench_runner.hpp"
 #include "bench_suite.hpp"
 #include "history_report.hpp"
 #include "test_support.hpp"
@@ -87,6 +88,75 @@ TEST_F(BenchTools, PruneKeepsTheNewestRunsOfEachSuiteAndWhatIsRunning) {
   EXPECT_EQ(run("bench prune --db " + quote(file) + " --keep 0").code, 2);
   EXPECT_EQ(run("bench prune --db " + quote(path("absent.db")) + " --keep 1").code, 2);
   EXPECT_FALSE(std::filesystem::exists(path("absent.db")));
+}
+
+// The nightly script resumes a run its own build left cut (only the missing task runs)
+// and starts a new run when the cut run is another build's; both nights write the dashboard.
+TEST_F(BenchTools, NightlyScriptResumesItsBuildsCutRunAndStartsAfreshOtherwise) {
+  const std::string suite_file =
+      write("tiny.json", R"({"name": "tiny", "time_limit_s": 30, "instances": [{"file": ")" +
+                             std::string(MULTIGOAL_INSTANCES_DIR) + R"(/LIN-12A.json"}], "methods": [
+      {"name": "paper-order", "command": ["solve", "--order", "reference:paper-multistart"]},
+      {"name": "nearest", "command": ["baseline", "--method", "nearest"]}]})");
+  const BenchSuite suite = load_suite(suite_file);
+  ASSERT_EQ(suite.tasks.size(), 2u);
+  const std::string file = path("nightly.db");
+  auto cut_run = [&](const std::string& commit) {
+    BenchHistory db(file, true);
+    RunRecord r;
+    r.suite = suite.name;
+    r.suite_file = suite_file;
+    r.suite_hash = suite.hash;
+    r.commit = commit;
+    r.started_at = utc_now();
+    r.state = "interrupted";
+    r.tasks_total = 2;
+    const std::int64_t id = db.begin_run(r);
+    TaskRecord t;
+    t.run_id = id;
+    t.key = suite.tasks[0].key;
+    t.instance = "LIN-12A";
+    t.method = "paper-order";
+    t.status = "optimal";
+    t.energy = 1.364627;
+    db.record_task(t);
+    return id;
+  };
+  auto nightly = [&](const std::string& tag) {
+    const std::string script = std::string(MULTIGOAL_TESTS_DIR) + "/../reports/bench/nightly.sh";
+    const std::string err = path(tag + ".err");
+    const int status = std::system(("bash " + quote(script) + " " + quote(MULTIGOAL_BINARY) + " " + quote(suite_file) +
+                                    " " + quote(file) + " " + quote(path(tag)) + " --time-repeats 1 >" +
+                                    quote(path(tag + ".out")) + " 2>" + quote(err))
+                                       .c_str());
+    return std::make_pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(err));
+  };
+
+  const std::int64_t first = cut_run(describe_commit());
+  const auto [rc1, err1] = nightly("night1");
+  ASSERT_EQ(rc1, 0) << err1;
+  EXPECT_NE(err1.find("1 recorded before, 1 to run"), std::string::npos) << err1;
+  {
+    const BenchHistory db(file, false);
+    ASSERT_EQ(db.runs().size(), 1u);
+    EXPECT_EQ(db.runs()[0].id, first);
+    EXPECT_EQ(db.runs()[0].state, "complete");
+    EXPECT_EQ(db.tasks(first).size(), 2u);
+  }
+  EXPECT_TRUE(std::filesystem::exists(path("night1") + "/index.html"));
+
+  const std::int64_t other = cut_run("0123456789abcdef0123456789abcdef01234567");
+  const auto [rc2, err2] = nightly("night2");
+  ASSERT_EQ(rc2, 0) << err2;
+  EXPECT_NE(err2.find("starting a new run"), std::string::npos) << err2;
+  const BenchHistory db(file, false);
+  const std::vector<RunRecord> runs = db.runs();
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[1].id, other);
+  EXPECT_EQ(runs[1].state, "interrupted");  // kept as it was
+  EXPECT_EQ(runs[2].state, "complete");
+  EXPECT_EQ(db.tasks(runs[2].id).size(), 2u);
+  EXPECT_NE(read_text(path("night2") + "/index.html").find("Benchmark history: suite tiny"), std::string::npos);
 }
 
 }  // namespace
