@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "bench_history.hpp"
 #include "bench_runner.hpp"
@@ -21,6 +22,23 @@ class BenchTools : public test_support::ScratchFixture<BenchTools> {
  public:
   static constexpr const char* kScratchName = "bench-tools-test";
 };
+
+// The example of docs/benchmarks.md is a suite the reader takes, every key in use.
+TEST_F(BenchTools, TheDocumentedExampleSuiteLoads) {
+  const std::string doc = read_text(std::string(MULTIGOAL_TESTS_DIR) + "/../docs/benchmarks.md");
+  const std::size_t mark = doc.find("<!-- example suite -->");
+  ASSERT_NE(mark, std::string::npos);
+  const std::size_t begin = doc.find("```json\n", mark) + 8, end = doc.find("```", begin);
+  const std::string text = doc.substr(begin, end - begin);
+  const BenchSuite suite =
+      suite_from_json(nlohmann::json::parse(text), std::string(MULTIGOAL_INSTANCES_DIR) + "/suites", text);
+  EXPECT_EQ(suite.name, "mine");
+  EXPECT_EQ(suite.instances.size(), 5u);  // three files, two seeds of the lattice
+  // heuristic: 5 instances x 2 seeds; nearest: 5; bnb: the two lattices
+  EXPECT_EQ(suite.tasks.size(), 10u + 5u + 2u);
+  for (const auto& m : suite.methods)
+    if (m.name == "bnb-20s") EXPECT_EQ(m.time_limit_s, 20.0);
+}
 
 TEST_F(BenchTools, InitWritesASuiteThatRunsAndNeverReplacesAFile) {
   std::filesystem::create_directories(path("mine"));
