@@ -31,12 +31,13 @@ Action register_report(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "report",
       "Report on result files: DIR/index.html (self-contained, figures inline), DIR/index.md, DIR/results.csv; "
-      "with --db the benchmark history (DIR/history.csv too)");
+      "with --db the benchmark history's dashboard: the latest run's flags, trend plots, the tables "
+      "(DIR/history.csv too; docs/benchmarks.md)");
   cmd->add_option("results", args->inputs, "Result JSON files, or folders (every *.json directly inside)");
   cmd->add_option("--out", args->out, "Folder to write the report into (created if needed)")->required();
   cmd->add_flag("--no-plots", args->no_plots, "Do not draw figures (no gnuplot run)");
   add_option_flags(cmd, report_option_table(), args->options);
-  cmd->add_option("--db", args->db, "Bench history (SQLite): add energy and time across its runs, regression flags");
+  cmd->add_option("--db", args->db, "Bench history (SQLite): its dashboard (every run flagged against the one before it, trend plots)");
   cmd->add_option("--suite", args->suite, "With --db: the suite to report (default: that of the latest run)");
   cmd->add_flag("--fail-on-regression", args->fail_on_regression,
                 "With --db: exit 3 when the latest run regressed against the previous one (the report is written)");
