@@ -23,6 +23,34 @@ class BenchTools : public test_support::ScratchFixture<BenchTools> {
   static constexpr const char* kScratchName = "bench-tools-test";
 };
 
+// With jobs counting cores (paper): a task takes its --jobs, single-core tasks later in
+// the suite fill in beside a running one, and a task of every core runs alone.
+TEST(BenchScheduling, SingleCoreTasksFillInAndAllCoreTasksRunAlone) {
+  SuiteMethod m;
+  m.command = {"heuristic", "--jobs", "2"};
+  EXPECT_EQ(task_cores(m, 2), 2);
+  m.command = {"heuristic", "--jobs", "0"};
+  EXPECT_EQ(task_cores(m, 4), 4);  // 0: every core
+  m.command = {"heuristic", "--jobs", "8"};
+  EXPECT_EQ(task_cores(m, 2), 2);  // more than there are: all, alone
+  m.command = {"bonmin", "--quiet"};
+  EXPECT_EQ(task_cores(m, 2), 1);
+
+  std::vector<int> waiting{2, 1, 1, 2, 1};  // cores per task, 0 once started
+  EXPECT_EQ(next_task_to_start(waiting, 2, 0), 0);
+  waiting[0] = 0;
+  EXPECT_EQ(next_task_to_start(waiting, 0, 1), -1);  // the 2-core task has the machine
+  EXPECT_EQ(next_task_to_start(waiting, 2, 0), 1);
+  waiting[1] = 0;
+  EXPECT_EQ(next_task_to_start(waiting, 1, 1), 2);   // beside it
+  waiting[2] = 0;
+  EXPECT_EQ(next_task_to_start(waiting, 0, 2), -1);
+  EXPECT_EQ(next_task_to_start(waiting, 1, 1), 4);   // past the 2-core task that does not fit
+  EXPECT_EQ(next_task_to_start(waiting, 2, 0), 3);
+  EXPECT_EQ(next_task_to_start({3}, 2, 0), 0);       // wants more than there is: alone
+  EXPECT_EQ(next_task_to_start({0, 0}, 2, 0), -1);   // nothing left
+}
+
 // The example of docs/benchmarks.md is a suite the reader takes, every key in use.
 TEST_F(BenchTools, TheDocumentedExampleSuiteLoads) {
   const std::string doc = read_text(std::string(MULTIGOAL_TESTS_DIR) + "/../docs/benchmarks.md");
@@ -37,7 +65,9 @@ TEST_F(BenchTools, TheDocumentedExampleSuiteLoads) {
   // heuristic: 5 instances x 2 seeds; nearest: 5; bnb: the two lattices
   EXPECT_EQ(suite.tasks.size(), 10u + 5u + 2u);
   for (const auto& m : suite.methods)
-    if (m.name == "bnb-20s") EXPECT_EQ(m.time_limit_s, 20.0);
+    if (m.name == "bnb-20s") {
+      EXPECT_EQ(m.time_limit_s, 20.0);
+    }
 }
 
 TEST_F(BenchTools, InitWritesASuiteThatRunsAndNeverReplacesAFile) {

@@ -387,6 +387,20 @@ void BenchOptions::validate() const {
 
 std::string describe_commit() { return build_commit(); }
 
+int task_cores(const SuiteMethod& method, int cores) {
+  int want = 1;
+  for (std::size_t k = 0; k + 1 < method.command.size(); ++k)
+    if (method.command[k] == "--jobs") want = std::atoi(method.command[k + 1].c_str());
+  if (want <= 0) want = cores;  // --jobs 0: every core
+  return std::clamp(want, 1, std::max(1, cores));
+}
+
+int next_task_to_start(const std::vector<int>& waiting, int free, int running) {
+  for (std::size_t k = 0; k < waiting.size(); ++k)
+    if (waiting[k] > 0 && (waiting[k] <= free || running == 0)) return static_cast<int>(k);
+  return -1;
+}
+
 
 BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, const BenchProgress& progress) {
   options.validate();
@@ -444,7 +458,11 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
       std::to_string(pending.size()) + " to run, " + std::to_string(options.jobs) + " at a time");
 
   std::vector<RunningTask> running;
-  std::size_t next = 0;
+  // The cores each waiting task takes (0 once started); with jobs counting tasks, one each.
+  std::vector<int> waiting(pending.size(), 1);
+  if (options.jobs_are_cores)
+    for (std::size_t k = 0; k < pending.size(); ++k) waiting[k] = task_cores(suite.methods[pending[k]->method], options.jobs);
+  std::vector<int> cores_of_running;  // parallel to running
   // Process time per method over the tasks recorded in this call, for the estimate of
   // what is left: methods differ by orders of magnitude (a solve, a 60 s bnb).
   std::vector<double> method_seconds(suite.methods.size(), 0.0);
@@ -454,15 +472,24 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
     const double overall = busy_s / std::max(1, outcome.recorded);
     auto mean = [&](int m) { return method_tasks[m] ? method_seconds[m] / method_tasks[m] : overall; };
     double left = 0.0;
-    for (std::size_t k = next; k < pending.size(); ++k) left += mean(pending[k]->method);
-    for (const auto& r : running) left += std::max(0.0, mean(r.task->method) - seconds_since(r.began));
+    for (std::size_t k = 0; k < pending.size(); ++k)
+      if (waiting[k] > 0) left += mean(pending[k]->method) * (options.jobs_are_cores ? waiting[k] : 1);
+    for (std::size_t i = 0; i < running.size(); ++i)
+      left += std::max(0.0, mean(running[i].task->method) - seconds_since(running[i].began)) *
+              (options.jobs_are_cores ? cores_of_running[i] : 1);
     return left / options.jobs;
   };
   bool forwarded = false;
   while (true) {
-    while (!StopToken::signals().stop_requested() && static_cast<int>(running.size()) < options.jobs && next < pending.size()) {
-      const BenchTask& task = *pending[next++];
+    while (!StopToken::signals().stop_requested()) {
+      int used = 0;
+      for (int c : cores_of_running) used += c;
+      const int k = next_task_to_start(waiting, options.jobs - used, static_cast<int>(running.size()));
+      if (k < 0) break;
+      const BenchTask& task = *pending[k];
       running.push_back(start_task(suite, task, options, files[task.instance], result_dir, work));
+      cores_of_running.push_back(waiting[k]);
+      waiting[k] = 0;
     }
     if (running.empty()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -511,6 +538,7 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
         std::error_code ec;
         fs::remove(r.result_path, ec);
       }
+      cores_of_running.erase(cores_of_running.begin() + (it - running.begin()));
       it = running.erase(it);
     }
   }

@@ -49,6 +49,10 @@ struct BenchOptions {
   std::string batch;            // names the shards of one sweep (bench slurm sets it)
   int time_repeats = 3;         // runs of a short task in all, for its median time
   double short_task_s = 2.0;    // a task is short when its first run took less
+  // jobs counts cores, not tasks: a task takes as many as its command's --jobs (1 without),
+  // and single-core tasks run side by side while a task of all the cores runs alone
+  // (`paper`, whose tasks use --jobs workers each).
+  bool jobs_are_cores = false;
 
   void validate() const;        // throws InputError naming the option
 };
@@ -67,6 +71,15 @@ struct BenchOutcome {
 };
 
 using BenchProgress = std::function<void(const std::string& line)>;
+
+// The cores a task of `method` takes when jobs are cores: its --jobs value (0: all), at
+// least 1, at most `cores` (a task wanting more runs alone).
+int task_cores(const SuiteMethod& method, int cores);
+// Which waiting task to start with `free` cores left: the first in the list that fits
+// (later single-core tasks fill in beside a running one), or the first of all when
+// nothing runs; -1 when none may start now. `waiting`: the cores of each task still to
+// start, in suite order; `running`: how many tasks run.
+int next_task_to_start(const std::vector<int>& waiting, int free, int running);
 
 // Opens (or creates) the history first, so an unwritable --db is refused before any
 // task. Throws InputError on bad options.

@@ -124,7 +124,10 @@ Action register_paper(CLI::App& root) {
     BenchOptions bo;
     bo.db_path = (fs::path(args->out) / "history.db").string();
     bo.binary = own_executable();
-    bo.jobs = 1;  // the tasks use the workers (--jobs); two at once would share them
+    // The tasks use --jobs workers each: the budget is the cores, so that a task of all of
+    // them runs alone and single-core ones (Bonmin, the fixed-order solves) run in pairs.
+    bo.jobs = args->jobs > 0 ? args->jobs : std::max(1, static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN)));
+    bo.jobs_are_cores = true;
     bo.results_dir = results_dir.string();
     bo.results_per_run = false;
     bo.time_repeats = 1;  // the report shows each method's own time, from one run
