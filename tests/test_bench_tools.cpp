@@ -134,6 +134,9 @@ TEST_F(BenchTools, PruneKeepsTheNewestRunsOfEachSuiteAndWhatIsRunning) {
   EXPECT_EQ(build_history(db, "a").runs.size(), 3u);  // a report still reads it
 
   EXPECT_EQ(run("bench prune --db " + quote(file) + " --keep 0").code, 2);
+  const auto typo = run("bench prune --db " + quote(file) + " --keep 1 --suite aa");
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_NE(typo.err.find("it has: 'a', 'b'"), std::string::npos) << typo.err;
   EXPECT_EQ(run("bench prune --db " + quote(path("absent.db")) + " --keep 1").code, 2);
   EXPECT_FALSE(std::filesystem::exists(path("absent.db")));
 }

@@ -1,8 +1,8 @@
 #include <unistd.h>
 
 #include <climits>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -138,6 +138,13 @@ int run_init(const BenchArgs& a) {
 
 int run_prune(const BenchArgs& a) {
   BenchHistory history(a.prune_db, false);
+  if (!a.prune_suite.empty() && history.runs(a.prune_suite).empty()) {
+    std::string known;
+    for (const auto& r : history.runs())
+      if (known.find("'" + r.suite + "'") == std::string::npos) known += (known.empty() ? "" : ", ") + ("'" + r.suite + "'");
+    throw InputError("--suite: no run of suite '" + a.prune_suite + "' in " + a.prune_db + " (it has: " +
+                     (known.empty() ? "no runs" : known) + ")");
+  }
   const std::vector<std::int64_t> removed = history.prune_runs(a.prune_suite, a.prune_keep);
   std::string ids;
   for (std::int64_t id : removed) ids += (ids.empty() ? "" : " ") + std::to_string(id);
@@ -197,7 +204,7 @@ Action register_bench(CLI::App& root) {
               "against two baselines. An existing FILE is never replaced");
   init->add_option("file", args->init_file, "The suite file to write (its name, without .json, names the suite)")
       ->required();
-  init->add_option("instances", args->init_instances, "Instance files (paths kept relative to the suite's folder)");
+  init->add_option("instances", args->init_instances, "Instance files (relative to the suite's folder when under it, else absolute)");
 
   CLI::App* prune = cmd->add_subcommand(
       "prune", "Remove all but the newest --keep runs of each suite (or of --suite) from a history, then compact it");
