@@ -455,7 +455,9 @@ BenchOutcome run_bench(const BenchSuite& suite, const BenchOptions& options, con
   say("run " + std::to_string(run.id) + " of suite '" + suite.name + "' (hash " + suite.hash + ")" +
       (options.shard.whole() ? "" : ", shard " + options.shard.text()) + ": " +
       std::to_string(outcome.total) + " tasks, " + std::to_string(outcome.recorded_before) + " recorded before, " +
-      std::to_string(pending.size()) + " to run, " + std::to_string(options.jobs) + " at a time");
+      std::to_string(pending.size()) + " to run, " +
+      (options.jobs_are_cores ? "on " + std::to_string(options.jobs) + " cores (a task takes its --jobs)"
+                              : std::to_string(options.jobs) + " at a time"));
 
   std::vector<RunningTask> running;
   // The cores each waiting task takes (0 once started); with jobs counting tasks, one each.
