@@ -116,10 +116,10 @@ std::string task_trend_script(const HistoryData& d, const HistoryRow& row, const
   s << svg_terminal(620, 420, svg_file);
   s << datablock("e", energy) << datablock("ef", energy_flag) << datablock("ea", energy_above) << datablock("t", time)
     << datablock("tf", time_flag) << datablock("ta", time_above);
+  const int flagged = flagged_runs(row);
   const std::string title = row.instance + " / " + row.method + (row.seed ? " / seed " + std::to_string(*row.seed) : "") +
-                            (row.flagged_runs ? " (flagged in " + std::to_string(row.flagged_runs) + " run" +
-                                                    (row.flagged_runs == 1 ? "" : "s") + ")"
-                                              : "");
+                            (flagged ? " (flagged in " + std::to_string(flagged) + " run" + (flagged == 1 ? "" : "s") + ")"
+                                     : "");
   s << "set multiplot layout 2,1 margins 0.14,0.92,0.2,0.9 spacing 0,0.06 title " << gnuplot_quote(title)
     << " font \",11\"\n";
   s << run_axis(d, false) << "set grid ytics lc rgb \"#e0e0e0\"\nset key top left horizontal font \",9\"\n";

@@ -218,7 +218,6 @@ int flag_window(HistoryData& d, const std::vector<std::size_t>& window, bool lat
     cell.time_flag_above_s = c.time_above;
     cell.flags = c.regressions;
     flags += static_cast<int>(c.regressions.size());
-    if (!c.regressions.empty()) ++row.flagged_runs;
     if (latest) {
       row.noise = noise;
       row.regressions = std::move(c.regressions);
@@ -260,26 +259,6 @@ void add_task(std::map<RowKey, HistoryRow>& rows, std::size_t k, std::size_t col
   c.fingerprint = fingerprint_of(recorded);
 }
 
-// The suite's runs in `history`; throws InputError when it has none, naming the suites it has.
-std::vector<RunRecord> runs_of_suite(const BenchHistory& history, const std::string& suite,
-                                     std::vector<std::string>* suites_out = nullptr) {
-  const std::vector<RunRecord> all = history.runs();
-  if (all.empty()) throw InputError("--db: the history has no runs yet (run multigoal bench first)");
-  std::vector<std::string> suites;
-  for (const auto& r : all)
-    if (std::find(suites.begin(), suites.end(), r.suite) == suites.end()) suites.push_back(r.suite);
-  if (suites_out) *suites_out = suites;
-  std::vector<RunRecord> runs;
-  for (const auto& r : all)
-    if (r.suite == suite) runs.push_back(r);
-  if (runs.empty()) {
-    std::string known;
-    for (const auto& s : suites) known += (known.empty() ? "" : ", ") + s;
-    throw InputError("--suite: no run of suite '" + suite + "' in the history (it has: " + known + ")");
-  }
-  return runs;
-}
-
 }  // namespace
 
 const OptionTable<HistoryThresholds>& history_threshold_option_table() {
@@ -306,8 +285,16 @@ HistoryData build_history(const BenchHistory& history, const std::string& suite,
   d.thresholds = thresholds;
   const std::vector<RunRecord> all = history.runs();
   if (all.empty()) throw InputError("--db: the history has no runs yet (run multigoal bench first)");
+  for (const auto& r : all)
+    if (std::find(d.suites.begin(), d.suites.end(), r.suite) == d.suites.end()) d.suites.push_back(r.suite);
   d.suite = suite.empty() ? all.back().suite : suite;
-  d.runs = runs_of_suite(history, d.suite, &d.suites);
+  for (const auto& r : all)
+    if (r.suite == d.suite) d.runs.push_back(r);
+  if (d.runs.empty()) {
+    std::string known;
+    for (const auto& s : d.suites) known += (known.empty() ? "" : ", ") + s;
+    throw InputError("--suite: no run of suite '" + d.suite + "' in the history (it has: " + known + ")");
+  }
   // A comparison of the first run drawn reads the runs before it: load them as well.
   const int drawn = std::max({view.last, view.plot_runs, 1});
   const int loaded = drawn + kHistoryWindow - 1;
@@ -328,11 +315,7 @@ HistoryData build_history(const BenchHistory& history, const std::string& suite,
   if (extra > 0) {
     d.runs.erase(d.runs.begin(), d.runs.begin() + extra);
     d.run_flags.erase(d.run_flags.begin(), d.run_flags.begin() + extra);
-    for (auto& row : d.rows) {
-      row.cells.erase(row.cells.begin(), row.cells.begin() + extra);
-      row.flagged_runs = 0;
-      for (const auto& c : row.cells) row.flagged_runs += c.flags.empty() ? 0 : 1;
-    }
+    for (auto& row : d.rows) row.cells.erase(row.cells.begin(), row.cells.begin() + extra);
     d.rows.erase(std::remove_if(d.rows.begin(), d.rows.end(),
                                 [](const HistoryRow& r) {
                                   return std::none_of(r.cells.begin(), r.cells.end(),
@@ -344,6 +327,11 @@ HistoryData build_history(const BenchHistory& history, const std::string& suite,
   d.previous = d.runs.size() >= 2 ? d.runs[d.runs.size() - 2].id : 0;
   d.table_runs = std::max(1, view.last);
   return d;
+}
+
+int flagged_runs(const HistoryRow& row) {
+  return static_cast<int>(
+      std::count_if(row.cells.begin(), row.cells.end(), [](const HistoryCell& c) { return !c.flags.empty(); }));
 }
 
 RunRecord select_run(const BenchHistory& history, const std::string& selector, const std::string& suite,
@@ -547,7 +535,7 @@ ReportSection history_section(const HistoryData& d, const Figure* method_figure,
     // Flagged tasks first and open; the rest folded.
     std::vector<std::size_t> flagged, quiet;
     for (std::size_t i = 0; i < d.rows.size() && i < task_figures.size(); ++i)
-      if (!task_figures[i].name.empty()) (d.rows[i].flagged_runs > 0 ? flagged : quiet).push_back(i);
+      if (!task_figures[i].name.empty()) (flagged_runs(d.rows[i]) > 0 ? flagged : quiet).push_back(i);
     for (std::size_t i : flagged) {
       h << html_figure(task_figures[i], "trend", task_title(d.rows[i]));
       m << md_figure(task_figures[i], task_title(d.rows[i]));

@@ -88,13 +88,12 @@ struct HistoryRow {
   std::vector<Regression> regressions;   // latest against previous
   std::optional<double> noise;           // relative time spread the task has shown, if measured
   std::string note;                      // why a comparison was not made (e.g. another node)
-  int flagged_runs = 0;                  // runs whose cell has flags
 };
 
 // Which runs a history report shows.
 struct HistoryView {
   int last = 10;        // the wide table's runs (report --last); the older ones are in history.csv
-  int plot_runs = 60;   // runs read and drawn in the trend plots (report --plot-runs)
+  int plot_runs = 60;   // runs drawn in the trend plots (report --plot-runs); the window's older ones are read too
 };
 
 constexpr int kHistoryWindow = 10;  // runs a comparison reads a task's noise from
@@ -120,6 +119,9 @@ struct HistoryData {
 };
 
 constexpr int kRunNoiseTasks = 10;
+
+// How many runs of `row` have flags against the run before them.
+int flagged_runs(const HistoryRow& row);
 
 // Whether a stored result (TaskRecord::result_json) says its search stopped at the time
 // limit rather than by its own rule; an unreadable result says nothing (false).

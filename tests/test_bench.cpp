@@ -164,6 +164,21 @@ TEST_F(Bench, UnwritableOrForeignDatabasesAreRefused) {
   EXPECT_NE(rep.err.find("--db"), std::string::npos) << rep.err;
 }
 
+// A row of method "m" for `instance` in run `run`: solved with `energy` (or failed without
+// one) in `wall` seconds.
+TaskRecord known_task(std::int64_t run, const std::string& instance, std::optional<double> energy, double wall,
+                      const std::string& status = "optimal") {
+  TaskRecord t;
+  t.run_id = run;
+  t.instance = instance;
+  t.method = "m";
+  t.key = instance + "|m";
+  t.status = energy ? status : "failed";
+  t.energy = energy;
+  t.wall_time_s = wall;
+  return t;
+}
+
 // `count` (1 or 2) complete runs of suite "s" (hash "h", commit c0ffee): their ids (the
 // second 0 when count is 1).
 std::pair<std::int64_t, std::int64_t> begin_known_runs(BenchHistory& db, int count) {
@@ -189,17 +204,8 @@ void fill_known_history(const std::string& file) {
     r.state = "complete";
     return db.begin_run(r);
   };
-  auto task = [&db](std::int64_t run, const std::string& instance, std::optional<double> energy, double time,
-                    const std::string& status = "optimal") {
-    TaskRecord t;
-    t.run_id = run;
-    t.instance = instance;
-    t.method = "m";
-    t.key = instance + "|m";
-    t.status = energy ? status : "failed";
-    t.energy = energy;
-    t.wall_time_s = time;
-    db.record_task(t);
+  auto task = [&db](std::int64_t run, const std::string& instance, std::optional<double> energy, double time) {
+    db.record_task(known_task(run, instance, energy, time));
   };
   const auto r1 = begin("s"), r2 = begin("s");
   task(r1, "same", 10.0, 1.0), task(r2, "same", 10.005, 1.2);              // +0.05%, +20%: nothing
@@ -226,14 +232,7 @@ TEST_F(Bench, TaskWhoseInstanceChangedIsNotCompared) {
     five.t_final = 5.0;
     ASSERT_NE(instance_fingerprint(six), instance_fingerprint(five));
     auto task = [&db](std::int64_t run, const std::string& name, const Instance& instance, double energy) {
-      TaskRecord t;
-      t.run_id = run;
-      t.instance = name;
-      t.method = "m";
-      t.key = name + "|m";
-      t.status = "optimal";
-      t.energy = energy;
-      t.wall_time_s = 1.0;
+      TaskRecord t = known_task(run, name, energy, 1.0);
       Result r;
       r.instance = instance;
       r.status = Status::Optimal;
@@ -317,14 +316,7 @@ TEST_F(Bench, TimeLimitedTasksAreMarked) {
     BenchHistory db(file, true);
     const auto [r1, r2] = begin_known_runs(db, 2);
     auto task = [&db](std::int64_t run, const std::string& instance, double energy, const std::string& result) {
-      TaskRecord t;
-      t.run_id = run;
-      t.instance = instance;
-      t.method = "m";
-      t.key = instance + "|m";
-      t.status = "optimal";
-      t.energy = energy;
-      t.wall_time_s = 20.0;
+      TaskRecord t = known_task(run, instance, energy, 20.0);
       t.result_json = result;
       db.record_task(t);
     };
@@ -369,14 +361,7 @@ TEST_F(Bench, TimeFlagsHoldOnANoisyMachine) {
     };
     auto task = [&db](std::int64_t run, const std::string& instance, double energy, Time t,
                       const std::string& result = "{}") {
-      TaskRecord row;
-      row.run_id = run;
-      row.instance = instance;
-      row.method = "m";
-      row.key = instance + "|m";
-      row.status = "optimal";
-      row.energy = energy;
-      row.wall_time_s = t.wall;
+      TaskRecord row = known_task(run, instance, energy, t.wall);
       row.cpu_time_s = t.cpu;
       row.time_samples = t.samples;
       row.node = t.node;
@@ -535,14 +520,7 @@ TEST_F(Bench, InaccurateEnergiesAreMarked) {
     BenchHistory db(file, true);
     const auto run = begin_known_runs(db, 1).first;
     for (const char* status : {"optimal", "inaccurate"}) {
-      TaskRecord t;
-      t.run_id = run;
-      t.instance = status;
-      t.method = "m";
-      t.key = std::string(status) + "|m";
-      t.status = status;
-      t.energy = 5.0;
-      t.wall_time_s = 1.0;
+      TaskRecord t = known_task(run, status, 5.0, 1.0, status);
       t.result_json = "{}";
       db.record_task(t);
     }
