@@ -2,7 +2,9 @@ add_library(multigoal_minlp
   assignment_relaxation.cpp
   assignment_state.cpp
   branch_and_bound.cpp
+  certificate_check.cpp
   subset_bound.cpp
+  tree_certificate.cpp
 )
 target_include_directories(multigoal_minlp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(multigoal_minlp PUBLIC multigoal_core multigoal_heuristic)

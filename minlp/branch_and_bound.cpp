@@ -13,6 +13,7 @@
 #include "assignment_state.hpp"
 #include "local_search.hpp"
 #include "subset_bound.hpp"
+#include "tree_size_estimate.hpp"
 #include "fixed_order_solver.hpp"
 #include "nlp_solve.hpp"
 #include "number_format.hpp"
@@ -120,6 +121,18 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // NLP has the deadline itself, so this is only the last iteration's overrun.
 constexpr double kDrainAfterTimeLimit_s = 2.0;
 constexpr double kDrainAfterInterrupt_s = 0.3;
+// The energies of a certificate are claimed to this many mesh tolerances: the refinement
+// holds each phase's error estimate to the tolerance, and a bound sums several phases.
+constexpr double kCertificateEnergyTolerancePerMesh = 10.0;
+
+// What a node's bound is the least of, for the certificate: an enumeration of the
+// subset bound (all its orders, or those beginning with `first`). A leaf's own order has
+// enumeration kOwnOrder.
+struct BoundSource {
+  int enumeration = -1;
+  int first = -1;  // waypoint id
+};
+constexpr int kOwnOrder = -2;
 
 struct Node {
   AssignmentState state;
@@ -127,6 +140,12 @@ struct Node {
   std::shared_ptr<const std::vector<double>> start;  // the parent's relaxation solution
   std::shared_ptr<const std::vector<int>> hint;      // subset bound: the parent's completion (ids)
   long seq = 0;          // creation order, for tie-breaking
+  BoundSource source;    // subset bound: what `bound` rests on
+  // The tree-size estimate (TreeSizeEstimate): the chance that a descent from the root
+  // choosing children uniformly reaches this node, and Knuth's estimate of the tree's
+  // size from such a descent ending here (1 + b0 + b0 b1 + ... over the branchings).
+  double probability = 1.0;
+  double knuth = 1.0;
 };
 
 struct InFlight {
@@ -237,6 +256,9 @@ nlohmann::json run_task(const Instance& instance, AssignmentRelaxation& relax, c
                             {"stopped", b.stopped}, {"below_cutoff", b.below_cutoff}};
     reply["infeasible"] = b.infeasible;
     if (b.valid) {
+      nlohmann::json orders = nlohmann::json::array();
+      for (const auto& [order, energy] : b.energies) orders.push_back({order, finite_or_null(energy)});
+      reply["orders"] = std::move(orders);
       // +inf (no feasible order starting there) travels as null.
       nlohmann::json least = nlohmann::json::object();
       for (const auto& [id, v] : b.least_by_first) least[std::to_string(id)] = finite_or_null(v);
@@ -271,7 +293,8 @@ nlohmann::json run_task(const Instance& instance, AssignmentRelaxation& relax, c
 }  // namespace
 
 Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOptions& options,
-                            const std::function<void(const std::string&)>& log, const StopToken& stop_token) {
+                            const std::function<void(const std::string&)>& log, const StopToken& stop_token,
+                            TreeCertificate* certificate) {
   options.validate(instance);
   FixedOrderOptions fixed_options;
   fixed_options.segments = options.setup.segments;
@@ -314,6 +337,11 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
        below_cutoff = 0;
   double root_bound = -kInf;  // subset bound: the root's, when it was solved whole
   Stop stop = Stop::None;
+  // The proof as it grows (subset bound): every valid enumeration, and the tree's leaves.
+  std::vector<CertificateEnumeration> enumerations;
+  std::vector<CertificateNode> leaves;
+  TreeSizeEstimate tree_size;
+  long created = 1;  // nodes of the tree so far, the root and every child (pruned or not)
 
   auto offer = [&](Result&& r, const std::vector<int>& ids, const std::string& source) {
     // Only an energy on a mesh that met its tolerance may become the incumbent.
@@ -382,11 +410,22 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   // --- the search
   std::vector<Node> open;
   long seq = 0;
-  open.push_back(Node{AssignmentState(n), -kInf, nullptr, nullptr, seq++});
+  open.push_back(Node{AssignmentState(n), -kInf, nullptr, nullptr, seq++, {}, 1.0, 1.0});
   long prefer_seq = -1;  // dive: the favourite child of the node expanded last
 
   // Ties and bounds within the tolerance of the incumbent prune (options.prune_tolerance).
   auto prunes = [&](double bound) { return bound >= incumbent_energy * (1.0 - options.prune_tolerance); };
+  auto prefix_ids = [&](const AssignmentState& state) {
+    std::vector<int> ids;
+    for (int k = 0; k < n && state.assigned(k) >= 0; ++k) ids.push_back(relax.waypoint_id(state.assigned(k)));
+    return ids;
+  };
+  // A node the search ends without children: a leaf of the tree and of the certificate.
+  auto close = [&](const Node& node, double bound, BoundSource source) {
+    tree_size.add_leaf(node.probability, node.knuth);
+    if (options.bound == Options::Bound::Subset)
+      leaves.push_back(CertificateNode{prefix_ids(node.state), true, bound, source.enumeration, source.first});
+  };
   auto pick = [&]() -> Node {
     std::size_t at = open.size() - 1;  // depth first: the last pushed
     if (options.node_selection != Options::NodeSelection::DepthFirst) {
@@ -453,12 +492,14 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     Node node = pick();
     if (prunes(node.bound)) {  // pruned on the parent's bound
       ++pruned;
+      close(node, node.bound, node.source);
       return true;
     }
     if (const auto perm = node.state.permutation()) {  // a leaf: its order is complete
       const std::vector<int> ids = ids_of(*perm);
       if (solved.count(ids) || pending_orders.count(ids)) {  // already solved as a rounding
         ++nodes;
+        close(node, kInf, {kOwnOrder, -1});  // its bound is its order's energy, known at the end
         return true;
       }
       submit_order(ids, "leaf", std::move(node));
@@ -495,14 +536,18 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   // Children of an expanded node, pushed so that depth-first pops the favourite first.
   // Next-visit preferences: `preference` (by waypoint index, higher first) when given,
   // else the relaxation's b of the next visit, else the lower index.
+  // `value` rests on `source`; `child_bound` (by waypoint index) on `child_enumeration`
+  // with the child's waypoint first.
   auto branch = [&](const Node& node, double value, const std::shared_ptr<const std::vector<double>>& x,
                     const std::vector<double>* preference = nullptr,
                     const std::shared_ptr<const std::vector<int>>& hint = nullptr,
-                    const std::vector<double>* child_bound = nullptr) {
+                    const std::vector<double>* child_bound = nullptr, BoundSource source = {},
+                    int child_enumeration = -1) {
     struct Child {
       double preference;
       AssignmentState state;
       double bound;
+      BoundSource source;
     };
     std::vector<Child> children;
     if (options.branching == Options::Branching::NextVisit) {
@@ -514,12 +559,10 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
           ++infeasible;
           continue;
         }
-        const double own = child_bound ? std::max(value, (*child_bound)[j]) : value;
-        if (prunes(own)) {  // its bound came with the parent's
-          ++pruned;
-          continue;
-        }
-        children.push_back({preference ? (*preference)[j] : x ? (*x)[relax.b_index(k, j)] : -j, std::move(child), own});
+        const bool own_first = child_bound && (*child_bound)[j] > value;
+        children.push_back({preference ? (*preference)[j] : x ? (*x)[relax.b_index(k, j)] : -j, std::move(child),
+                            own_first ? (*child_bound)[j] : value,
+                            own_first ? BoundSource{child_enumeration, relax.waypoint_id(j)} : source});
       }
     } else {
       int bk = -1, bj = -1;
@@ -539,13 +582,25 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
           ++infeasible;
           continue;
         }
-        children.push_back({cell == AssignmentState::One ? value_kj : 1 - value_kj, std::move(child), value});
+        children.push_back({cell == AssignmentState::One ? value_kj : 1 - value_kj, std::move(child), value, source});
       }
     }
     std::stable_sort(children.begin(), children.end(),
                      [](const Child& a, const Child& b) { return a.preference < b.preference; });
-    for (Child& c : children) open.push_back(Node{std::move(c.state), c.bound, x, hint, seq++});
-    if (!children.empty()) prefer_seq = open.back().seq;
+    const double probability = child_probability(node.probability, std::max<int>(1, children.size()));
+    const long open_before = static_cast<long>(open.size());
+    for (Child& c : children) {
+      ++created;
+      Node child{std::move(c.state), c.bound, x, hint, seq++, c.source, probability, child_knuth(node.knuth, probability)};
+      if (prunes(child.bound)) {  // its bound came with the parent's
+        ++pruned;
+        close(child, child.bound, child.source);
+        continue;
+      }
+      open.push_back(std::move(child));
+    }
+    if (static_cast<long>(open.size()) > open_before) prefer_seq = open.back().seq;
+    if (children.empty()) close(node, kInf, source);  // no child possible: nothing below it
   };
 
   // A subset bound's outcome (subset_bound.hpp): an exact node is fathomed, a bound at
@@ -555,7 +610,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     if (!o.ok) {  // the worker died or overran: nothing bounded, branch on the parent's bound
       ++nodes;
       ++relaxation_failures;
-      branch(node, node.bound, nullptr);
+      branch(node, node.bound, nullptr, nullptr, nullptr, nullptr, node.source);
       return;
     }
     const nlohmann::json& reply = o.reply;
@@ -576,13 +631,27 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     // A valid bound without a value: every order of the subset infeasible, +inf.
     const double reply_value = reply.at("value").is_null() ? kInf : reply.at("value").get<double>();
     if (node.state.num_assigned() == 0 && valid) root_bound = reply_value;
+    int enumeration = -1;
+    if (valid) {
+      CertificateEnumeration e;
+      e.prefix = prefix_ids(node.state);
+      for (const nlohmann::json& item : reply.at("orders")) {
+        e.orders.emplace_back(item[0].get<std::vector<int>>(), item[1].is_null() ? kInf : item[1].get<double>());
+        if (e.subset.empty()) e.subset = e.orders.back().first;
+      }
+      std::sort(e.subset.begin(), e.subset.end());
+      enumeration = static_cast<int>(enumerations.size());
+      enumerations.push_back(std::move(e));
+    }
     if (valid && reply.at("exact").get<bool>()) {  // every completion solved
       ++exact_nodes;
+      close(node, reply_value, {enumeration, -1});
       return;
     }
     double value = node.bound;
+    BoundSource source = node.source;
     if (valid) {
-      value = std::max(value, reply_value);
+      if (reply_value > value) value = reply_value, source = {enumeration, -1};
     } else if (reply.at("below_cutoff").get<bool>()) {
       ++below_cutoff;  // cannot be pruned: branched on the parent's bound
     } else {
@@ -590,11 +659,12 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     }
     if (prunes(value)) {
       ++pruned;
+      close(node, value, source);
       return;
     }
     const std::vector<int> best_order = reply.at("best_order").get<std::vector<int>>();
     if (best_order.empty()) {
-      branch(node, value, nullptr);
+      branch(node, value, nullptr, nullptr, nullptr, nullptr, source);
       return;
     }
     const auto [prefix, rest] = prefix_and_rest(node.state);
@@ -613,7 +683,8 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     if (reply.contains("least_by_first"))
       for (const auto& [id, least] : reply["least_by_first"].items())
         child_bound[relax.waypoint_index(std::stoi(id))] = least.is_null() ? kInf : least.get<double>();
-    branch(node, value, nullptr, &preference, std::make_shared<const std::vector<int>>(completion), &child_bound);
+    branch(node, value, nullptr, &preference, std::make_shared<const std::vector<int>>(completion), &child_bound,
+           source, enumeration);
   };
 
   auto handle = [&](WorkerPool::Outcome&& o) {
@@ -642,7 +713,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
         r.status = Status::NumericalFailure;  // the worker died or overran: a failed order
       }
       solved[f.ids] = has_solution(r.status) ? r.energy : kInf;
-      if (f.node) ++nodes;
+      if (f.node) ++nodes, close(*f.node, kInf, {kOwnOrder, -1});
       offer(std::move(r), f.ids, f.source);
       return;
     }
@@ -676,6 +747,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
         // (a local solve: "pseudo-optimal", not a proof that the subtree holds nothing better).
         if (const auto order = relax.order(x->data())) {
           if (!solved.count(*order) && !pending_orders.count(*order)) submit_order(*order, "integral relaxation", std::nullopt);
+          close(node, value, {});
           return;
         }
       }
@@ -693,6 +765,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     // so this pruning is a heuristic ("pseudo-optimal" answers, README, Formulation 4).
     if (prunes(value)) {
       ++pruned;
+      close(node, value, {});
       return;
     }
     branch(node, value, child_start);
@@ -740,6 +813,54 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
                                 : stop == Stop::Interrupted ? SearchOutcome::Interrupted
                                                             : SearchOutcome::Complete;
   progress_line((std::string("done (") + (exhausted ? "tree exhausted" : to_string(outcome)) + "): ").c_str());
+  // On an exhausted tree the estimate is its count (the leaves' chances sum to 1).
+  const std::optional<double> estimated_nodes = tree_size.nodes();
+  if (!exhausted) {
+    char buf[200];
+    if (estimated_nodes)
+      std::snprintf(buf, sizeof buf, "tree: %ld nodes so far of about %.3g (weighted backtrack estimate from %ld closed "
+                    "leaves); at this rate about %s", created, *estimated_nodes, tree_size.leaves(),
+                    format_duration(*estimated_nodes / created * elapsed()).c_str());
+    else
+      std::snprintf(buf, sizeof buf, "tree: %ld nodes so far; no leaf closed yet, no estimate of its size", created);
+    say(buf);
+  }
+
+  if (certificate && options.bound == Options::Bound::Subset) {
+    TreeCertificate& c = *certificate;
+    c = TreeCertificate{};
+    c.instance = instance;
+    c.segments = options.setup.segments;
+    c.min_phase_duration = options.setup.min_phase_duration;
+    c.mesh_tolerance = options.mesh.tolerance;
+    c.prune_tolerance = options.prune_tolerance;
+    c.energy_tolerance = kCertificateEnergyTolerancePerMesh * options.mesh.tolerance;
+    if (have_incumbent) c.incumbent_order = incumbent.order, c.incumbent_energy = incumbent_energy;
+    c.lower_bound = best_bound;
+    c.enumerations = std::move(enumerations);
+    c.nodes = std::move(leaves);
+    for (CertificateNode& leaf : c.nodes) {
+      if (leaf.enumeration != kOwnOrder) continue;
+      // A complete order: its bound is its energy, an enumeration of its last visit.
+      const auto it = solved.find(leaf.prefix);
+      leaf.enumeration = -1;
+      if (it == solved.end()) {
+        leaf.closed = false, leaf.bound = -kInf;
+        continue;
+      }
+      CertificateEnumeration e;
+      e.prefix.assign(leaf.prefix.begin(), leaf.prefix.end() - 1);
+      e.subset = {leaf.prefix.back()};
+      e.orders.emplace_back(e.subset, it->second);
+      leaf.bound = it->second;
+      leaf.closed = prunes(leaf.bound);
+      leaf.enumeration = static_cast<int>(c.enumerations.size());
+      c.enumerations.push_back(std::move(e));
+    }
+    for (const Node& node : open)
+      c.nodes.push_back(CertificateNode{prefix_ids(node.state), false, node.bound, node.source.enumeration,
+                                        node.source.first});
+  }
 
   Result result;
   if (have_incumbent) {
@@ -773,6 +894,13 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   if (options.bound == Options::Bound::Subset) result.extra["root_bound"] = finite_or_null(root_bound);
   result.extra["gap"] = finite_or_null(gap);
   result.extra["incumbent_history"] = history;
+  result.extra["tree_nodes"] = created;
+  result.extra["tree_estimate"] = {
+      {"nodes", estimated_nodes ? nlohmann::json(*estimated_nodes) : nlohmann::json(nullptr)},
+      {"closed_leaves", tree_size.leaves()},
+      {"covered", exhausted ? 1.0 : tree_size.covered()},
+      {"projected_time_s", estimated_nodes && created > 0 ? nlohmann::json(*estimated_nodes / created * elapsed())
+                                                           : nlohmann::json(nullptr)}};
   result.extra["time_to_incumbent_s"] = history.empty() ? nlohmann::json(nullptr) : history.back()["time_s"];
   result.extra["bound_note"] =
       options.bound == Options::Bound::Subset

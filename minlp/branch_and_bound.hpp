@@ -38,6 +38,7 @@
 #include "local_search_options.hpp"
 #include "multistart.hpp"
 #include "result.hpp"
+#include "tree_certificate.hpp"
 
 namespace multigoal {
 
@@ -101,8 +102,15 @@ const char* to_string(BranchAndBoundOptions::Bound b);
 // nodes}]). Without any incumbent the status is that of the way the search ended
 // (NotRun, TimeLimit, Interrupted) and order is empty. `log` gets a line on every new
 // incumbent, a progress line every log_interval_s and a final line.
+//
+// "tree_nodes" counts the tree's nodes so far (the root and every child, pruned ones too)
+// and "tree_estimate" {nodes, closed_leaves, covered, projected_time_s} how many the whole
+// tree has (tree_size_estimate.hpp; a finished tree: its count) and how long it would take
+// at the rate so far. With the subset bound, `certificate` (when given) receives what the
+// proof rests on (tree_certificate.hpp), also for a search a limit stopped.
 Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOptions& options,
                             const std::function<void(const std::string&)>& log = {},
-                            const StopToken& stop_token = StopToken::signals());
+                            const StopToken& stop_token = StopToken::signals(),
+                            TreeCertificate* certificate = nullptr);
 
 }  // namespace multigoal

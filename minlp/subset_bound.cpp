@@ -28,15 +28,6 @@ double shortest_path_through(const Vec2& from, std::vector<Vec2> points, const V
 
 }  // namespace
 
-Instance instance_restricted_to(const Instance& instance, const std::vector<int>& ids) {
-  Instance sub = instance;
-  sub.reference_orders.clear();
-  sub.waypoints.clear();
-  for (const Waypoint& w : instance.waypoints)
-    if (std::find(ids.begin(), ids.end(), w.id) != ids.end()) sub.waypoints.push_back(w);
-  return sub;
-}
-
 std::vector<int> choose_subset(const Instance& instance, const Vec2& from, const std::vector<int>& remaining, int k) {
   if (k >= static_cast<int>(remaining.size())) return remaining;
   auto point = [&](int id) { return instance.waypoints[instance.index_of(id)].p; };
@@ -117,12 +108,14 @@ SubsetBound subset_bound(const Instance& instance, const std::vector<int>& prefi
       // (an energy of +inf), trusted as far as the NLP's word on feasibility is.
       ++bound.infeasible;
       bound.least_by_first.try_emplace(perm.front(), kInf);
+      bound.energies.emplace_back(perm, kInf);
       continue;
     }
     if (!is_accurate(r.status)) {
       ++bound.failures;
       continue;
     }
+    bound.energies.emplace_back(perm, r.energy);
     auto [first, inserted] = bound.least_by_first.try_emplace(perm.front(), r.energy);
     if (!inserted) first->second = std::min(first->second, r.energy);
     if (r.energy < least) {

@@ -24,6 +24,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "fixed_order_solver.hpp"
@@ -32,10 +33,6 @@
 #include "run_control.hpp"
 
 namespace multigoal {
-
-// The instance with only the waypoints whose ids are listed (same robot, start, goal,
-// final time and elbow; no reference orders).
-Instance instance_restricted_to(const Instance& instance, const std::vector<int>& ids);
 
 // Up to k of `remaining` (ids), chosen greedily as above, from `from` (the prefix's last
 // point, or the start) to the instance's goal. All of them when k >= remaining.size().
@@ -63,6 +60,9 @@ struct SubsetBound {
   // For each waypoint of the subset (id), the least energy of the orders that visit it
   // first: when valid, a bound of the child node that visits it next, at no extra cost.
   std::map<int, double> least_by_first;
+  // Each order of the subset solved accurately or found infeasible (+inf), and its
+  // energy: what the bound is the least of, for a certificate.
+  std::vector<std::pair<std::vector<int>, double>> energies;
 };
 
 // Solves every order of `subset` after `prefix` (ids of instance), each by

@@ -366,6 +366,15 @@ std::map<std::string, std::vector<int>> read_reference_orders(const json& value,
 
 }  // namespace
 
+Instance instance_restricted_to(const Instance& instance, const std::vector<int>& ids) {
+  Instance sub = instance;
+  sub.reference_orders.clear();
+  sub.waypoints.clear();
+  for (const Waypoint& w : instance.waypoints)
+    if (std::find(ids.begin(), ids.end(), w.id) != ids.end()) sub.waypoints.push_back(w);
+  return sub;
+}
+
 int Instance::index_of(int id) const {
   for (std::size_t i = 0; i < waypoints.size(); ++i)
     if (waypoints[i].id == id) return static_cast<int>(i);

@@ -56,6 +56,11 @@ std::string instance_fingerprint(const Instance& instance);
 // an instance from instance_from_json never gives.
 Vec2 start_configuration(const Instance& instance);
 
+// The instance with only the waypoints whose ids are listed (same robot, start, goal,
+// final time and elbow; no reference orders). A motion through all of the instance's
+// waypoints passes through these too, which is what the tree's bounds rest on.
+Instance instance_restricted_to(const Instance& instance, const std::vector<int>& ids);
+
 // Throws InputError unless `order` is a permutation of the instance's waypoint ids.
 void check_visit_order(const Instance& instance, const std::vector<int>& order);
 // Waypoint ids separated by spaces ("12 11 10"), for logs and summaries.

@@ -24,4 +24,15 @@ std::string format_percent(double fraction) {
   return format_fixed(100 * fraction, 2) + "%";
 }
 
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds)) return "inf";
+  constexpr double kMinute = 60, kHour = 3600, kDay = 86400, kYear = 365.25 * kDay;
+  const auto with = [](double value, const char* unit) { return format_number(value, value < 10 ? 2 : 3) + " " + unit; };
+  if (seconds < 2 * kMinute) return with(seconds, "s");
+  if (seconds < 2 * kHour) return with(seconds / kMinute, "min");
+  if (seconds < 2 * kDay) return with(seconds / kHour, "h");
+  if (seconds < kYear) return with(seconds / kDay, "days");
+  return with(seconds / kYear, "years");
+}
+
 }  // namespace multigoal

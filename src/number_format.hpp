@@ -18,4 +18,8 @@ std::string format_fixed(double x, int decimals = 6);
 // with no incumbent yet).
 std::string format_percent(double fraction);
 
+// A length of time in the unit that reads best ("42 s", "3.5 min", "7.2 h", "12 days",
+// "3.1e+04 years"), for projections that may run from seconds to ages.
+std::string format_duration(double seconds);
+
 }  // namespace multigoal

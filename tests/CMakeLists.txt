@@ -13,6 +13,7 @@ set(links_test_bonmin multigoal_bonmin)
 set(links_test_browser multigoal_heuristic)  # test_support.hpp; runs the binary and Chromium
 set(links_test_branch_and_bound multigoal_minlp)
 set(links_test_candidate_orders multigoal_heuristic)
+set(links_test_certificate multigoal_minlp)
 set(links_test_cli multigoal_heuristic)
 set(links_test_collocation multigoal_core)
 set(links_test_energy_surrogate multigoal_heuristic)  # test_support.hpp; the surrogate itself is in multigoal_core

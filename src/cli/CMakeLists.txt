@@ -8,6 +8,7 @@ add_executable(multigoal
   cmd_report.cpp
   cmd_paper.cpp
   cmd_bnb.cpp
+  cmd_check_certificate.cpp
   cmd_bonmin.cpp
   cmd_surrogate.cpp
   cmd_generate.cpp

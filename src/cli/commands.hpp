@@ -30,6 +30,7 @@ Action register_baseline(CLI::App& root);
 Action register_report(CLI::App& root);
 Action register_paper(CLI::App& root);
 Action register_bnb(CLI::App& root);
+Action register_check_certificate(CLI::App& root);
 Action register_bonmin(CLI::App& root);
 Action register_surrogate(CLI::App& root);
 Action register_generate(CLI::App& root);

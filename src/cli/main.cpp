@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
   const Action report = register_report(root);
   const Action paper = register_paper(root);
   const Action bnb = register_bnb(root);
+  const Action check_certificate = register_check_certificate(root);
   const Action bonmin = register_bonmin(root);
   const Action surrogate = register_surrogate(root);
   const Action generate = register_generate(root);
@@ -104,6 +105,7 @@ int main(int argc, char** argv) {
     if (root.got_subcommand("report")) return report();
     if (root.got_subcommand("paper")) return paper();
     if (root.got_subcommand("bnb")) return bnb();
+    if (root.got_subcommand("check-certificate")) return check_certificate();
     if (root.got_subcommand("bonmin")) return bonmin();
     if (root.got_subcommand("surrogate")) return surrogate();
     if (root.got_subcommand("generate")) return generate();
