@@ -3,6 +3,7 @@ add_library(multigoal_minlp
   assignment_state.cpp
   branch_and_bound.cpp
   certificate_check.cpp
+  restriction_bound.cpp
   subset_bound.cpp
   tree_certificate.cpp
 )

@@ -12,6 +12,7 @@
 
 #include "assignment_state.hpp"
 #include "local_search.hpp"
+#include "restriction_bound.hpp"
 #include "subset_bound.hpp"
 #include "tree_size_estimate.hpp"
 #include "fixed_order_solver.hpp"
@@ -68,6 +69,11 @@ const OptionTable<BranchAndBoundOptions>& branch_and_bound_option_table() {
           .flag("subset_cutoff", "--subset-cutoff,!--subset-full", &Options::subset_cutoff,
                 "End a node's subset enumeration at the first order below the pruning level, or solve all k! "
                 "(--subset-full, default: the least value, which also bounds the children)")
+          .number("restriction_size", "--restriction-size", &Options::restriction_size, closed(0, 64),
+                  "Waypoints of the restricted instance whose tree, searched first, floors every node's bound (0: "
+                  "none; fewer than the instance's; needs the root search's order)")
+          .number("restriction_share", "--restriction-share", &Options::restriction_share, closed(0.01, 0.9),
+                  "Share of --time-limit for the restricted tree")
           .number("prune_tolerance", "--prune-tol", &Options::prune_tolerance, closed(0, 0.5),
                   "Prune a node whose bound is at least incumbent * (1 - this): the largest relative gap left")
           .choice("branching", "--branching", &Options::branching,
@@ -103,6 +109,14 @@ void BranchAndBoundOptions::validate(const Instance& instance) const {
     throw InputError("--bound subset needs --branching next-visit (its nodes are partial orders)");
   if (incumbent == IncumbentSource::Multistart) multistart.validate(instance);
   if (incumbent == IncumbentSource::RootSearch) root_search.validate(instance);
+  if (restriction_size > 0) {
+    if (bound != Bound::Subset) throw InputError("--restriction-size needs --bound subset");
+    if (incumbent == IncumbentSource::None)
+      throw InputError("--restriction-size needs an incumbent before the tree (the restriction is chosen from its order)");
+    if (restriction_size >= static_cast<int>(instance.waypoints.size()))
+      throw InputError("--restriction-size " + std::to_string(restriction_size) + ": must be below the instance's " +
+                       std::to_string(instance.waypoints.size()) + " waypoints");
+  }
 }
 
 nlohmann::json BranchAndBoundOptions::to_json() const {
@@ -111,6 +125,7 @@ nlohmann::json BranchAndBoundOptions::to_json() const {
   if (incumbent != IncumbentSource::Multistart) j.erase("multistart");
   if (incumbent != IncumbentSource::RootSearch) j.erase("root_search");
   if (bound != Bound::Subset) j.erase("subset_size"), j.erase("root_subset_size"), j.erase("subset_cutoff");
+  if (restriction_size == 0) j.erase("restriction_share");
   return j;
 }
 
@@ -133,6 +148,7 @@ struct BoundSource {
   int first = -1;  // waypoint id
 };
 constexpr int kOwnOrder = -2;
+constexpr int kRestriction = -3;  // the restriction bound's floor
 
 struct Node {
   AssignmentState state;
@@ -407,10 +423,43 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     if (stop_token.stop_requested()) stop = Stop::Interrupted;
   }
 
+  // --- the restricted tree, whose leaves floor every node's bound
+  std::optional<RestrictionBound> restriction;
+  nlohmann::json restriction_record;
+  if (options.restriction_size > 0 && have_incumbent && stop == Stop::None && !out_of_time()) {
+    SurrogateOptions surrogate;
+    surrogate.min_phase_duration = options.setup.min_phase_duration;
+    const std::vector<int> kept = choose_restriction(instance, incumbent.order, options.restriction_size, surrogate);
+    Instance restricted = instance_restricted_to(instance, kept);
+    restricted.name = instance.name + " restricted";
+    BranchAndBoundOptions ro = options;
+    ro.restriction_size = 0;
+    ro.incumbent = Options::IncumbentSource::RootSearch;
+    ro.log_interval_s = std::max(options.log_interval_s, 30.0);
+    if (deadline > 0) ro.time_limit_s = std::max(1.0, options.restriction_share * (deadline - monotonic_seconds()));
+    say("restriction: a tree on " + std::to_string(kept.size()) + " of the waypoints (" + format_order(kept) + ")" +
+        (deadline > 0 ? " for " + format_number(ro.time_limit_s, 3) + " s" : std::string()));
+    TreeCertificate restricted_tree;
+    const Result rr = run_branch_and_bound(restricted, ro, [&](const std::string& line) { say("restriction: " + line); },
+                                           stop_token, &restricted_tree);
+    nlp_solves += rr.nlp_solves;
+    restriction.emplace(restricted_tree);
+    restriction_record = {{"waypoints", kept},
+                          {"search_outcome", rr.search ? to_string(*rr.search) : "-"},
+                          {"energy", has_solution(rr.status) ? nlohmann::json(rr.energy) : nlohmann::json(nullptr)},
+                          {"bound", finite_or_null(restriction->root())},
+                          {"nodes", rr.extra.value("nodes", 0L)},
+                          {"wall_time_s", rr.wall_time_s}};
+    if (stop_token.stop_requested()) stop = Stop::Interrupted;
+  }
+  // The restriction's floor for a node of this prefix (waypoint ids), -inf without one.
+  auto restriction_floor = [&](const std::vector<int>& prefix) { return restriction ? restriction->at(prefix) : -kInf; };
+
   // --- the search
   std::vector<Node> open;
   long seq = 0;
-  open.push_back(Node{AssignmentState(n), -kInf, nullptr, nullptr, seq++, {}, 1.0, 1.0});
+  open.push_back(Node{AssignmentState(n), restriction_floor({}), nullptr, nullptr, seq++,
+                      BoundSource{restriction ? kRestriction : -1, -1}, 1.0, 1.0});
   long prefer_seq = -1;  // dive: the favourite child of the node expanded last
 
   // Ties and bounds within the tolerance of the incumbent prune (options.prune_tolerance).
@@ -592,6 +641,10 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     for (Child& c : children) {
       ++created;
       Node child{std::move(c.state), c.bound, x, hint, seq++, c.source, probability, child_knuth(node.knuth, probability)};
+      if (restriction) {
+        const double floor = restriction_floor(prefix_ids(child.state));
+        if (floor > child.bound) child.bound = floor, child.source = {kRestriction, -1};
+      }
       if (prunes(child.bound)) {  // its bound came with the parent's
         ++pruned;
         close(child, child.bound, child.source);
@@ -895,6 +948,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   result.extra["gap"] = finite_or_null(gap);
   result.extra["incumbent_history"] = history;
   result.extra["tree_nodes"] = created;
+  if (!restriction_record.is_null()) result.extra["restriction"] = restriction_record;
   result.extra["tree_estimate"] = {
       {"nodes", estimated_nodes ? nlohmann::json(*estimated_nodes) : nlohmann::json(nullptr)},
       {"closed_leaves", tree_size.leaves()},

@@ -59,6 +59,11 @@ struct BranchAndBoundOptions {
   // which also bounds each child that visits a subset waypoint next (least_by_first):
   // on random-8-seed1 45 nodes and 1258 solves against 87 and 2005.
   bool subset_cutoff = false;
+  // The restriction bound (restriction_bound.hpp): before the tree, a tree on the instance
+  // restricted to restriction_size waypoints (chosen from the root search's order) runs for
+  // restriction_share of the time limit; its leaves floor every node's bound. 0 = off.
+  int restriction_size = 0;
+  double restriction_share = 0.3;
   // A node is pruned when its bound is at least incumbent * (1 - prune_tolerance): the
   // gap of a completed search is at most this, relative.
   double prune_tolerance = 1e-4;

@@ -29,6 +29,7 @@ set(links_test_option_table multigoal_bonmin multigoal_baselines multigoal_repor
 set(links_test_order_moves multigoal_heuristic)
 set(links_test_paper_suite multigoal_bench multigoal_baselines multigoal_heuristic)
 set(links_test_report multigoal_reports)
+set(links_test_restriction_bound multigoal_minlp)
 set(links_test_robot_model multigoal_core)
 set(links_test_robustness multigoal_bench multigoal_heuristic)
 set(links_test_slurm multigoal_reports multigoal_heuristic)
