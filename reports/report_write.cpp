@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "file_write.hpp"
+#include "number_format.hpp"
 #include "report.hpp"
 #include "report_common.hpp"
 #include "report_figures.hpp"
@@ -167,7 +168,19 @@ std::string search_gap_text(const ReportEntry& e) {
   const nlohmann::json& x = e.result.extra;
   if (!e.present || !x.contains("gap") || !x["gap"].is_number()) return "";
   const bool subset = x.contains("options") && x["options"].value("bound", "") == "subset";
-  return gap_text(100.0 * x["gap"].get<double>()) + (subset ? " (subset bound)" : " (local relaxation)");
+  std::string text = gap_text(100.0 * x["gap"].get<double>());
+  if (x.contains("best_bound") && x["best_bound"].is_number())
+    text += " against " + format_number("%.6g", x["best_bound"].get<double>());
+  text += subset ? " (subset bound)" : " (local relaxation)";
+  // How far the tree is from closing, where it did not.
+  if (e.result.search != SearchOutcome::Complete && x.contains("tree_estimate") && x["tree_estimate"].is_object()) {
+    const nlohmann::json& t = x["tree_estimate"];
+    if (t["nodes"].is_number() && t["projected_time_s"].is_number())
+      text += "; tree of about " + format_number("%.2g", t["nodes"].get<double>()) + " nodes (" +
+              std::to_string(x.value("tree_nodes", 0L)) + " so far), about " +
+              multigoal::format_duration(t["projected_time_s"].get<double>()) + " at this rate";
+  }
+  return text;
 }
 
 std::string status_text(const ReportEntry& e) {
@@ -245,7 +258,7 @@ Table results_table(const ReportData& d) {
   t.cls = "results";
   // the share and limit columns only when some instance has limits (otherwise all empty)
   const bool limits = any_limits(d);
-  t.head = {"instance", "method", "status", "energy", "gap to best verified accurate", "own bound gap", "wall time [s]",
+  t.head = {"instance", "method", "status", "energy", "gap to best verified accurate", "own bound gap (bound; projected tree)", "wall time [s]",
             "NLP solves", "nodes", "peak torque [N m]"};
   if (limits) t.head.push_back("torque share");
   t.head.push_back("peak speed [rad/s]");
@@ -439,7 +452,9 @@ std::string definitions(const ReportOptions& o) {
          "exhausted: for bnb's subset bound, optimal as far as each fixed-order NLP reaches its global optimum; "
          "for a relaxation solved locally (bnb --bound relaxation, Bonmin) not a proof of optimality. " +
          std::string(kGapRule) +
-         " The own bound gap is a search's (incumbent - its best bound) / incumbent, and says which bound." +
+         " The own bound gap is a search's (incumbent - its best bound) / incumbent, with that bound and "
+         "which it is; for a bnb tree a limit stopped, also the tree's size as estimated from the leaves it "
+         "closed (weighted backtrack estimator) and how long the whole tree would take at the rate so far." +
          " A method wins an instance when its accurate verified energy is within 1e-6 (relative) of the best "
          "known. The virtual best takes, per instance, the winning result of any method. Wall times "
          "are summarised by the shifted geometric mean exp(mean(ln(t + 1 s))) - 1 s over the instances where "

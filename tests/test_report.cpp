@@ -22,6 +22,7 @@
 
 #include "bench_suite.hpp"
 #include "fixed_order_solver.hpp"
+#include "number_format.hpp"
 #include "report.hpp"
 #include "report_common.hpp"
 #include "report_figures.hpp"
@@ -428,6 +429,11 @@ TEST_F(Report, ASearchStoppedByALimitIsNeverLabelledOptimal) {
   Result cut = load_result(tiny_heur_a_.file);
   cut.method = "bnb";
   cut.search = SearchOutcome::TimeLimit;
+  cut.extra["options"] = {{"bound", "subset"}};
+  cut.extra["gap"] = 0.25;
+  cut.extra["best_bound"] = 0.75 * cut.energy;
+  cut.extra["tree_nodes"] = 1200;
+  cut.extra["tree_estimate"] = {{"nodes", 3.4e9}, {"closed_leaves", 600}, {"covered", 1e-6}, {"projected_time_s", 4e8}};
   Result done = cut;
   done.method = "bnb-exhausted";
   done.search = SearchOutcome::Complete;
@@ -450,6 +456,12 @@ TEST_F(Report, ASearchStoppedByALimitIsNeverLabelledOptimal) {
   EXPECT_NE(csv.find("TINY-2,bnb,time_limit (order optimal),"), std::string::npos) << csv;
   EXPECT_NE(csv.find("TINY-2,bnb-exhausted,optimal,"), std::string::npos) << csv;
   EXPECT_NE(md.find("time_limit (order optimal)"), std::string::npos);
+  // The cut tree's gap, with its bound and how large the whole tree is estimated to be;
+  // the exhausted one has no projection.
+  EXPECT_NE(md.find("25.00% against " + format_number(0.75 * cut.energy, 6) +
+                    " (subset bound); tree of about 3.4e+09 nodes (1200 so far), about 12.7 years at this rate"),
+            std::string::npos) << md;
+  EXPECT_EQ(md.find("tree of about", md.find("tree of about") + 1), std::string::npos) << md;
   const std::string summary = results_markdown(load_results_table({cut_file}, VerifyOptions{}));
   EXPECT_NE(summary.find("| time_limit (order optimal) |"), std::string::npos) << summary;
 }
