@@ -116,6 +116,13 @@ TEST_F(BadInput, CommandLineCasesExitTwoNamingTheProblem) {
       {"heuristic " + lin + " --segments 99999999999", "--segments"},
       {"heuristic " + lin + " --time-limit 1e999", "--time-limit"},
       {"bench --suite smoke --db " + quote(path("dir")), "is a folder"},
+      {"bnb " + lin + " --bound relaxation --branching most-fractional --certificate " + quote(path("c.json")),
+       "--certificate needs --bound subset"},
+      {"bnb " + lin + " --restriction-size 12", "--restriction-size 12: must be below"},
+      {"bnb " + lin + " --certificate " + quote(path("dir")), "is a folder"},
+      {"check-certificate " + quote(path("nothere.json")), "nothere.json"},
+      {"check-certificate " + lin, "not a certificate"},
+      {"check-certificate " + lin + " --segments 0", "--segments"},
   };
   for (const auto& c : cases) {
     const auto r = run(c.args);
