@@ -157,11 +157,9 @@ struct Node {
   std::shared_ptr<const std::vector<int>> hint;      // subset bound: the parent's completion (ids)
   long seq = 0;          // creation order, for tie-breaking
   BoundSource source;    // subset bound: what `bound` rests on
-  // The tree-size estimate (TreeSizeEstimate): the chance that a descent from the root
-  // choosing children uniformly reaches this node, and Knuth's estimate of the tree's
-  // size from such a descent ending here (1 + b0 + b0 b1 + ... over the branchings).
+  // Its weight in the tree-size estimate (TreeSizeEstimate): the chance that a descent
+  // from the root choosing children uniformly reaches it.
   double probability = 1.0;
-  double knuth = 1.0;
 };
 
 struct InFlight {
@@ -459,7 +457,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   std::vector<Node> open;
   long seq = 0;
   open.push_back(Node{AssignmentState(n), restriction_floor({}), nullptr, nullptr, seq++,
-                      BoundSource{restriction ? kRestriction : -1, -1}, 1.0, 1.0});
+                      BoundSource{restriction ? kRestriction : -1, -1}, 1.0});
   long prefer_seq = -1;  // dive: the favourite child of the node expanded last
 
   // Ties and bounds within the tolerance of the incumbent prune (options.prune_tolerance).
@@ -471,7 +469,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   };
   // A node the search ends without children: a leaf of the tree and of the certificate.
   auto close = [&](const Node& node, double bound, BoundSource source) {
-    tree_size.add_leaf(node.probability, node.knuth);
+    tree_size.add_leaf(node.probability);
     if (options.bound == Options::Bound::Subset)
       leaves.push_back(CertificateNode{prefix_ids(node.state), true, bound, source.enumeration, source.first});
   };
@@ -512,9 +510,10 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     const double gap = (std::isfinite(incumbent_energy) && std::isfinite(bound) && incumbent_energy != 0)
                            ? (incumbent_energy - bound) / std::abs(incumbent_energy) : kInf;
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%snodes %ld, open %zu, incumbent %s, best bound %s, gap %s, %.1f s", what, nodes,
-                  open.size() + flight.size(), format_fixed(incumbent_energy).c_str(), format_fixed(bound).c_str(),
-                  format_percent(gap).c_str(), elapsed());
+    std::snprintf(buf, sizeof buf, "%snodes %ld, open %zu, incumbent %s, best bound %s, gap %s, tree %s closed, %.1f s",
+                  what, nodes, open.size() + flight.size(), format_fixed(incumbent_energy).c_str(),
+                  format_fixed(bound).c_str(), format_percent(gap).c_str(), format_percent(tree_size.covered()).c_str(),
+                  elapsed());
     say(buf);
   };
 
@@ -640,7 +639,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     const long open_before = static_cast<long>(open.size());
     for (Child& c : children) {
       ++created;
-      Node child{std::move(c.state), c.bound, x, hint, seq++, c.source, probability, child_knuth(node.knuth, probability)};
+      Node child{std::move(c.state), c.bound, x, hint, seq++, c.source, probability};
       if (restriction) {
         const double floor = restriction_floor(prefix_ids(child.state));
         if (floor > child.bound) child.bound = floor, child.source = {kRestriction, -1};
@@ -866,13 +865,14 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
                                 : stop == Stop::Interrupted ? SearchOutcome::Interrupted
                                                             : SearchOutcome::Complete;
   progress_line((std::string("done (") + (exhausted ? "tree exhausted" : to_string(outcome)) + "): ").c_str());
-  // On an exhausted tree the estimate is its count (the leaves' chances sum to 1).
-  const std::optional<double> estimated_nodes = tree_size.nodes();
+  // On an exhausted tree the estimate is its count (the leaves' weights sum to 1).
+  const std::optional<double> estimated_nodes = tree_size.nodes(created);
   if (!exhausted) {
-    char buf[200];
+    char buf[240];
     if (estimated_nodes)
-      std::snprintf(buf, sizeof buf, "tree: %ld nodes so far of about %.3g (weighted backtrack estimate from %ld closed "
-                    "leaves); at this rate about %s", created, *estimated_nodes, tree_size.leaves(),
+      std::snprintf(buf, sizeof buf, "tree: %s of it closed (tree weight of %ld leaves); %ld nodes so far of about %.3g, "
+                    "about %s at this rate (a low estimate while the open part is the deep one)",
+                    format_percent(tree_size.covered()).c_str(), tree_size.leaves(), created, *estimated_nodes,
                     format_duration(*estimated_nodes / created * elapsed()).c_str());
     else
       std::snprintf(buf, sizeof buf, "tree: %ld nodes so far; no leaf closed yet, no estimate of its size", created);

@@ -187,28 +187,21 @@ TEST(TreeSizeEstimate, ExhaustedSearchEstimatesItsOwnCount) {
   EXPECT_NEAR(r.extra["tree_estimate"]["covered"].get<double>(), 1.0, 1e-12);
 }
 
-// A uniform tree (branching 3, depth 2: 13 nodes): any one leaf gives its size exactly,
-// and so do all of them.
-TEST(TreeSizeEstimate, UniformTreeFromOneLeafOrAll) {
-  const double p1 = child_probability(1.0, 3), k1 = child_knuth(1.0, p1);
-  const double p2 = child_probability(p1, 3), k2 = child_knuth(k1, p2);
-  TreeSizeEstimate one;
-  EXPECT_FALSE(one.nodes().has_value());
-  one.add_leaf(p2, k2);
-  ASSERT_TRUE(one.nodes().has_value());
-  EXPECT_NEAR(*one.nodes(), 13.0, 1e-12);
-  TreeSizeEstimate all;
-  for (int i = 0; i < 9; ++i) all.add_leaf(p2, k2);
-  EXPECT_NEAR(*all.nodes(), 13.0, 1e-12);
+// A tree of 7 nodes: the root has two children, one a leaf, the other with four leaf
+// children. Closed whole, the weights sum to 1 and the estimate is the count; with the
+// first leaf only (half the weight) after 3 nodes, 6.
+TEST(TreeSizeEstimate, TreeWeightOfAnUnbalancedTree) {
+  TreeSizeEstimate none;
+  EXPECT_FALSE(none.nodes(1).has_value());
+  const double a = child_probability(1.0, 2), b = child_probability(a, 4);
+  TreeSizeEstimate half;
+  half.add_leaf(a);
+  EXPECT_NEAR(*half.nodes(3), 6.0, 1e-12);
+  TreeSizeEstimate all = half;
+  for (int i = 0; i < 4; ++i) all.add_leaf(b);
   EXPECT_NEAR(all.covered(), 1.0, 1e-12);
-  // An unbalanced tree, searched whole: the root has two children, one a leaf, the other
-  // with four leaf children (7 nodes).
-  TreeSizeEstimate lopsided;
-  const double a = child_probability(1.0, 2);
-  lopsided.add_leaf(a, child_knuth(1.0, a));
-  const double b = child_probability(a, 4), kb = child_knuth(child_knuth(1.0, a), b);
-  for (int i = 0; i < 4; ++i) lopsided.add_leaf(b, kb);
-  EXPECT_NEAR(*lopsided.nodes(), 7.0, 1e-12);
+  EXPECT_NEAR(*all.nodes(7), 7.0, 1e-12);
+  EXPECT_EQ(all.leaves(), 5);
 }
 
 }  // namespace
