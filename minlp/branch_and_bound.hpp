@@ -1,9 +1,8 @@
 #pragma once
-// The in-house NLP-based branch-and-bound over the visit order (README,
-// "Branch-and-bound"; the MINLP of the assignment variables b_kj in the README's
-// "Formulation"). A node is a set of fixings (AssignmentState); node relaxations and
-// orders are solved in worker processes; a node whose bound reaches the incumbent is
-// pruned.
+// The in-house NLP-based branch-and-bound over the visit order (docs/branch-and-bound.md;
+// the MINLP of the assignment variables b_kj in the README's "Formulation"). A node is a
+// set of fixings (AssignmentState); node relaxations and orders are solved in worker
+// processes; a node whose bound reaches the incumbent is pruned.
 //
 // Bounds (--bound):
 // - subset (default; next-visit branching): subset_bound.hpp. Every order of k of the
@@ -63,7 +62,7 @@ struct BranchAndBoundOptions {
   // restricted to restriction_size waypoints (chosen from the root search's order) runs for
   // restriction_share of the time limit; its leaves floor every node's bound. 0 = off.
   int restriction_size = 0;
-  double restriction_share = 0.3;
+  double restriction_share = 0.4;
   // A node is pruned when its bound is at least incumbent * (1 - prune_tolerance): the
   // gap of a completed search is at most this, relative.
   double prune_tolerance = 1e-4;

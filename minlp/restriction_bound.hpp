@@ -1,5 +1,5 @@
 #pragma once
-// The restriction bound of the branch-and-bound (README, "Branch-and-bound"): a tree
+// The restriction bound of the branch-and-bound (docs/branch-and-bound.md): a tree
 // searched first on the instance restricted to R of its waypoints bounds every node of
 // the full tree. A full order visits the waypoints of R in some order, and its motion is
 // feasible for that restricted order's fixed-order problem (the phases between two

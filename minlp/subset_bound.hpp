@@ -1,5 +1,5 @@
 #pragma once
-// The subset relaxation of a branch-and-bound node (README, "Branch-and-bound", bound).
+// The subset relaxation of a branch-and-bound node (docs/branch-and-bound.md, "The subset bound").
 //
 // A node fixes the first visits (its prefix). Every completion of it passes through the
 // prefix and then through every remaining waypoint, so in particular through any subset
