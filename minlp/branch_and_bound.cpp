@@ -73,7 +73,7 @@ const OptionTable<BranchAndBoundOptions>& branch_and_bound_option_table() {
                   "Waypoints of the restricted instance whose tree, searched first, floors every node's bound (0: "
                   "none; fewer than the instance's; needs the root search's order)")
           .number("restriction_share", "--restriction-share", &Options::restriction_share, closed(0.01, 0.9),
-                  "Share of --time-limit for the restricted tree")
+                  "Share of the time left after the root search for the restricted tree")
           .number("prune_tolerance", "--prune-tol", &Options::prune_tolerance, closed(0, 0.5),
                   "Prune a node whose bound is at least incumbent * (1 - this): the largest relative gap left")
           .choice("branching", "--branching", &Options::branching,

@@ -60,7 +60,7 @@ struct BranchAndBoundOptions {
   bool subset_cutoff = false;
   // The restriction bound (restriction_bound.hpp): before the tree, a tree on the instance
   // restricted to restriction_size waypoints (chosen from the root search's order) runs for
-  // restriction_share of the time limit; its leaves floor every node's bound. 0 = off.
+  // restriction_share of the time left; its leaves floor every node's bound. 0 = off.
   int restriction_size = 0;
   double restriction_share = 0.4;
   // A node is pruned when its bound is at least incumbent * (1 - prune_tolerance): the
