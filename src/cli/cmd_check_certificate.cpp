@@ -42,9 +42,11 @@ Action register_check_certificate(CLI::App& root) {
     if (!args->quiet) log = [](const std::string& line) { std::cerr << "[check-certificate] " << line << std::endl; };
     const CertificateCheck k = check_certificate(c, args->options, log);
     std::printf("certificate:    %s (%s, %d waypoints)\n", args->path.c_str(), c.instance.name.c_str(), k.waypoints);
-    std::printf("leaves:         %d (%d closed, %d open), covering %s of the %s orders%s\n", k.nodes, k.closed_nodes,
-                k.open_nodes, count_text(k.completions).c_str(), count_text(k.orders).c_str(),
-                k.failing_node < 0 && !k.failure.empty() && k.orders_resolved == 0 ? " (not all: see below)" : "");
+    if (k.orders > 0)
+      std::printf("leaves:         %d (%d closed, %d open), standing for %s of the %s orders\n", k.nodes,
+                  k.closed_nodes, k.open_nodes, count_text(k.completions).c_str(), count_text(k.orders).c_str());
+    else
+      std::printf("leaves:         %d; their coverage failed (below)\n", k.nodes);
     std::printf("re-solved:      %d orders (%d infeasible) of %d enumerations, %d segments per phase first, mesh "
                 "tolerance %s; largest change of a stated energy %s\n",
                 k.orders_resolved, k.infeasible_orders, k.enumerations_used, args->options.segments,
