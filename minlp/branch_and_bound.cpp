@@ -71,7 +71,7 @@ const OptionTable<BranchAndBoundOptions>& branch_and_bound_option_table() {
                 "(--subset-full, default: the least value, which also bounds the children)")
           .number("restriction_size", "--restriction-size", &Options::restriction_size, closed(0, 64),
                   "Waypoints of the restricted instance whose tree, searched first, floors every node's bound (0: "
-                  "none; fewer than the instance's; needs the root search's order)")
+                  "none; fewer than the instance's; chosen from the order found before the tree)")
           .number("restriction_share", "--restriction-share", &Options::restriction_share, closed(0.01, 0.9),
                   "Share of the time left after the root search for the restricted tree")
           .number("prune_tolerance", "--prune-tol", &Options::prune_tolerance, closed(0, 0.5),
@@ -952,7 +952,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   result.extra["tree_estimate"] = {
       {"nodes", estimated_nodes ? nlohmann::json(*estimated_nodes) : nlohmann::json(nullptr)},
       {"closed_leaves", tree_size.leaves()},
-      {"covered", exhausted ? 1.0 : tree_size.covered()},
+      {"covered", tree_size.covered()},
       {"projected_time_s", estimated_nodes && created > 0 ? nlohmann::json(*estimated_nodes / created * elapsed())
                                                            : nlohmann::json(nullptr)}};
   result.extra["time_to_incumbent_s"] = history.empty() ? nlohmann::json(nullptr) : history.back()["time_s"];

@@ -59,7 +59,8 @@ struct BranchAndBoundOptions {
   // on random-8-seed1 45 nodes and 1258 solves against 87 and 2005.
   bool subset_cutoff = false;
   // The restriction bound (restriction_bound.hpp): before the tree, a tree on the instance
-  // restricted to restriction_size waypoints (chosen from the root search's order) runs for
+  // restricted to restriction_size waypoints (chosen from the incumbent found before the
+  // tree: the root search's or the multi-start's) runs for
   // restriction_share of the time left; its leaves floor every node's bound. 0 = off.
   int restriction_size = 0;
   double restriction_share = 0.4;

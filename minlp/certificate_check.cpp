@@ -30,9 +30,8 @@ bool starts_with(const Ids& longer, const Ids& prefix) {
 
 // An order of the instance restricted to its own waypoints, solved on the finer mesh from
 // the other initial guess than the search's; from the search's guess when that one fails.
-nlohmann::json resolve(const Instance& instance, const TreeCertificate& c, const CertificateCheckOptions& o,
-                       const Ids& order) {
-  const Instance restricted = instance_restricted_to(instance, order);
+nlohmann::json resolve(const TreeCertificate& c, const CertificateCheckOptions& o, const Ids& order) {
+  const Instance restricted = instance_restricted_to(c.instance, order);
   FixedOrderOptions f;
   f.segments = o.segments;
   f.min_phase_duration = c.min_phase_duration;
@@ -221,10 +220,8 @@ bool Checker::resolve_all(const std::function<void(const std::string&)>& log) {
   for (const Ids& order : orders) tasks.push_back({{"order", order}});
   if (log) log("re-solving " + std::to_string(tasks.size()) + " orders on a finer mesh (" + std::to_string(o_.segments) +
                " segments per phase first, tolerance " + format_number(o_.mesh_tolerance) + ") from the spline guess");
-  const Instance instance = c_.instance;
-  WorkerPool pool(resolve_jobs(o_.jobs), [&](const nlohmann::json& task) {
-    return resolve(instance, c_, o_, task.at("order").get<Ids>());
-  });
+  WorkerPool pool(resolve_jobs(o_.jobs),
+                  [&](const nlohmann::json& task) { return resolve(c_, o_, task.at("order").get<Ids>()); });
   const double started = monotonic_seconds();
   double next_log = started + 10;
   int done = 0;

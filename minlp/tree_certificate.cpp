@@ -1,12 +1,9 @@
 #include "tree_certificate.hpp"
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 
 #include "known_keys.hpp"
+#include "result.hpp"
 
 namespace multigoal {
 
@@ -144,16 +141,7 @@ TreeCertificate certificate_from_json(const json& j) {
 }
 
 TreeCertificate load_certificate(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError("certificate '" + path + "' is a folder");
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot read certificate '" + path + "': " + std::strerror(errno));
-  json j;
-  try {
-    in >> j;
-  } catch (const json::exception& e) {
-    throw InputError("certificate '" + path + "' is not valid JSON: " + e.what());
-  }
+  const json j = read_json_file(path, "certificate");
   try {
     return certificate_from_json(j);
   } catch (const InputError& e) {

@@ -157,17 +157,22 @@ Result result_from_json(const json& j) {
   return r;
 }
 
-Result load_result(const std::string& path) {
+json read_json_file(const std::string& path, const std::string& what) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError("result file '" + path + "' is a folder");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(what + " '" + path + "' is a folder");
   std::ifstream in(path);
-  if (!in) throw InputError("cannot read result file '" + path + "': " + std::strerror(errno));
+  if (!in) throw InputError("cannot read " + what + " '" + path + "': " + std::strerror(errno));
   json j;
   try {
     in >> j;
   } catch (const json::exception& e) {
-    throw InputError("result file '" + path + "' is not valid JSON: " + e.what());
+    throw InputError(what + " '" + path + "' is not valid JSON: " + e.what());
   }
+  return j;
+}
+
+Result load_result(const std::string& path) {
+  const json j = read_json_file(path, "result file");
   try {
     return result_from_json(j);
   } catch (const InputError& e) {

@@ -52,6 +52,9 @@ Result load_result(const std::string& path);
 // Writes atomically (temporary file, then rename) so that an interrupted write never
 // leaves a truncated result. Throws InputError when the path cannot be written.
 void write_json_file(const std::string& path, const nlohmann::json& j);
+// The JSON in `path`; throws InputError naming `what` ("result file", "certificate") and
+// the path when it is a folder, cannot be read or is not JSON.
+nlohmann::json read_json_file(const std::string& path, const std::string& what);
 // As write_json_file, but a failed write keeps the text in a rescue file that the
 // InputError's message names (file_write.hpp).
 void write_json_file_or_rescue(const std::string& path, const nlohmann::json& j);

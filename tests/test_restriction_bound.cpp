@@ -21,13 +21,7 @@ namespace multigoal {
 namespace {
 
 using test_support::all_orders;
-
-double least_completion(const std::map<std::vector<int>, double>& energies, const std::vector<int>& prefix) {
-  double least = std::numeric_limits<double>::infinity();
-  for (const auto& [order, energy] : energies)
-    if (std::equal(prefix.begin(), prefix.end(), order.begin())) least = std::min(least, energy);
-  return least;
-}
+using test_support::least_completion;
 
 // Both sides are fixed-order optima on meshes refined to 1e-5 (README, Mesh refinement),
 // of different discretisations.

@@ -18,14 +18,7 @@ namespace multigoal {
 namespace {
 
 using test_support::all_orders;
-
-// Least energy over the orders that begin with `prefix`.
-double least_completion(const std::map<std::vector<int>, double>& energies, const std::vector<int>& prefix) {
-  double least = std::numeric_limits<double>::infinity();
-  for (const auto& [order, energy] : energies)
-    if (std::equal(prefix.begin(), prefix.end(), order.begin())) least = std::min(least, energy);
-  return least;
-}
+using test_support::least_completion;
 
 // Every prefix of length at most max_length, shorter first.
 std::vector<std::vector<int>> all_prefixes(const std::vector<int>& ids, std::size_t max_length) {

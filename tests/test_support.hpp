@@ -73,6 +73,14 @@ inline std::map<std::vector<int>, double> all_orders(const Instance& in) {
   return energies;
 }
 
+// The least of `energies` (all_orders) over the orders that begin with `prefix`.
+inline double least_completion(const std::map<std::vector<int>, double>& energies, const std::vector<int>& prefix) {
+  double least = std::numeric_limits<double>::infinity();
+  for (const auto& [order, energy] : energies)
+    if (std::equal(prefix.begin(), prefix.end(), order.begin())) least = std::min(least, energy);
+  return least;
+}
+
 // s in single quotes for /bin/sh.
 inline std::string quote(const std::string& s) {
   std::string q = "'";
