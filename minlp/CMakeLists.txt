@@ -4,8 +4,11 @@ add_library(multigoal_minlp
   branch_and_bound.cpp
   certificate_check.cpp
   restriction_bound.cpp
+  shared_incumbent.cpp
   subset_bound.cpp
   tree_certificate.cpp
+  tree_merge.cpp
+  tree_on_slurm.cpp
 )
 target_include_directories(multigoal_minlp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(multigoal_minlp PUBLIC multigoal_core multigoal_heuristic)

@@ -13,6 +13,7 @@
 #include "assignment_state.hpp"
 #include "local_search.hpp"
 #include "restriction_bound.hpp"
+#include "shared_incumbent.hpp"
 #include "subset_bound.hpp"
 #include "tree_size_estimate.hpp"
 #include "fixed_order_solver.hpp"
@@ -93,6 +94,11 @@ const OptionTable<BranchAndBoundOptions>& branch_and_bound_option_table() {
           .number("time_limit_s", "--time-limit", &Options::time_limit_s, at_least(0),
                   "Wall-clock limit for the whole run [s]", "none")
           .number("node_limit", "--node-limit", &Options::node_limit, closed(1, 1e15), "Nodes processed", "none")
+          .number("open_limit", "--open-limit", &Options::open_limit, closed(1, 1e9),
+                  "Stop once this many nodes are open (the ramp-up that splits a tree into parts)", "none")
+          .text("incumbent_file", "--incumbent-file", &Options::incumbent_file,
+                "A file of the best order shared with other searches of this tree: read at the start and while "
+                "running, written on every better order")
           .number("jobs", "--jobs", &Options::jobs, closed(1, 256), "Worker processes solving relaxations and orders",
                   "number of cores")
           .number("log_interval_s", "--log-interval", &Options::log_interval_s, above(0), "Seconds between progress lines")
@@ -117,6 +123,26 @@ void BranchAndBoundOptions::validate(const Instance& instance) const {
       throw InputError("--restriction-size " + std::to_string(restriction_size) + ": must be below the instance's " +
                        std::to_string(instance.waypoints.size()) + " waypoints");
   }
+  if (!subtrees.empty()) {
+    if (bound != Bound::Subset) throw InputError("--subtree needs --bound subset (its nodes are partial orders)");
+    std::set<std::vector<int>> seen;
+    for (const std::vector<int>& prefix : subtrees) {
+      std::set<int> ids;
+      for (int id : prefix) {
+        bool known = false;
+        for (const Waypoint& w : instance.waypoints) known = known || w.id == id;
+        if (!known) throw InputError("--subtree " + format_order(prefix) + ": " + std::to_string(id) + " is not a waypoint");
+        if (!ids.insert(id).second)
+          throw InputError("--subtree " + format_order(prefix) + ": waypoint " + std::to_string(id) + " twice");
+      }
+      if (prefix.empty()) throw InputError("--subtree: an empty prefix (the whole tree: give no --subtree)");
+      for (const std::vector<int>& other : seen)
+        if (std::equal(other.begin(), other.begin() + std::min(other.size(), prefix.size()), prefix.begin()))
+          throw InputError("--subtree " + format_order(prefix) + " and " + format_order(other) +
+                           ": one extends the other (their orders would be searched twice)");
+      seen.insert(prefix);
+    }
+  }
 }
 
 nlohmann::json BranchAndBoundOptions::to_json() const {
@@ -126,6 +152,7 @@ nlohmann::json BranchAndBoundOptions::to_json() const {
   if (incumbent != IncumbentSource::RootSearch) j.erase("root_search");
   if (bound != Bound::Subset) j.erase("subset_size"), j.erase("root_subset_size"), j.erase("subset_cutoff");
   if (restriction_size == 0) j.erase("restriction_share");
+  if (!subtrees.empty()) j["subtrees"] = subtrees;
   return j;
 }
 
@@ -139,6 +166,9 @@ constexpr double kDrainAfterInterrupt_s = 0.3;
 // The energies of a certificate are claimed to this many mesh tolerances: the refinement
 // holds each phase's error estimate to the tolerance, and a bound sums several phases.
 constexpr double kCertificateEnergyTolerancePerMesh = 10.0;
+// Seconds between two reads of the shared incumbent file: a better order elsewhere helps
+// only the nodes not yet bounded, so a few seconds late costs little.
+constexpr double kSharedIncumbentPoll_s = 2.0;
 
 // What a node's bound is the least of, for the certificate: an enumeration of the
 // subset bound (all its orders, or those beginning with `first`). A leaf's own order has
@@ -356,6 +386,10 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   std::vector<CertificateNode> leaves;
   TreeSizeEstimate tree_size;
   long created = 1;  // nodes of the tree so far, the root and every child (pruned or not)
+  // A lower energy than the own incumbent that another search wrote to the shared file:
+  // it prunes as the incumbent does.
+  std::optional<SharedIncumbent> shared;
+  auto best_known = [&] { return shared ? std::min(incumbent_energy, shared->energy) : incumbent_energy; };
 
   auto offer = [&](Result&& r, const std::vector<int>& ids, const std::string& source) {
     // Only an energy on a mesh that met its tolerance may become the incumbent.
@@ -369,9 +403,44 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     std::snprintf(buf, sizeof buf, "new incumbent %s (%s) after %ld nodes, %.1f s: ", format_fixed(incumbent_energy).c_str(),
                   source.c_str(), nodes, elapsed());
     say(buf + format_order(ids));
+    if (!options.incumbent_file.empty()) {
+      try {
+        offer_shared_incumbent(options.incumbent_file, instance, {ids, incumbent_energy});
+      } catch (const InputError& e) {
+        say(std::string("cannot share the incumbent: ") + e.what());  // the search goes on without
+      }
+    }
   };
 
-  if (options.incumbent == Options::IncumbentSource::Multistart) {
+  if (!options.incumbent_file.empty()) {
+    shared = read_shared_incumbent(options.incumbent_file, instance);
+    FixedOrderOptions o = fixed_options;
+    if (shared && (deadline <= 0 || limit_to_deadline(o, deadline))) {
+      say("incumbent file: " + format_fixed(shared->energy) + ", order " + format_order(shared->order));
+      Result r = solve_fixed_order(instance, shared->order, o, stop_token);
+      ++nlp_solves;
+      solved[shared->order] = has_solution(r.status) ? r.energy : kInf;
+      offer(std::move(r), shared->order, "incumbent file");
+    }
+    if (stop_token.stop_requested()) stop = Stop::Interrupted;
+  }
+  double next_shared_look = 0.0;
+  auto look_at_shared = [&] {
+    if (options.incumbent_file.empty() || elapsed() < next_shared_look) return;
+    next_shared_look = elapsed() + kSharedIncumbentPoll_s;
+    try {
+      std::optional<SharedIncumbent> s = read_shared_incumbent(options.incumbent_file, instance);
+      if (s && s->energy < best_known()) {
+        shared = std::move(s);
+        say("incumbent file: " + format_fixed(shared->energy) + " from another search, order " +
+            format_order(shared->order));
+      }
+    } catch (const InputError& e) {
+      say(std::string("incumbent file unreadable, ignored: ") + e.what());
+    }
+  };
+
+  if (options.incumbent == Options::IncumbentSource::Multistart && stop == Stop::None) {
     MultistartOptions mo = options.multistart;
     mo.jobs = options.jobs;
     mo.solve.segments = options.setup.segments;
@@ -456,12 +525,35 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   // --- the search
   std::vector<Node> open;
   long seq = 0;
-  open.push_back(Node{AssignmentState(n), restriction_floor({}), nullptr, nullptr, seq++,
-                      BoundSource{restriction ? kRestriction : -1, -1}, 1.0});
+  if (options.subtrees.empty()) {
+    open.push_back(Node{AssignmentState(n), restriction_floor({}), nullptr, nullptr, seq++,
+                        BoundSource{restriction ? kRestriction : -1, -1}, 1.0});
+  } else {
+    // Each part's weight is its share of the parts' orders, so that "closed" reads as the
+    // share of this search's own tree.
+    std::vector<double> weight;
+    for (const std::vector<int>& prefix : options.subtrees) {
+      double w = 1.0;
+      for (std::size_t k = 0; k < prefix.size(); ++k) w /= static_cast<double>(n - k);
+      weight.push_back(w);
+    }
+    double total = 0.0;
+    for (double w : weight) total += w;
+    created = 0;
+    for (std::size_t i = 0; i < options.subtrees.size(); ++i) {
+      AssignmentState state(n);
+      for (std::size_t k = 0; k < options.subtrees[i].size(); ++k)
+        state.fix(static_cast<int>(k), relax.waypoint_index(options.subtrees[i][k]), AssignmentState::One);
+      const double floor = restriction_floor(options.subtrees[i]);
+      open.push_back(Node{std::move(state), floor, nullptr, nullptr, seq++,
+                          BoundSource{restriction && std::isfinite(floor) ? kRestriction : -1, -1}, weight[i] / total});
+      ++created;
+    }
+  }
   long prefer_seq = -1;  // dive: the favourite child of the node expanded last
 
   // Ties and bounds within the tolerance of the incumbent prune (options.prune_tolerance).
-  auto prunes = [&](double bound) { return bound >= incumbent_energy * (1.0 - options.prune_tolerance); };
+  auto prunes = [&](double bound) { return bound >= best_known() * (1.0 - options.prune_tolerance); };
   auto prefix_ids = [&](const AssignmentState& state) {
     std::vector<int> ids;
     for (int k = 0; k < n && state.assigned(k) >= 0; ++k) ids.push_back(relax.waypoint_id(state.assigned(k)));
@@ -506,12 +598,12 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     return b;
   };
   auto progress_line = [&](const char* what) {
-    const double bound = std::min(lowest_open_bound(), incumbent_energy);
-    const double gap = (std::isfinite(incumbent_energy) && std::isfinite(bound) && incumbent_energy != 0)
-                           ? (incumbent_energy - bound) / std::abs(incumbent_energy) : kInf;
+    const double best = best_known();
+    const double bound = std::min(lowest_open_bound(), best);
+    const double gap = (std::isfinite(best) && std::isfinite(bound) && best != 0) ? (best - bound) / std::abs(best) : kInf;
     char buf[256];
     std::snprintf(buf, sizeof buf, "%snodes %ld, open %zu, incumbent %s, best bound %s, gap %s, tree %s closed, %.1f s",
-                  what, nodes, open.size() + flight.size(), format_fixed(incumbent_energy).c_str(),
+                  what, nodes, open.size() + flight.size(), format_fixed(best).c_str(),
                   format_fixed(bound).c_str(), format_percent(gap).c_str(), format_percent(tree_size.covered()).c_str(),
                   elapsed());
     say(buf);
@@ -537,6 +629,8 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     long relaxations_in_flight = 0;
     for (const auto& [ticket, f] : flight) relaxations_in_flight += f.node.has_value();
     if (options.node_limit > 0 && nodes + relaxations_in_flight >= options.node_limit) return false;
+    if (options.open_limit > 0 && static_cast<long>(open.size()) + relaxations_in_flight >= options.open_limit)
+      return false;
     Node node = pick();
     if (prunes(node.bound)) {  // pruned on the parent's bound
       ++pruned;
@@ -563,7 +657,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
         std::stable_sort(subset.begin(), subset.end(), [&](int a, int b) { return at(a) < at(b); });
       }
       nlohmann::json task = {{"kind", "subset"}, {"prefix", ids_of(prefix)}, {"subset", subset}, {"deadline", deadline}};
-      const double level = incumbent_energy * (1.0 - options.prune_tolerance);
+      const double level = best_known() * (1.0 - options.prune_tolerance);
       if (options.subset_cutoff) task["cutoff"] = std::isfinite(level) ? level : std::numeric_limits<double>::max();
       const int ticket = runner.submit(std::move(task), budget);
       flight[ticket] = InFlight{true, std::move(node), {}, ""};
@@ -841,6 +935,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
       if (stop == Stop::None) stop = why == RunEnd::Interrupt ? Stop::Interrupted : Stop::TimeLimit;
     };
     hooks.tick = [&] {
+      look_at_shared();
       if (stop == Stop::None && elapsed() >= next_log) {
         progress_line("");
         next_log = elapsed() + options.log_interval_s;
@@ -850,15 +945,20 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     // Nothing in flight and nodes still open: the node limit held them back.
     if (stop == Stop::None && !open.empty() && options.node_limit > 0 && nodes >= options.node_limit)
       stop = Stop::NodeLimit;
+    if (stop == Stop::None && options.open_limit > 0 && static_cast<long>(open.size()) >= options.open_limit)
+      stop = Stop::NodeLimit;
   }
   for (auto& [ticket, f] : flight)
     if (f.node) open.push_back(std::move(*f.node));
   flight.clear();
 
+  next_shared_look = 0.0;  // one last look, whatever the interval
+  look_at_shared();
   const bool exhausted = open.empty() && stop == Stop::None;
-  const double best_bound = exhausted ? incumbent_energy : std::min(lowest_open_bound(), incumbent_energy);
-  const double gap = (std::isfinite(incumbent_energy) && std::isfinite(best_bound) && incumbent_energy != 0)
-                         ? (incumbent_energy - best_bound) / std::abs(incumbent_energy) : kInf;
+  const double best = best_known();
+  const double best_bound = exhausted ? best : std::min(lowest_open_bound(), best);
+  const double gap = (std::isfinite(best) && std::isfinite(best_bound) && best != 0)
+                         ? (best - best_bound) / std::abs(best) : kInf;
   const SearchOutcome outcome = exhausted                   ? SearchOutcome::Complete
                                 : stop == Stop::TimeLimit   ? SearchOutcome::TimeLimit
                                 : stop == Stop::NodeLimit   ? SearchOutcome::NodeLimit
@@ -888,7 +988,10 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     c.mesh_tolerance = options.mesh.tolerance;
     c.prune_tolerance = options.prune_tolerance;
     c.energy_tolerance = kCertificateEnergyTolerancePerMesh * options.mesh.tolerance;
+    c.subtrees = options.subtrees;
     if (have_incumbent) c.incumbent_order = incumbent.order, c.incumbent_energy = incumbent_energy;
+    if (shared && shared->energy < c.incumbent_energy)
+      c.incumbent_order = shared->order, c.incumbent_energy = shared->energy;
     c.lower_bound = best_bound;
     c.enumerations = std::move(enumerations);
     c.nodes = std::move(leaves);
@@ -948,6 +1051,8 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
   result.extra["gap"] = finite_or_null(gap);
   result.extra["incumbent_history"] = history;
   result.extra["tree_nodes"] = created;
+  if (shared && shared->energy < incumbent_energy)
+    result.extra["shared_incumbent"] = {{"energy", shared->energy}, {"order", shared->order}};
   if (!restriction_record.is_null()) result.extra["restriction"] = restriction_record;
   result.extra["tree_estimate"] = {
       {"nodes", estimated_nodes ? nlohmann::json(*estimated_nodes) : nlohmann::json(nullptr)},

@@ -28,6 +28,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -77,12 +78,22 @@ struct BranchAndBoundOptions {
   LocalSearchOptions root_search;
   double time_limit_s = 0;   // wall clock; 0 = none. Also bounds every NLP solve.
   long node_limit = 0;       // nodes processed; 0 = none
+  // The search stops (outcome node_limit) once this many nodes are open, leaving them in
+  // the certificate: the ramp-up that splits a tree into parts (tree_on_slurm.hpp). 0 = none.
+  long open_limit = 0;
+  // Only these parts of the tree (prefixes of waypoint ids, none extending another) are
+  // searched; empty: the whole tree. Not in the option table: `bnb --subtree`.
+  std::vector<std::vector<int>> subtrees;
+  // A file of the best order shared with other searches (shared_incumbent.hpp): its order
+  // is solved at the start as an incumbent, a lower energy written there by another
+  // search while this one runs prunes here too, and every new incumbent is offered to it.
+  std::string incumbent_file;
   int jobs = 0;              // worker processes solving node relaxations and orders; 0 = cores
   double log_interval_s = 5; // seconds between progress lines
 
   // Throws InputError naming the option when a value is out of its range.
   void validate(const Instance& instance) const;
-  nlohmann::json to_json() const;  // jobs as resolved (resolve_jobs)
+  nlohmann::json to_json() const;  // jobs as resolved (resolve_jobs); "subtrees" when given
 };
 // The setup's options beside its own, the mesh's under "mesh", the multi-start's under
 // "multistart" (only its seed on the command line: its jobs, mesh and limits are the

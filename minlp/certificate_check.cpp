@@ -95,6 +95,9 @@ bool Checker::structure() {
   for (const Waypoint& w : c_.instance.waypoints) ids.insert(w.id);
   out_.waypoints = n_;
   out_.nodes = static_cast<int>(c_.nodes.size());
+  if (!c_.subtrees.empty())
+    return fail(-1, "the certificate covers " + std::to_string(c_.subtrees.size()) +
+                        " parts of the tree only: merge it with the others first (bnb merge)");
   if (c_.nodes.empty()) return fail(-1, "no nodes: the certificate covers no order");
   std::map<Ids, int> leaf_of;
   for (int i = 0; i < out_.nodes; ++i) {

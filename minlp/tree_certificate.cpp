@@ -57,6 +57,7 @@ json certificate_to_json(const TreeCertificate& c) {
           {"mesh_tolerance", c.mesh_tolerance},
           {"prune_tolerance", c.prune_tolerance},
           {"energy_tolerance", c.energy_tolerance},
+          {"subtrees", c.subtrees},
           {"incumbent", {{"order", c.incumbent_order}, {"energy", number_or_null(c.incumbent_energy)}}},
           {"lower_bound", number_or_null(c.lower_bound)},
           {"enumerations", enumerations},
@@ -68,7 +69,7 @@ TreeCertificate certificate_from_json(const json& j) {
     throw InputError("not a certificate (its \"certificate\" is not \"multigoal branch-and-bound\")");
   reject_unknown_keys(j,
                       {"certificate", "instance", "instance_fingerprint", "segments", "min_phase_duration",
-                       "mesh_tolerance", "prune_tolerance", "energy_tolerance", "incumbent", "lower_bound",
+                       "mesh_tolerance", "prune_tolerance", "energy_tolerance", "subtrees", "incumbent", "lower_bound",
                        "enumerations", "nodes"},
                       "certificate: ");
   TreeCertificate c;
@@ -91,6 +92,13 @@ TreeCertificate certificate_from_json(const json& j) {
   for (auto [name, v] : {std::pair{"min_phase_duration", c.min_phase_duration}, {"mesh_tolerance", c.mesh_tolerance},
                          {"prune_tolerance", c.prune_tolerance}, {"energy_tolerance", c.energy_tolerance}})
     if (!(v >= 0 && v < 1)) throw InputError(at + name + ": must be in [0, 1)");
+  if (j.contains("subtrees")) {  // absent in certificates written before parts existed: the whole tree
+    if (!j["subtrees"].is_array()) throw InputError(at + "subtrees: not a list of prefixes");
+    for (std::size_t i = 0; i < j["subtrees"].size(); ++i) {
+      const json item = {{"prefix", j["subtrees"][i]}};
+      c.subtrees.push_back(ids_at(item, "prefix", at + "subtrees[" + std::to_string(i) + "]: "));
+    }
+  }
   if (!j.contains("incumbent") || !j["incumbent"].is_object()) throw InputError(at + "incumbent: missing");
   reject_unknown_keys(j["incumbent"], {"order", "energy"}, at + "incumbent: ");
   c.incumbent_order = ids_at(j["incumbent"], "order", at + "incumbent: ");

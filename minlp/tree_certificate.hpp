@@ -52,6 +52,9 @@ struct TreeCertificate {
   // The relative error the energies are claimed to within: a check allows this much
   // between a stated energy and its re-solve.
   double energy_tolerance = 0.0;
+  // The parts of the tree searched (prefixes); empty: the whole tree. A certificate of
+  // parts is merged with the others (tree_merge.hpp) before it can prove anything.
+  std::vector<std::vector<int>> subtrees;
   std::vector<int> incumbent_order;                                 // empty: none
   double incumbent_energy = std::numeric_limits<double>::infinity();
   double lower_bound = -std::numeric_limits<double>::infinity();  // as the search stated it

@@ -22,6 +22,7 @@ add_library(multigoal_core
   worker_pool.cpp
   worker_message.cpp
   task_runner.cpp
+  slurm_jobs.cpp
   warm_start.cpp
   instance_families.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp

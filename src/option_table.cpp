@@ -1,5 +1,6 @@
 #include "option_table.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
 
@@ -94,6 +95,61 @@ void put(nlohmann::json& j, const std::string& dotted_key, nlohmann::json value)
   nlohmann::json& inner = j[dotted_key.substr(0, dot)];
   if (!inner.is_object()) inner = nlohmann::json::object();
   put(inner, dotted_key.substr(dot + 1), std::move(value));
+}
+
+const nlohmann::json* find(const nlohmann::json& j, const std::string& dotted_key) {
+  const auto dot = dotted_key.find('.');
+  const auto it = j.find(dotted_key.substr(0, dot));
+  if (it == j.end()) return nullptr;
+  if (dot == std::string::npos) return &*it;
+  return it->is_object() ? find(*it, dotted_key.substr(dot + 1)) : nullptr;
+}
+
+void set(const OptionSpec& spec, const FieldRef& field, const nlohmann::json& value) {
+  std::visit(
+      [&](const auto& ref) {
+        using T = std::decay_t<decltype(ref)>;
+        if constexpr (std::is_same_v<T, TextField>) {
+          if (!value.is_string()) throw InputError(spec.display_name() + ": expected a string, got " + value.dump());
+          ref.set(value.get<std::string>());
+        } else if constexpr (std::is_same_v<T, std::string*>) {
+          if (!value.is_string()) throw InputError(spec.display_name() + ": expected a string, got " + value.dump());
+          *ref = value.get<std::string>();
+        } else if constexpr (std::is_same_v<T, bool*>) {
+          if (!value.is_boolean()) throw InputError(spec.display_name() + ": expected true or false, got " + value.dump());
+          *ref = value.get<bool>();
+        } else {
+          using V = std::remove_pointer_t<T>;
+          const bool whole = value.is_number_integer() || value.is_number_unsigned();
+          if (!(std::is_floating_point_v<V> ? value.is_number() : whole))
+            throw InputError(spec.display_name() + ": expected " + (std::is_floating_point_v<V> ? "a number" : "a whole number") +
+                             ", got " + value.dump());
+          if constexpr (std::is_same_v<V, std::uint64_t>) {
+            if (value.is_number_integer() && value.get<long long>() < 0)
+              throw InputError(spec.display_name() + ": expected a whole number >= 0, got " + value.dump());
+          }
+          *ref = value.get<V>();
+        }
+      },
+      field);
+}
+
+namespace {
+void collect_leaf_keys(const nlohmann::json& j, const std::string& prefix, std::vector<std::string>& out) {
+  for (const auto& [k, v] : j.items()) {
+    const std::string key = prefix.empty() ? k : prefix + "." + k;
+    if (v.is_object()) collect_leaf_keys(v, key, out);
+    else out.push_back(key);
+  }
+}
+}  // namespace
+
+void check_keys(const nlohmann::json& j, const std::vector<std::string>& keys) {
+  if (!j.is_object()) throw InputError("options: expected a JSON object, got " + j.dump());
+  std::vector<std::string> leaves;
+  collect_leaf_keys(j, "", leaves);
+  for (const std::string& leaf : leaves)
+    if (std::find(keys.begin(), keys.end(), leaf) == keys.end()) throw InputError("options: unknown key '" + leaf + "'");
 }
 
 }  // namespace option_table_detail

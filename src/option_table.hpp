@@ -77,6 +77,13 @@ namespace option_table_detail {
 void check(const OptionSpec& spec, const FieldRef& field);
 nlohmann::json value_json(const FieldRef& field);
 void put(nlohmann::json& j, const std::string& dotted_key, nlohmann::json value);
+// The value at a dotted key, or null when `j` has none.
+const nlohmann::json* find(const nlohmann::json& j, const std::string& dotted_key);
+// Sets the field from a JSON value of its type; throws InputError naming the option.
+void set(const OptionSpec& spec, const FieldRef& field, const nlohmann::json& value);
+// Throws InputError unless `j` is an object whose every leaf (objects are descended into)
+// has one of the dotted `keys`.
+void check_keys(const nlohmann::json& j, const std::vector<std::string>& keys);
 }  // namespace option_table_detail
 
 // Which flags of a nested record reach the command line, by key.
@@ -208,6 +215,18 @@ class OptionTable {
     for (const auto& e : entries_)
       option_table_detail::put(j, e.spec.key, option_table_detail::value_json(e.field(r)));
     return j;
+  }
+  // The inverse of to_json: every option `j` names is set (the others keep their values),
+  // then the ranges are checked. A key the table does not have is refused (InputError), as
+  // a typo would otherwise leave an option at its default unseen.
+  void from_json(Record& record, const nlohmann::json& j) const {
+    std::vector<std::string> keys;
+    for (const auto& e : entries_) keys.push_back(e.spec.key);
+    option_table_detail::check_keys(j, keys);
+    for (const auto& e : entries_)
+      if (const nlohmann::json* v = option_table_detail::find(j, e.spec.key))
+        option_table_detail::set(e.spec, e.field(record), *v);
+    validate(record);
   }
 
  private:

@@ -97,6 +97,9 @@ TEST_F(BadInput, CommandLineCasesExitTwoNamingTheProblem) {
   json waypoint_typo = json::parse(read_text(kInstances + "/LIN-12A.json"));
   waypoint_typo["waypoints"][0]["label"] = "a";
   write("waypoint-typo.json", waypoint_typo.dump());
+  write("bnb-options.json", json{{"time_limit_s", 5}}.dump());
+  fs::create_directories(path("busy"));
+  write("busy/keep.txt", "a file of the user's");
   struct Case {
     std::string args, words;
   };
@@ -120,6 +123,15 @@ TEST_F(BadInput, CommandLineCasesExitTwoNamingTheProblem) {
        "--certificate needs --bound subset"},
       {"bnb " + lin + " --restriction-size 12", "--restriction-size 12: must be below"},
       {"bnb " + lin + " --certificate " + quote(path("dir")), "is a folder"},
+      {"bnb " + lin + " --subtree 12,99", "99 is not a waypoint"},
+      {"bnb " + lin + " --subtree 12 --subtree 12,11", "one extends the other"},
+      {"bnb " + lin + " --subtree 12,x", "'x' is not a waypoint id"},
+      {"bnb " + lin + " --options " + quote(path("typo.json")), "unknown key"},
+      {"bnb " + lin + " --options " + quote(path("bnb-options.json")) + " --time-limit 5", "drop --time-limit"},
+      {"bnb " + lin + " --incumbent-file " + quote(path("typo.json")), "incumbent file"},
+      {"bnb slurm " + lin + " --out " + quote(path("busy")) + " --time-limit 10", "is not an empty folder"},
+      {"bnb slurm " + lin + " --out " + quote(path("new-tree")), "each part needs one"},
+      {"bnb merge " + quote(path("busy")), "tree.json"},
       {"check-certificate " + quote(path("nothere.json")), "nothere.json"},
       {"check-certificate " + lin, "not a certificate"},
       {"check-certificate " + lin + " --segments 0", "--segments"},
@@ -130,6 +142,9 @@ TEST_F(BadInput, CommandLineCasesExitTwoNamingTheProblem) {
     EXPECT_NE(r.err.find(c.words), std::string::npos) << c.args << "\n" << r.err;
   }
   EXPECT_FALSE(fs::exists(path("report")));
+  EXPECT_FALSE(fs::exists(path("new-tree")));
+  EXPECT_EQ(read_text(path("busy/keep.txt")), "a file of the user's");
+  EXPECT_EQ(std::distance(fs::directory_iterator(path("busy")), fs::directory_iterator()), 1);
   struct stat st{};
   ASSERT_EQ(::lstat(path("cli-fifo").c_str(), &st), 0);
   EXPECT_TRUE(S_ISFIFO(st.st_mode));

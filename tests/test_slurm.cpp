@@ -1,9 +1,10 @@
-// `bench slurm` against a real Slurm: a private single-node cluster (munge, slurmctld,
-// slurmd from Debian's slurm-wlm) started by tests/slurm/private_slurm.sh in a scratch
-// folder and stopped by pid afterwards. The smoke suite goes through the job array and
-// the dependent merge; one shard is cancelled mid-run with scancel and finishes when the
-// sweep is submitted again; the merged history then holds every task exactly once, with
-// the energies of a local `bench` of the same suite.
+// `bench slurm` and `bnb slurm` against a real Slurm: a private single-node cluster
+// (munge, slurmctld, slurmd from Debian's slurm-wlm) started by tests/slurm/private_slurm.sh
+// in a scratch folder and stopped by pid afterwards. The smoke suite goes through the job
+// array and the dependent merge; one shard is cancelled mid-run with scancel and finishes
+// when the sweep is submitted again; the merged history then holds every task exactly
+// once, with the energies of a local `bench` of the same suite. A 12-waypoint tree in 8
+// parts proves the optimum of one process, with a certificate that passes the check.
 //
 // Without Slurm installed (or not as root: slurmd must be) the test is skipped, unless
 // MULTIGOAL_REQUIRE_SLURM is set, as .ci/test.sh sets it: then it fails.
@@ -209,6 +210,41 @@ TEST_F(RealSlurm, SmokeSuiteAsAJobArrayWithACancelledShardResumed) {
   std::printf("shard 0: %zu of %zu tasks recorded when cancelled, %zu after the resubmission; merged %zu tasks, "
               "local %zu; %d energies compared equal\n",
               rows_at_cancel, resumed.tasks.size(), resumed.tasks.size(), merged.size(), alone.size(), compared);
+}
+
+// A 12-waypoint tree split by bnb slurm's ramp-up into 8 parts, each an array task, the
+// merge a dependent job: it proves the optimum one process proves, and its merged
+// certificate passes check-certificate (a second derivation, on a finer mesh).
+TEST_F(RealSlurm, ATwelveWaypointTreeInEightPartsProvesWhatOneProcessProves) {
+  const std::string lin = quote(kInstances + "/LIN-12A.json");
+  const std::string one_file = (dir_ / "bnb-one.json").string();
+  const auto one = run("bnb " + lin + " --jobs 2 --quiet --out " + quote(one_file));
+  ASSERT_EQ(one.code, 0) << one.err;
+  const json alone = json::parse(test_support::read_text(one_file));
+  ASSERT_EQ(alone.at("search_outcome"), "complete");
+
+  const std::string out = (dir_ / "bnb-tree").string();
+  const auto split = run("bnb slurm " + lin + " --out " + quote(out) +
+                         " --parts 8 --ramp-up-open 8 --time-limit 300 --jobs 1 --startup 60 --submit --wait");
+  ASSERT_EQ(split.code, 0) << split.err << test_support::read_text(out + "/logs/merge.log");
+  const json tree = json::parse(test_support::read_text(out + "/tree.json"));
+  ASSERT_EQ(tree.at("parts").size(), 8u);
+  const json merge = json::parse(test_support::read_text(out + "/merge.json"));
+  EXPECT_TRUE(merge.at("proven").get<bool>());
+  ASSERT_EQ(merge.at("parts").size(), 8u);
+  for (const json& part : merge.at("parts")) {
+    EXPECT_EQ(part.at("state"), "merged") << part.dump();
+    EXPECT_EQ(part.at("search_outcome"), "complete") << part.dump();
+  }
+  const double energy = alone.at("energy").get<double>();
+  EXPECT_NEAR(merge.at("incumbent").at("energy").get<double>(), energy, 1e-6 * energy);
+  EXPECT_EQ(test_support::read_text(out + "/merge.exit"), "0\n");
+
+  const auto checked = run("check-certificate " + quote(out + "/certificate.json") + " --jobs 2");
+  EXPECT_EQ(checked.code, 0) << checked.out << checked.err;
+  EXPECT_NE(checked.out.find("standing for 479001600 of the 479001600 orders"), std::string::npos) << checked.out;
+  std::printf("one process: %.6f in %.1f s; 8 parts: %.6f, %s\n", energy, alone.at("wall_time_s").get<double>(),
+              merge.at("incumbent").at("energy").get<double>(), merge.at("tree").dump().c_str());
 }
 
 }  // namespace

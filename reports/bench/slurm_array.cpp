@@ -1,18 +1,13 @@
 #include "slurm_array.hpp"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -22,6 +17,7 @@
 #include "file_write.hpp"
 #include "instance.hpp"
 #include "nlp_solve.hpp"
+#include "slurm_jobs.hpp"
 
 namespace multigoal {
 
@@ -29,82 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-struct CommandRun {
-  int exit_code = 0;
-  std::string output;  // stdout and stderr together
-};
-
-// Runs argv (no shell) and collects what it prints.
-CommandRun run_command(const std::vector<std::string>& argv) {
-  int fds[2];
-  if (::pipe(fds) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    ::dup2(fds[1], 1);
-    ::dup2(fds[1], 2);
-    ::close(fds[0]);
-    ::close(fds[1]);
-    ::execvp(args[0], args.data());
-    const std::string msg = "cannot run " + argv[0] + ": " + std::strerror(errno) + "\n";
-    (void)!::write(2, msg.c_str(), msg.size());
-    ::_exit(127);
-  }
-  ::close(fds[1]);
-  CommandRun r;
-  char buf[4096];
-  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) != 0;) {
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) break;
-    r.output.append(buf, static_cast<std::size_t>(n));
-  }
-  ::close(fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  while (!r.output.empty() && (r.output.back() == '\n' || r.output.back() == ' ')) r.output.pop_back();
-  return r;
-}
-
-// The job id sbatch --parsable prints ("ID" or "ID;CLUSTER").
-std::string submit(const std::vector<std::string>& argv) {
-  const CommandRun r = run_command(argv);
-  const std::string id = r.output.substr(0, r.output.find(';'));
-  if (r.exit_code != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
-    throw InputError("bench slurm: " + argv[0] + " failed (exit code " + std::to_string(r.exit_code) +
-                     "): " + r.output);
-  return id;
-}
-
-// true while squeue still lists the job (pending, running, or completing). A squeue that
-// fails for another reason than an unknown job (the controller restarting) is asked
-// again, up to `failures_left` times in a row.
-bool job_listed(const std::string& id, int& failures_left) {
-  const CommandRun r = run_command({"squeue", "-h", "-j", id, "-o", "%T"});
-  if (r.exit_code != 0) {
-    if (r.output.find("Invalid job id") != std::string::npos) return false;
-    if (--failures_left <= 0) throw InputError("bench slurm: squeue keeps failing: " + r.output);
-    return true;
-  }
-  failures_left = 30;
-  std::istringstream in(r.output);
-  for (std::string state; in >> state;)
-    if (state == "PENDING" || state == "RUNNING" || state == "CONFIGURING" || state == "COMPLETING" ||
-        state == "SUSPENDED" || state == "REQUEUED" || state == "RESIZING")
-      return true;
-  return false;
-}
 
 // utc_now() without separators, for a name: "20261216T061500Z".
 std::string utc_stamp() {
@@ -171,8 +91,8 @@ std::string shards_script(const BenchSuite& suite, const SlurmArrayOptions& o, c
   s << "set -u\n"
     << "I=${SLURM_ARRAY_TASK_ID:?run this script with sbatch (an array task)}\n"
     << "echo \"[$(date -u +%FT%TZ)] shard $I/" << n << " on $(hostname), job ${SLURM_JOB_ID:-?}\"\n"
-    << "exec " << quoted(o.binary) << " bench --suite " << quoted(suite.file) << " --db "
-    << quoted((dir / "shards").string()) << "/shard-$I.db --shard \"$I/" << n << "\" --batch " << quoted(batch)
+    << "exec " << shell_quoted(o.binary) << " bench --suite " << shell_quoted(suite.file) << " --db "
+    << shell_quoted((dir / "shards").string()) << "/shard-$I.db --shard \"$I/" << n << "\" --batch " << shell_quoted(batch)
     << " --resume --jobs " << o.jobs << " --kill-grace " << grace << " --time-repeats " << o.time_repeats
     << " --short-task " << shortest << "\n";
   return s.str();
@@ -193,10 +113,10 @@ std::string merge_script(const BenchSuite& suite, const SlurmArrayOptions& o, co
     << "#SBATCH --open-mode=append\n";
   if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
   s << "set -u\n"
-    << "D=" << quoted(dir.string()) << "\n"
+    << "D=" << shell_quoted(dir.string()) << "\n"
     << "shopt -s nullglob\n"
     << "echo \"[$(date -u +%FT%TZ)] merge on $(hostname), job ${SLURM_JOB_ID:-?}\"\n"
-    << quoted(o.binary) << " bench merge \"$D\"/shards/shard-*.db --db \"$D/history.db\"\n"
+    << shell_quoted(o.binary) << " bench merge \"$D\"/shards/shard-*.db --db \"$D/history.db\"\n"
     << "code=$?\n"
     << "echo \"$code\" > \"$D/merge.exit.tmp\" && mv \"$D/merge.exit.tmp\" \"$D/merge.exit\"\n"
     << "exit \"$code\"\n";
@@ -204,13 +124,6 @@ std::string merge_script(const BenchSuite& suite, const SlurmArrayOptions& o, co
 }
 
 }  // namespace
-
-std::string slurm_time(double seconds) {
-  const long minutes = std::max(1L, static_cast<long>(std::ceil(seconds / 60.0)));
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld-%02ld:%02ld:00", minutes / 1440, (minutes / 60) % 24, minutes % 60);
-  return buf;
-}
 
 const OptionTable<SlurmArrayOptions>& slurm_array_option_table() {
   using namespace option_range;
@@ -296,28 +209,17 @@ SlurmArrayOutcome write_slurm_array(const BenchSuite& suite, const SlurmArrayOpt
   if (!o.submit) return out;
 
   fs::remove(dir / "merge.exit", ec);  // a stale code must not pass for this merge's
-  out.array_job = submit({"sbatch", "--parsable", (dir / "shards.sbatch").string()});
+  out.array_job = submit_job({"sbatch", "--parsable", (dir / "shards.sbatch").string()}, "bench slurm");
   out.merge_job =
-      submit({"sbatch", "--parsable", "--dependency=afterany:" + out.array_job, (dir / "merge.sbatch").string()});
+      submit_job({"sbatch", "--parsable", "--dependency=afterany:" + out.array_job, (dir / "merge.sbatch").string()},
+                 "bench slurm");
   write_file_atomically((dir / "jobs.json").string(),
                         json{{"array_job", out.array_job}, {"merge_job", out.merge_job}}.dump(1) + "\n");
   say("submitted: array job " + out.array_job + ", merge job " + out.merge_job + " (afterany)");
   if (!o.wait) return out;
 
-  const auto began = std::chrono::steady_clock::now();
-  double said_at = 0.0;
-  int squeue_failures_left = 30;
-  while (job_listed(out.merge_job, squeue_failures_left)) {
-    if (StopToken::signals().stop_requested())
-      throw InputError("bench slurm: interrupted while waiting; the jobs go on (scancel " + out.array_job + " " +
-                       out.merge_job + " stops them)");
-    std::this_thread::sleep_for(std::chrono::duration<double>(o.poll_s));
-    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
-    if (waited - said_at >= 60) {
-      said_at = waited;
-      say("waiting for merge job " + out.merge_job + ": " + std::to_string(static_cast<int>(waited)) + " s");
-    }
-  }
+  wait_for_job(out.merge_job, o.poll_s, "bench slurm", {out.array_job, out.merge_job},
+               [&](const std::string& line) { say(line); });
   std::ifstream in(dir / "merge.exit");
   if (!(in >> out.merge_exit_code))
     throw InputError("bench slurm: merge job " + out.merge_job + " ended without writing " +

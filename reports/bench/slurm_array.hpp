@@ -26,6 +26,7 @@
 
 #include "bench_suite.hpp"
 #include "option_table.hpp"
+#include "slurm_jobs.hpp"  // slurm_time
 
 namespace multigoal {
 
@@ -66,8 +67,5 @@ using SlurmProgress = std::function<void(const std::string& line)>;
 
 SlurmArrayOutcome write_slurm_array(const BenchSuite& suite, const SlurmArrayOptions& options,
                                     const SlurmProgress& progress = {});
-
-// "D-HH:MM:SS" (whole minutes, rounded up), Slurm's --time format.
-std::string slurm_time(double seconds);
 
 }  // namespace multigoal

@@ -43,14 +43,6 @@ struct BenchArgs {
   int prune_keep = 0;
 };
 
-// This very executable, so that the tasks run the build being measured.
-std::string own_executable() {
-  char buf[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) throw std::runtime_error("bench: cannot find the multigoal executable (/proc/self/exe)");
-  return std::string(buf, static_cast<std::size_t>(n));
-}
-
 std::string listed(const std::vector<int>& v) {
   std::string s;
   for (int i : v) s += (s.empty() ? "" : ",") + std::to_string(i);

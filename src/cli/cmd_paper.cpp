@@ -65,14 +65,6 @@ void apply_flags(BenchSuite& suite, const PaperArgs& a) {
   for (BenchTask& t : suite.tasks) t.key = task_key(suite.instances[t.instance].name, suite.methods[t.method], t.seed);
 }
 
-// This very executable runs the tasks, so that they measure the build being run.
-std::string own_executable() {
-  char buf[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) throw std::runtime_error("paper: cannot find the multigoal executable (/proc/self/exe)");
-  return std::string(buf, static_cast<std::size_t>(n));
-}
-
 // The runner's task lines start "DONE/TOTAL": padded to three columns, so that they line
 // up as the paper's lines always did.
 void say(const std::string& line) {

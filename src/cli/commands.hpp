@@ -37,6 +37,10 @@ Action register_generate(CLI::App& root);
 Action register_bench(CLI::App& root);
 Action register_tradeoff(CLI::App& root);
 
+// This very executable (/proc/self/exe), for the child processes and jobs a command starts:
+// they then run the build the user ran.
+std::string own_executable();
+
 // "12,11,10" or "reference:NAME" (an order stored in the instance). Throws InputError.
 std::vector<int> parse_order(const Instance& instance, const std::string& text);
 

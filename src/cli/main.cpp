@@ -1,4 +1,6 @@
+#include <limits.h>
 #include <malloc.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <csignal>
@@ -17,6 +19,13 @@ std::string format_gap(double fraction) {
 }
 
 std::string format_value(double v) { return std::isnan(v) ? "none" : format_fixed(v); }
+
+std::string own_executable() {
+  char buf[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("cannot find the multigoal executable (/proc/self/exe)");
+  return std::string(buf, static_cast<std::size_t>(n));
+}
 
 std::vector<int> parse_order(const Instance& instance, const std::string& text) {
   std::vector<int> order;

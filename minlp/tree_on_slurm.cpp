@@ -1,0 +1,335 @@
+#include "tree_on_slurm.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "file_write.hpp"
+#include "number_format.hpp"
+#include "shared_incumbent.hpp"
+#include "slurm_jobs.hpp"
+#include "task_runner.hpp"  // resolve_jobs
+
+namespace multigoal {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Ids = std::vector<int>;
+
+constexpr const char* kWho = "bnb slurm";
+// How long a part may run past its time limit: the drain of its last solves and writing
+// its files.
+constexpr double kPartOverrun_s = 30.0;
+
+std::string prefix_flags(const std::vector<Ids>& subtrees) {
+  std::string flags;
+  for (const Ids& p : subtrees) {
+    flags += (flags.empty() ? "" : " ") + std::string("--subtree ");
+    for (std::size_t k = 0; k < p.size(); ++k) flags += (k ? "," : "") + std::to_string(p[k]);
+  }
+  return flags;
+}
+
+// A job name Slurm and a shell both take as it is.
+std::string job_name(const std::string& instance_name) {
+  std::string name = "mg-bnb-";
+  for (char c : instance_name) name += std::isalnum(static_cast<unsigned char>(c)) || c == '-' ? c : '_';
+  return name;
+}
+
+std::string parts_script(const TreeOnSlurmOptions& o, const fs::path& dir, const std::string& name,
+                         const std::vector<std::vector<Ids>>& parts, int jobs, double seconds) {
+  std::ostringstream s;
+  const std::string n = std::to_string(parts.size());
+  s << "#!/bin/bash\n"
+    << "# multigoal bnb slurm: the tree of '" << name << "' in " << n << " parts.\n"
+    << "# Array task I searches part I (its subtrees below) into parts/part-I.*; `sbatch --array=I "
+    << (dir / "parts.sbatch").string() << "` runs it again, then `sbatch " << (dir / "merge.sbatch").string()
+    << "` merges again.\n"
+    << "#SBATCH --job-name=" << job_name(name) << "\n"
+    << "#SBATCH --array=0-" << parts.size() - 1 << (o.array_limit > 0 ? "%" + std::to_string(o.array_limit) : "")
+    << "\n"
+    << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --cpus-per-task=" << jobs << "\n"
+    << "#SBATCH --mem=" << o.mem_per_job_mb * jobs << "M\n"
+    << "#SBATCH --time=" << slurm_time(seconds) << "\n"
+    << "#SBATCH --output=" << (dir / "logs" / "part-%a.log").string() << "\n"
+    << "#SBATCH --open-mode=append\n";
+  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
+  s << "set -u\n"
+    << "I=${SLURM_ARRAY_TASK_ID:?run this script with sbatch (an array task)}\n"
+    << "PARTS=(\n";
+  for (const auto& part : parts) s << "  " << shell_quoted(prefix_flags(part)) << "\n";
+  s << ")\n"
+    << "D=" << shell_quoted(dir.string()) << "\n"
+    << "echo \"[$(date -u +%FT%TZ)] part $I/" << n << " on $(hostname), job ${SLURM_JOB_ID:-?}\"\n"
+    << "# The subtree flags are digits and commas: split into words on purpose.\n"
+    << "exec " << shell_quoted(o.binary) << " bnb \"$D/instance.json\" --options \"$D/options.json\" ${PARTS[$I]} "
+    << "--certificate \"$D/parts/part-$I.certificate.json\" --out \"$D/parts/part-$I.result.json\"\n";
+  return s.str();
+}
+
+std::string merge_script(const TreeOnSlurmOptions& o, const fs::path& dir, const std::string& name, int parts) {
+  std::ostringstream s;
+  s << "#!/bin/bash\n"
+    << "# multigoal bnb slurm: merges the " << parts << " parts of the tree of '" << name
+    << "'; the exit code (0: proven, 3: open parts left) goes to merge.exit.\n"
+    << "#SBATCH --job-name=" << job_name(name) << "-merge\n"
+    << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --cpus-per-task=1\n"
+    << "#SBATCH --mem=2048M\n"
+    << "#SBATCH --time=0-00:30:00\n"
+    << "#SBATCH --output=" << (dir / "logs" / "merge.log").string() << "\n"
+    << "#SBATCH --open-mode=append\n";
+  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
+  s << "set -u\n"
+    << "D=" << shell_quoted(dir.string()) << "\n"
+    << "echo \"[$(date -u +%FT%TZ)] merge on $(hostname), job ${SLURM_JOB_ID:-?}\"\n"
+    << shell_quoted(o.binary) << " bnb merge \"$D\"\n"
+    << "code=$?\n"
+    << "echo \"$code\" > \"$D/merge.exit.tmp\" && mv \"$D/merge.exit.tmp\" \"$D/merge.exit\"\n"
+    << "exit \"$code\"\n";
+  return s.str();
+}
+
+void write_json(const fs::path& path, const json& j) { write_file_atomically(path.string(), j.dump(1) + "\n"); }
+
+// The share of all orders below a prefix: the weight of its node in a uniform descent.
+double weight_of(const Ids& prefix, int n) {
+  double w = 1.0;
+  for (std::size_t k = 0; k < prefix.size(); ++k) w /= static_cast<double>(n - static_cast<int>(k));
+  return w;
+}
+
+}  // namespace
+
+const OptionTable<TreeOnSlurmOptions>& tree_on_slurm_option_table() {
+  using namespace option_range;
+  using O = TreeOnSlurmOptions;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .number("parts", "--parts", &O::parts, closed(1, 1000), "Array tasks the tree is split into")
+          .number("ramp_up_open", "--ramp-up-open", &O::ramp_up_open, closed(1, 1e6),
+                  "Open nodes at which the ramp-up stops", "4 per part")
+          .number("ramp_up_time_s", "--ramp-up-time", &O::ramp_up_time_s, above(0),
+                  "Wall-clock limit of the ramp-up, run here [s]")
+          .number("array_limit", "--array-limit", &O::array_limit, at_least(1), "Array tasks running at once",
+                  "no limit")
+          .text("partition", "--partition", &O::partition, "Slurm partition (default: the cluster's)")
+          .number("mem_per_job_mb", "--mem-per-job", &O::mem_per_job_mb, at_least(64),
+                  "MiB per worker process of a part (--mem = --jobs x this)")
+          .number("startup_s", "--startup", &O::startup_s, at_least(0),
+                  "Seconds added to each part's time limit in its Slurm --time")
+          .flag("submit", "--submit", &O::submit, "Submit the array and the merge with sbatch")
+          .flag("wait", "--wait", &O::wait, "With --submit: wait until the merge job has ended; exit with its code")
+          .number("poll_s", "", &O::poll_s, above(0), "Seconds between two looks at the queue while waiting");
+  return table;
+}
+
+void TreeOnSlurmOptions::validate(const BranchAndBoundOptions& tree) const {
+  if (out_dir.empty()) throw InputError("--out: no folder given");
+  if (fs::absolute(out_dir).string().find_first_of(" \t\n'\"") != std::string::npos)
+    throw InputError("--out: '" + out_dir + "' has a space or quote in its path, which #SBATCH lines cannot hold");
+  if (binary.empty() || !fs::path(binary).is_absolute() || ::access(binary.c_str(), X_OK) != 0)
+    throw InputError(std::string(kWho) + ": cannot execute the multigoal binary '" + binary + "'");
+  tree_on_slurm_option_table().validate(*this);
+  if (wait && !submit) throw InputError("wait (--wait) needs --submit");
+  if (partition.find_first_of(" \n'\"$`") != std::string::npos)
+    throw InputError("partition (--partition): '" + partition + "' is not a partition name");
+  if (tree.time_limit_s <= 0) throw InputError("--time-limit: each part needs one (it sets the array's --time)");
+  if (tree.bound != BranchAndBoundOptions::Bound::Subset)
+    throw InputError("bnb slurm needs --bound subset (the parts' proofs are merged as certificates)");
+  if (tree.restriction_size > 0)
+    throw InputError("bnb slurm cannot nest the restricted tree's proof in its certificates: drop --restriction-size");
+  if (!tree.subtrees.empty()) throw InputError("bnb slurm splits the whole tree: drop --subtree");
+  if (!tree.incumbent_file.empty()) throw InputError("bnb slurm shares DIR/incumbent.json: drop --incumbent-file");
+  if (tree.open_limit > 0) throw InputError("bnb slurm sets the ramp-up's open limit (--ramp-up-open): drop --open-limit");
+  std::error_code ec;
+  if (fs::exists(out_dir, ec) && !(fs::is_directory(out_dir, ec) && fs::is_empty(out_dir, ec)))
+    throw InputError("--out: '" + out_dir + "' exists and is not an empty folder (a tree's parts never mix with "
+                     "another's): use another --out");
+}
+
+TreeOnSlurmOutcome run_tree_on_slurm(const Instance& instance, const BranchAndBoundOptions& tree,
+                                     const TreeOnSlurmOptions& o, const std::function<void(const std::string&)>& log) {
+  tree.validate(instance);
+  o.validate(tree);
+  auto say = [&log](const std::string& line) {
+    if (log) log(line);
+  };
+  const fs::path dir = fs::absolute(o.out_dir).lexically_normal();
+  std::error_code ec;
+  for (const char* sub : {"parts", "logs"}) {
+    fs::create_directories(dir / sub, ec);
+    if (ec) throw InputError("--out: cannot create '" + (dir / sub).string() + "': " + ec.message());
+  }
+  const std::string incumbent_path = (dir / "incumbent.json").string();
+  write_json(dir / "instance.json", instance_to_json(instance));
+
+  // The ramp-up: the tree options, its own limits, and the shared incumbent from the start.
+  BranchAndBoundOptions ramp = tree;
+  ramp.time_limit_s = o.ramp_up_time_s;
+  ramp.open_limit = o.ramp_up_open > 0 ? o.ramp_up_open : 4L * o.parts;
+  ramp.incumbent_file = incumbent_path;
+  say("ramp-up: until " + std::to_string(ramp.open_limit) + " nodes are open, at most " +
+      format_number(ramp.time_limit_s, 4) + " s");
+  TreeCertificate ramp_certificate;
+  TreeOnSlurmOutcome out;
+  out.dir = dir.string();
+  out.ramp_up = run_branch_and_bound(instance, ramp, [&](const std::string& line) { say("ramp-up: " + line); },
+                                     StopToken::signals(), &ramp_certificate);
+  write_json(dir / "ramp-up.certificate.json", certificate_to_json(ramp_certificate));
+  write_json(dir / "ramp-up.result.json", result_to_json(out.ramp_up));
+  if (StopToken::signals().stop_requested())
+    throw InputError(std::string(kWho) + ": interrupted during the ramp-up; nothing submitted (" + dir.string() +
+                     " holds its certificate)");
+
+  // Open leaves by bound, dealt out in turn: each part gets some of the hardest.
+  std::vector<const CertificateNode*> open;
+  for (const CertificateNode& leaf : ramp_certificate.nodes)
+    if (!leaf.closed) open.push_back(&leaf);
+  std::stable_sort(open.begin(), open.end(),
+                   [](const CertificateNode* a, const CertificateNode* b) { return a->bound < b->bound; });
+  const int parts = std::min<int>(o.parts, static_cast<int>(open.size()));
+  std::vector<std::vector<Ids>> subtrees(parts);
+  for (std::size_t i = 0; i < open.size(); ++i) subtrees[i % parts].push_back(open[i]->prefix);
+  out.parts = parts;
+
+  BranchAndBoundOptions part = tree;
+  part.incumbent = BranchAndBoundOptions::IncumbentSource::None;  // the ramp-up's is in the file
+  part.incumbent_file = incumbent_path;
+  json part_options = part.to_json();
+  part_options.erase("subtrees");
+  const int jobs = resolve_jobs(tree.jobs);
+  const double seconds = tree.time_limit_s + kPartOverrun_s + o.startup_s;
+  json parts_json = json::array();
+  for (const auto& s : subtrees) parts_json.push_back(s);
+  write_json(dir / "tree.json", {{"tree", "multigoal bnb slurm"},
+                                 {"instance", instance.name},
+                                 {"instance_fingerprint", instance_fingerprint(instance)},
+                                 {"parts", parts_json},
+                                 {"part_time_limit_s", tree.time_limit_s},
+                                 {"jobs_per_part", jobs},
+                                 {"slurm_time", slurm_time(seconds)},
+                                 {"ramp_up_open_limit", ramp.open_limit},
+                                 {"binary", o.binary}});
+  if (parts == 0) {
+    say("the ramp-up closed the tree: no parts to submit");
+    const TreeDirMerge m = merge_tree_dir(dir.string());
+    out.merge_exit_code = m.merge.proven ? 0 : 3;
+    return out;
+  }
+  write_json(dir / "options.json", part_options);
+  write_file_atomically((dir / "parts.sbatch").string(), parts_script(o, dir, instance.name, subtrees, jobs, seconds));
+  write_file_atomically((dir / "merge.sbatch").string(), merge_script(o, dir, instance.name, parts));
+  say("wrote " + (dir / "parts.sbatch").string() + " (" + std::to_string(parts) + " parts of " +
+      std::to_string(open.size()) + " open nodes, " + slurm_time(seconds) + " and " +
+      std::to_string(o.mem_per_job_mb * jobs) + " MiB each) and " + (dir / "merge.sbatch").string());
+  if (!o.submit) return out;
+
+  out.array_job = submit_job({"sbatch", "--parsable", (dir / "parts.sbatch").string()}, kWho);
+  out.merge_job =
+      submit_job({"sbatch", "--parsable", "--dependency=afterany:" + out.array_job, (dir / "merge.sbatch").string()},
+                 kWho);
+  write_json(dir / "jobs.json", {{"array_job", out.array_job}, {"merge_job", out.merge_job}});
+  say("submitted: array job " + out.array_job + ", merge job " + out.merge_job + " (afterany)");
+  if (!o.wait) return out;
+  wait_for_job(out.merge_job, o.poll_s, kWho, {out.array_job, out.merge_job}, say);
+  std::ifstream in(dir / "merge.exit");
+  if (!(in >> out.merge_exit_code))
+    throw InputError(std::string(kWho) + ": merge job " + out.merge_job + " ended without writing " +
+                     (dir / "merge.exit").string() + " (see " + (dir / "logs" / "merge.log").string() + ")");
+  return out;
+}
+
+TreeDirMerge merge_tree_dir(const std::string& dir_text) {
+  const fs::path dir = fs::absolute(dir_text).lexically_normal();
+  const json t = read_json_file((dir / "tree.json").string(), "bnb slurm folder");
+  if (t.value("tree", "") != "multigoal bnb slurm")
+    throw InputError("'" + (dir / "tree.json").string() + "' is not a bnb slurm folder's tree.json");
+  const TreeCertificate ramp_up = load_certificate((dir / "ramp-up.certificate.json").string());
+  if (instance_fingerprint(ramp_up.instance) != t.value("instance_fingerprint", ""))
+    throw InputError("'" + dir.string() + "': the ramp-up's certificate is of another instance than tree.json's");
+  const int n = static_cast<int>(ramp_up.instance.waypoints.size());
+
+  std::vector<TreeCertificate> certificates(t.at("parts").size());
+  std::vector<TreeMergePart> parts;
+  json part_records = json::array();
+  double cpu_s = 0.0;
+  long tree_nodes = 0;
+  const double jobs = t.value("jobs_per_part", 1);
+  {
+    const Result r = load_result((dir / "ramp-up.result.json").string());
+    cpu_s += r.wall_time_s * jobs;
+    tree_nodes += r.extra.value("tree_nodes", 0L);
+  }
+  for (std::size_t i = 0; i < certificates.size(); ++i) {
+    TreeMergePart p;
+    p.subtrees = t["parts"][i].get<std::vector<Ids>>();
+    const std::string stem = "part-" + std::to_string(i);
+    const fs::path cert = dir / "parts" / (stem + ".certificate.json");
+    const fs::path result = dir / "parts" / (stem + ".result.json");
+    json record = {{"part", i}, {"subtrees", p.subtrees.size()}};
+    if (fs::exists(cert)) {
+      certificates[i] = load_certificate(cert.string());
+      p.certificate = &certificates[i];
+      record["state"] = "merged";
+      if (fs::exists(result)) {
+        const Result r = load_result(result.string());
+        record["search_outcome"] = r.search ? to_string(*r.search) : "-";
+        record["nodes"] = r.extra.value("nodes", 0L);
+        record["wall_time_s"] = r.wall_time_s;
+        cpu_s += r.wall_time_s * jobs;
+        // Its subtrees are nodes of the ramp-up's tree already.
+        tree_nodes += r.extra.value("tree_nodes", 0L) - static_cast<long>(p.subtrees.size());
+      }
+    } else {
+      record["state"] = "missing";
+      record["log"] = (dir / "logs" / (stem + ".log")).string();
+    }
+    parts.push_back(std::move(p));
+    part_records.push_back(std::move(record));
+  }
+  std::vector<std::pair<Ids, double>> others;
+  if (const auto s = read_shared_incumbent((dir / "incumbent.json").string(), ramp_up.instance))
+    others.emplace_back(s->order, s->energy);
+
+  TreeDirMerge out;
+  out.merge = merge_tree_parts(ramp_up, parts, others);
+  for (std::size_t i = 0; i < part_records.size(); ++i) part_records[i]["open_leaves"] = out.merge.open_leaves_by_part[i];
+  double covered = 0.0;
+  long closed = 0, open_leaves = 0;
+  for (const CertificateNode& leaf : out.merge.certificate.nodes) {
+    if (leaf.closed) covered += weight_of(leaf.prefix, n), ++closed;
+    else ++open_leaves;
+  }
+  const TreeCertificate& c = out.merge.certificate;
+  auto finite_or_null = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  out.summary = {{"instance", c.instance.name},
+                 {"proven", out.merge.proven},
+                 {"incumbent", {{"order", c.incumbent_order}, {"energy", finite_or_null(c.incumbent_energy)}}},
+                 {"lower_bound", finite_or_null(c.lower_bound)},
+                 {"gap", finite_or_null(out.merge.gap)},
+                 {"leaves", {{"closed", closed}, {"open", open_leaves}}},
+                 {"open_leaves_ramp_up", out.merge.open_leaves_ramp_up},
+                 {"missing_parts", out.merge.missing_parts},
+                 {"parts", part_records},
+                 {"tree", {{"nodes_so_far", tree_nodes},
+                           {"covered", covered},
+                           {"projected_nodes", covered > 0 ? json(tree_nodes / covered) : json(nullptr)},
+                           {"cpu_time_s", cpu_s},
+                           {"projected_cpu_time_s", covered > 0 ? json(cpu_s / covered) : json(nullptr)}}}};
+  out.certificate_path = (dir / "certificate.json").string();
+  out.summary_path = (dir / "merge.json").string();
+  write_file_atomically(out.certificate_path, certificate_to_json(c).dump() + "\n");
+  write_json(out.summary_path, out.summary);
+  return out;
+}
+
+}  // namespace multigoal

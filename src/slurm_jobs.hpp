@@ -1,0 +1,41 @@
+#pragma once
+// What a program needs to hand work to Slurm and wait for it: run a command and read what
+// it prints, submit a batch script, ask whether a job is still in the queue. Used by
+// `bench slurm` (a suite as a job array) and `bnb slurm` (a tree in parts).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace multigoal {
+
+struct CommandRun {
+  int exit_code = 0;
+  std::string output;  // stdout and stderr together, trailing blanks removed
+};
+
+// Runs argv (no shell) and collects what it prints.
+CommandRun run_command(const std::vector<std::string>& argv);
+
+// `sbatch --parsable ...`: the job id it prints ("ID" or "ID;CLUSTER"). Throws InputError
+// beginning with `who` when sbatch fails or prints no id.
+std::string submit_job(const std::vector<std::string>& argv, const std::string& who);
+
+// true while squeue still lists the job (pending, running, completing, ...). A squeue that
+// fails for another reason than an unknown job (the controller restarting) is asked again,
+// up to `failures_left` times in a row; then InputError beginning with `who`.
+bool job_listed(const std::string& id, int& failures_left, const std::string& who);
+
+// Waits until squeue no longer lists the job, saying so every minute through `progress`;
+// throws InputError beginning with `who` on SIGINT/SIGTERM (the jobs go on).
+void wait_for_job(const std::string& id, double poll_s, const std::string& who,
+                  const std::vector<std::string>& cancel_ids,
+                  const std::function<void(const std::string&)>& progress);
+
+// "D-HH:MM:SS" (whole minutes, rounded up), Slurm's --time format.
+std::string slurm_time(double seconds);
+
+// A word for a POSIX shell: single-quoted.
+std::string shell_quoted(const std::string& s);
+
+}  // namespace multigoal
