@@ -128,7 +128,9 @@ const OptionTable<TreeOnSlurmOptions>& tree_on_slurm_option_table() {
                   "Seconds added to each part's time limit in its Slurm --time")
           .flag("submit", "--submit", &O::submit, "Submit the array and the merge with sbatch")
           .flag("wait", "--wait", &O::wait, "With --submit: wait until the merge job has ended; exit with its code")
-          .number("poll_s", "", &O::poll_s, above(0), "Seconds between two looks at the queue while waiting");
+          .number("poll_s", "", &O::poll_s, above(0), "Seconds between two looks at the queue while waiting")
+          .text("continue_from", "--continue", &O::continue_from,
+                "A bnb slurm folder whose merge left open leaves: search those as the parts (no ramp-up)");
   return table;
 }
 
@@ -151,6 +153,8 @@ void TreeOnSlurmOptions::validate(const BranchAndBoundOptions& tree) const {
   if (!tree.incumbent_file.empty()) throw InputError("bnb slurm shares DIR/incumbent.json: drop --incumbent-file");
   if (tree.open_limit > 0) throw InputError("bnb slurm sets the ramp-up's open limit (--ramp-up-open): drop --open-limit");
   std::error_code ec;
+  if (!continue_from.empty() && !fs::exists(fs::path(continue_from) / "certificate.json", ec))
+    throw InputError("--continue: '" + continue_from + "' has no certificate.json (run bnb merge on it first)");
   if (fs::exists(out_dir, ec) && !(fs::is_directory(out_dir, ec) && fs::is_empty(out_dir, ec)))
     throw InputError("--out: '" + out_dir + "' exists and is not an empty folder (a tree's parts never mix with "
                      "another's): use another --out");
@@ -163,6 +167,27 @@ TreeOnSlurmOutcome run_tree_on_slurm(const Instance& instance, const BranchAndBo
   auto say = [&log](const std::string& line) {
     if (log) log(line);
   };
+  // A continued tree's certificate is checked before anything is written.
+  TreeCertificate ramp_certificate;
+  json earlier = {{"cpu_time_s", 0.0}, {"nodes_so_far", 0}};
+  const fs::path from = o.continue_from.empty() ? fs::path() : fs::absolute(o.continue_from).lexically_normal();
+  if (!o.continue_from.empty()) {
+    ramp_certificate = load_certificate((from / "certificate.json").string());
+    if (instance_fingerprint(ramp_certificate.instance) != instance_fingerprint(instance))
+      throw InputError("--continue: '" + from.string() + "' holds the tree of another instance ('" +
+                       ramp_certificate.instance.name + "')");
+    if (!ramp_certificate.subtrees.empty())
+      throw InputError("--continue: '" + from.string() + "/certificate.json' covers parts of a tree only");
+    if (ramp_certificate.segments != tree.setup.segments ||
+        ramp_certificate.min_phase_duration != tree.setup.min_phase_duration ||
+        ramp_certificate.mesh_tolerance != tree.mesh.tolerance || ramp_certificate.prune_tolerance != tree.prune_tolerance)
+      throw InputError("--continue: '" + from.string() + "' was searched with other --segments, --min-phase, "
+                       "--mesh-tol or --prune-tol than given here");
+    const json before = read_json_file((from / "merge.json").string(), "earlier merge");
+    const json& t = before.at("tree");
+    earlier = {{"cpu_time_s", t.value("cpu_time_s", 0.0)}, {"nodes_so_far", t.value("nodes_so_far", 0L)},
+               {"from", from.string()}};
+  }
   const fs::path dir = fs::absolute(o.out_dir).lexically_normal();
   std::error_code ec;
   for (const char* sub : {"parts", "logs"}) {
@@ -172,23 +197,31 @@ TreeOnSlurmOutcome run_tree_on_slurm(const Instance& instance, const BranchAndBo
   const std::string incumbent_path = (dir / "incumbent.json").string();
   write_json(dir / "instance.json", instance_to_json(instance));
 
-  // The ramp-up: the tree options, its own limits, and the shared incumbent from the start.
   BranchAndBoundOptions ramp = tree;
   ramp.time_limit_s = o.ramp_up_time_s;
   ramp.open_limit = o.ramp_up_open > 0 ? o.ramp_up_open : 4L * o.parts;
   ramp.incumbent_file = incumbent_path;
-  say("ramp-up: until " + std::to_string(ramp.open_limit) + " nodes are open, at most " +
-      format_number(ramp.time_limit_s, 4) + " s");
-  TreeCertificate ramp_certificate;
   TreeOnSlurmOutcome out;
   out.dir = dir.string();
-  out.ramp_up = run_branch_and_bound(instance, ramp, [&](const std::string& line) { say("ramp-up: " + line); },
-                                     StopToken::signals(), &ramp_certificate);
-  write_json(dir / "ramp-up.certificate.json", certificate_to_json(ramp_certificate));
-  write_json(dir / "ramp-up.result.json", result_to_json(out.ramp_up));
-  if (StopToken::signals().stop_requested())
-    throw InputError(std::string(kWho) + ": interrupted during the ramp-up; nothing submitted (" + dir.string() +
-                     " holds its certificate)");
+  if (o.continue_from.empty()) {
+    // The ramp-up: the tree options, its own limits, and the shared incumbent from the start.
+    say("ramp-up: until " + std::to_string(ramp.open_limit) + " nodes are open, at most " +
+        format_number(ramp.time_limit_s, 4) + " s");
+    out.ramp_up = run_branch_and_bound(instance, ramp, [&](const std::string& line) { say("ramp-up: " + line); },
+                                       StopToken::signals(), &ramp_certificate);
+    write_json(dir / "ramp-up.result.json", result_to_json(out.ramp_up));
+    write_json(dir / "ramp-up.certificate.json", certificate_to_json(ramp_certificate));
+    if (StopToken::signals().stop_requested())
+      throw InputError(std::string(kWho) + ": interrupted during the ramp-up; nothing submitted (" + dir.string() +
+                       " holds its certificate)");
+  } else {
+    if (!ramp_certificate.incumbent_order.empty())
+      offer_shared_incumbent(incumbent_path, instance, {ramp_certificate.incumbent_order, ramp_certificate.incumbent_energy});
+    if (const auto s = read_shared_incumbent((from / "incumbent.json").string(), instance))
+      offer_shared_incumbent(incumbent_path, instance, *s);
+    write_json(dir / "ramp-up.certificate.json", certificate_to_json(ramp_certificate));
+    say("continuing " + from.string() + ": its open leaves are the parts");
+  }
 
   // Open leaves by bound, dealt out in turn: each part gets some of the hardest.
   std::vector<const CertificateNode*> open;
@@ -218,6 +251,7 @@ TreeOnSlurmOutcome run_tree_on_slurm(const Instance& instance, const BranchAndBo
                                  {"jobs_per_part", jobs},
                                  {"slurm_time", slurm_time(seconds)},
                                  {"ramp_up_open_limit", ramp.open_limit},
+                                 {"earlier", earlier},
                                  {"binary", o.binary}});
   if (parts == 0) {
     say("the ramp-up closed the tree: no parts to submit");
@@ -264,7 +298,11 @@ TreeDirMerge merge_tree_dir(const std::string& dir_text) {
   double cpu_s = 0.0;
   long tree_nodes = 0;
   const double jobs = t.value("jobs_per_part", 1);
-  {
+  if (t.contains("earlier")) {  // a run continued: what its earlier rounds spent
+    cpu_s += t["earlier"].value("cpu_time_s", 0.0);
+    tree_nodes += t["earlier"].value("nodes_so_far", 0L);
+  }
+  if (fs::exists(dir / "ramp-up.result.json")) {
     const Result r = load_result((dir / "ramp-up.result.json").string());
     cpu_s += r.wall_time_s * jobs;
     tree_nodes += r.extra.value("tree_nodes", 0L);

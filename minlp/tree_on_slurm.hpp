@@ -4,7 +4,7 @@
 //
 // A ramp-up, here in this process, searches the tree until it has `ramp_up_open` open
 // nodes (or for `ramp_up_time_s`); its open leaves, dealt out by bound in turn, are the
-// parts. Array task I runs `bnb --subtree ...` on part I for the tree options' time limit,
+// parts. With `continue_from`, the open leaves of an earlier run's merge are. Array task I runs `bnb --subtree ...` on part I for the tree options' time limit,
 // with the incumbent file DIR/incumbent.json shared by all: the ramp-up writes its
 // incumbent there, a part that finds a better order writes it, and the parts running or
 // starting after that prune against it. The merge is a job that depends on the whole
@@ -44,6 +44,10 @@ struct TreeOnSlurmOptions {
   bool submit = false;
   bool wait = false;             // with submit: until the merge job has ended
   double poll_s = 2.0;
+  // A bnb slurm folder whose merge left open leaves: they are the parts, instead of a
+  // ramp-up's (a second round, with more time). Its merged certificate, incumbent and
+  // the time and nodes spent so far carry over.
+  std::string continue_from;
 
   void validate(const BranchAndBoundOptions& tree) const;  // throws InputError naming the option
 };

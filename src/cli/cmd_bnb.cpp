@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -65,8 +66,11 @@ int run_merge(const BnbArgs& a) {
     std::printf("proven:        yes, every leaf closed (gap at most the prune tolerance %s)\n",
                 format_number(c.prune_tolerance, 3).c_str());
   } else {
+    const std::string gap = std::isfinite(m.merge.gap) ? format_percent(m.merge.gap)
+                            : c.incumbent_order.empty()  ? "none (no incumbent)"
+                                                         : "none (an open leaf has no bound yet)";
     std::printf("proven:        no; lower bound %s, gap %s; %ld open leaves (", format_value(c.lower_bound).c_str(),
-                format_gap(m.merge.gap).c_str(), m.summary["leaves"].value("open", 0L));
+                gap.c_str(), m.summary["leaves"].value("open", 0L));
     bool first = true;
     for (std::size_t i = 0; i < m.merge.open_leaves_by_part.size(); ++i)
       if (m.merge.open_leaves_by_part[i] > 0)
