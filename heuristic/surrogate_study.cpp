@@ -71,10 +71,9 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 nlohmann::json study_nlp_to_json(const StudyNlp& nlp) {
-  nlohmann::json j = {{"status", to_string(nlp.status)}, {"energy", number_or_null(nlp.energy)}};
+  nlohmann::json j = {{"status", to_string(nlp.status)}, {"energy", finite_or_null(nlp.energy)}};
   if (nlp.replied) {
     j["iterations"] = nlp.iterations;
     j["wall_time_s"] = nlp.wall_time_s;
@@ -224,10 +223,10 @@ SurrogateStudyResult run_surrogate_study(const Instance& instance, const Surroga
 
 nlohmann::json surrogate_estimate_to_json(const SurrogateEstimate& e) {
   return {{"status", to_string(e.status)},
-          {"energy", number_or_null(e.energy)},
+          {"energy", finite_or_null(e.energy)},
           {"passage_times", e.passage_times},
           {"durations", e.durations},
-          {"uniform_energy", number_or_null(e.uniform_energy)},
+          {"uniform_energy", finite_or_null(e.uniform_energy)},
           {"evaluations", e.evaluations},
           {"wall_time_s", e.wall_time_s},
           {"nlopt_result", e.nlopt_result}};
@@ -263,9 +262,9 @@ nlohmann::json surrogate_study_to_json(const SurrogateStudyResult& result) {
           {"nlp_options", result.options.nlp.to_json()},
           {"agreement", agreement},
           {"surrogate_below_nlp", result.surrogate_below_nlp},
-          {"median_surrogate_over_nlp", number_or_null(result.median_surrogate_over_nlp)},
+          {"median_surrogate_over_nlp", finite_or_null(result.median_surrogate_over_nlp)},
           {"median_surrogate_time_s", result.median_surrogate_time_s},
-          {"median_nlp_time_s", number_or_null(result.median_nlp_time_s)},
+          {"median_nlp_time_s", finite_or_null(result.median_nlp_time_s)},
           {"pairs", pairs}};
 }
 

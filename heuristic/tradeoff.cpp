@@ -296,8 +296,7 @@ TradeoffReport run_tradeoff(const Instance& instance, const TradeoffOptions& opt
 
 namespace {
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-nlohmann::json pair_json(const Vec2& v) { return {number_or_null(v[0]), number_or_null(v[1])}; }
+nlohmann::json pair_json(const Vec2& v) { return {finite_or_null(v[0]), finite_or_null(v[1])}; }
 
 nlohmann::json point_json(const TradeoffPoint& p) {
   nlohmann::json j = {{"kind", to_string(p.kind)},

@@ -201,8 +201,6 @@ struct InFlight {
 
 enum class Stop { None, TimeLimit, NodeLimit, Interrupted };
 
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
   const double dx = b[0] - a[0], dy = b[1] - a[1], length2 = dx * dx + dy * dy;
   const double t = length2 > 0 ? std::clamp(((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2, 0.0, 1.0) : 0.0;

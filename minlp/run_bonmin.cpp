@@ -66,7 +66,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // a double, 
 // |b - round(b)| below this counts as integral when an order is read from Bonmin's point.
 constexpr double kIntegralityTolerance = 1e-4;
 
-json finite_or_null(double v) { return std::isfinite(v) && std::abs(v) < 1e99 ? json(v) : json(nullptr); }
+// Bonmin reports "no value" as a huge number (1e100 and above), not as an infinity.
+json bonmin_value_or_null(double v) { return std::isfinite(v) && std::abs(v) < 1e99 ? json(v) : json(nullptr); }
 
 template <typename T>
 std::string join(const std::vector<T>& items) {
@@ -196,7 +197,7 @@ class SearchWatcher : public CbcEventHandler {
                              {{"time_s", now - s.began},
                               {"cpu_time_s", cpu_seconds()},
                               {"nodes", model_->getNodeCount()},
-                              {"best_bound", finite_or_null(model_->getBestPossibleObjValue())}}}});
+                              {"best_bound", bonmin_value_or_null(model_->getBestPossibleObjValue())}}}});
     }
     if (which == endSearch) return noAction;
     return s.stop.check() ? stop : noAction;
@@ -338,11 +339,11 @@ json run_in_worker(const Instance& instance, const BonminOptions& options, doubl
     bab(setup);
 
     reply["mip_status"] = mip_status_name(bab.mipStatus());
-    reply["best_bound"] = finite_or_null(bab.bestBound());
-    reply["root_relaxation"] = finite_or_null(bab.continuousRelaxation());
+    reply["best_bound"] = bonmin_value_or_null(bab.bestBound());
+    reply["root_relaxation"] = bonmin_value_or_null(bab.continuousRelaxation());
     reply["nodes"] = bab.numNodes();
     if (bab.bestSolution() != nullptr) {
-      reply["objective"] = finite_or_null(bab.bestObj());
+      reply["objective"] = bonmin_value_or_null(bab.bestObj());
       reply["order"] = order_json(relax, bab.bestSolution());
       // An incumbent the watcher did not see (found outside the events it hears).
       if (bab.bestObj() < state.best_objective) {
@@ -659,7 +660,7 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
                  {"heuristics", to_string(options.heuristics)},
                  {"status", reply.value("status", std::string("none"))},
                  {"mip_status", from_reply("mip_status")},
-                 {"objective", finite_or_null(bonmin_objective)},
+                 {"objective", bonmin_value_or_null(bonmin_objective)},
                  {"best_bound", from_reply("best_bound")},
                  {"root_relaxation", from_reply("root_relaxation")},
                  {"nodes", from_reply("nodes")},

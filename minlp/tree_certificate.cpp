@@ -12,9 +12,6 @@ namespace {
 using json = nlohmann::json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Infinite energies and bounds travel as null; which infinity is the field's convention.
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
 double number_at(const json& j, const char* key, double if_null, const std::string& where) {
   if (!j.contains(key)) throw InputError(where + key + ": missing");
   const json& v = j.at(key);
@@ -39,12 +36,12 @@ json certificate_to_json(const TreeCertificate& c) {
   json enumerations = json::array();
   for (const CertificateEnumeration& e : c.enumerations) {
     json orders = json::array();
-    for (const auto& [order, energy] : e.orders) orders.push_back({{"order", order}, {"energy", number_or_null(energy)}});
+    for (const auto& [order, energy] : e.orders) orders.push_back({{"order", order}, {"energy", finite_or_null(energy)}});
     enumerations.push_back({{"prefix", e.prefix}, {"subset", e.subset}, {"orders", orders}});
   }
   json nodes = json::array();
   for (const CertificateNode& n : c.nodes) {
-    json node = {{"prefix", n.prefix}, {"closed", n.closed}, {"bound", number_or_null(n.bound)}};
+    json node = {{"prefix", n.prefix}, {"closed", n.closed}, {"bound", finite_or_null(n.bound)}};
     if (n.enumeration >= 0) node["enumeration"] = n.enumeration;
     if (n.first >= 0) node["first"] = n.first;
     nodes.push_back(std::move(node));
@@ -58,8 +55,8 @@ json certificate_to_json(const TreeCertificate& c) {
           {"prune_tolerance", c.prune_tolerance},
           {"energy_tolerance", c.energy_tolerance},
           {"subtrees", c.subtrees},
-          {"incumbent", {{"order", c.incumbent_order}, {"energy", number_or_null(c.incumbent_energy)}}},
-          {"lower_bound", number_or_null(c.lower_bound)},
+          {"incumbent", {{"order", c.incumbent_order}, {"energy", finite_or_null(c.incumbent_energy)}}},
+          {"lower_bound", finite_or_null(c.lower_bound)},
           {"enumerations", enumerations},
           {"nodes", nodes}};
 }

@@ -51,17 +51,10 @@ std::string parts_script(const TreeOnSlurmOptions& o, const fs::path& dir, const
     << "# multigoal bnb slurm: the tree of '" << name << "' in " << n << " parts.\n"
     << "# Array task I searches part I (its subtrees below) into parts/part-I.*; `sbatch --array=I "
     << (dir / "parts.sbatch").string() << "` runs it again, then `sbatch " << (dir / "merge.sbatch").string()
-    << "` merges again.\n"
-    << "#SBATCH --job-name=" << job_name(name) << "\n"
-    << "#SBATCH --array=0-" << parts.size() - 1 << (o.array_limit > 0 ? "%" + std::to_string(o.array_limit) : "")
-    << "\n"
-    << "#SBATCH --ntasks=1\n"
-    << "#SBATCH --cpus-per-task=" << jobs << "\n"
-    << "#SBATCH --mem=" << o.mem_per_job_mb * jobs << "M\n"
-    << "#SBATCH --time=" << slurm_time(seconds) << "\n"
-    << "#SBATCH --output=" << (dir / "logs" / "part-%a.log").string() << "\n"
-    << "#SBATCH --open-mode=append\n";
-  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
+    << "` merges again.\n";
+  s << sbatch_lines({job_name(name), "0-" + std::to_string(parts.size() - 1) +
+                                         (o.array_limit > 0 ? "%" + std::to_string(o.array_limit) : ""),
+                     jobs, o.mem_per_job_mb * jobs, seconds, (dir / "logs" / "part-%a.log").string(), o.partition});
   s << "set -u\n"
     << "I=${SLURM_ARRAY_TASK_ID:?run this script with sbatch (an array task)}\n"
     << "PARTS=(\n";
@@ -79,22 +72,13 @@ std::string merge_script(const TreeOnSlurmOptions& o, const fs::path& dir, const
   std::ostringstream s;
   s << "#!/bin/bash\n"
     << "# multigoal bnb slurm: merges the " << parts << " parts of the tree of '" << name
-    << "'; the exit code (0: proven, 3: open parts left) goes to merge.exit.\n"
-    << "#SBATCH --job-name=" << job_name(name) << "-merge\n"
-    << "#SBATCH --ntasks=1\n"
-    << "#SBATCH --cpus-per-task=1\n"
-    << "#SBATCH --mem=2048M\n"
-    << "#SBATCH --time=0-00:30:00\n"
-    << "#SBATCH --output=" << (dir / "logs" / "merge.log").string() << "\n"
-    << "#SBATCH --open-mode=append\n";
-  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
+    << "'; the exit code (0: proven, 3: open parts left) goes to merge.exit.\n";
+  s << sbatch_lines({job_name(name) + "-merge", "", 1, 2048, 1800, (dir / "logs" / "merge.log").string(), o.partition});
   s << "set -u\n"
     << "D=" << shell_quoted(dir.string()) << "\n"
     << "echo \"[$(date -u +%FT%TZ)] merge on $(hostname), job ${SLURM_JOB_ID:-?}\"\n"
     << shell_quoted(o.binary) << " bnb merge \"$D\"\n"
-    << "code=$?\n"
-    << "echo \"$code\" > \"$D/merge.exit.tmp\" && mv \"$D/merge.exit.tmp\" \"$D/merge.exit\"\n"
-    << "exit \"$code\"\n";
+    << exit_code_to_merge_exit();
   return s.str();
 }
 
@@ -348,7 +332,6 @@ TreeDirMerge merge_tree_dir(const std::string& dir_text) {
     else ++open_leaves;
   }
   const TreeCertificate& c = out.merge.certificate;
-  auto finite_or_null = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   out.summary = {{"instance", c.instance.name},
                  {"proven", out.merge.proven},
                  {"incumbent", {{"order", c.incumbent_order}, {"energy", finite_or_null(c.incumbent_energy)}}},

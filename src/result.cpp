@@ -184,4 +184,6 @@ void write_json_file(const std::string& path, const json& j) { write_file_atomic
 
 void write_json_file_or_rescue(const std::string& path, const json& j) { write_file_or_rescue(path, j.dump(1) + "\n"); }
 
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 }  // namespace multigoal

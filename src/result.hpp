@@ -49,6 +49,10 @@ nlohmann::json result_to_json(const Result& result);
 // Throws InputError naming the field when the file does not follow the contract.
 Result result_from_json(const nlohmann::json& j);
 Result load_result(const std::string& path);
+
+// A number as JSON, or null when it is not finite (JSON has no infinity): which infinity a
+// null stands for is the field's convention.
+nlohmann::json finite_or_null(double v);
 // Writes atomically (temporary file, then rename) so that an interrupted write never
 // leaves a truncated result. Throws InputError when the path cannot be written.
 void write_json_file(const std::string& path, const nlohmann::json& j);

@@ -104,6 +104,27 @@ void wait_for_job(const std::string& id, double poll_s, const std::string& who,
   }
 }
 
+std::string sbatch_lines(const SbatchRequest& r) {
+  std::ostringstream s;
+  s << "#SBATCH --job-name=" << r.name << "\n";
+  if (!r.array.empty()) s << "#SBATCH --array=" << r.array << "\n";
+  s << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --cpus-per-task=" << r.cpus << "\n"
+    << "#SBATCH --mem=" << r.mem_mb << "M\n"
+    << "#SBATCH --time=" << slurm_time(r.time_s) << "\n"
+    << "#SBATCH --output=" << r.output << "\n"
+    << "#SBATCH --open-mode=append\n";
+  if (!r.partition.empty()) s << "#SBATCH --partition=" << r.partition << "\n";
+  if (r.exclusive) s << "#SBATCH --exclusive\n";
+  return s.str();
+}
+
+std::string exit_code_to_merge_exit() {
+  return "code=$?\n"
+         "echo \"$code\" > \"$D/merge.exit.tmp\" && mv \"$D/merge.exit.tmp\" \"$D/merge.exit\"\n"
+         "exit \"$code\"\n";
+}
+
 std::string slurm_time(double seconds) {
   const long minutes = std::max(1L, static_cast<long>(std::ceil(seconds / 60.0)));
   char buf[32];

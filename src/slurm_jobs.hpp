@@ -32,6 +32,23 @@ void wait_for_job(const std::string& id, double poll_s, const std::string& who,
                   const std::vector<std::string>& cancel_ids,
                   const std::function<void(const std::string&)>& progress);
 
+// What a batch script asks of Slurm: its #SBATCH lines.
+struct SbatchRequest {
+  std::string name;          // --job-name
+  std::string array;         // --array, e.g. "0-7%2"; empty: one job
+  int cpus = 1;              // --cpus-per-task (one task)
+  int mem_mb = 1024;         // --mem
+  double time_s = 1800;      // --time, rounded up to whole minutes
+  std::string output;        // --output (appended to)
+  std::string partition;     // empty: the cluster's default
+  bool exclusive = false;
+};
+std::string sbatch_lines(const SbatchRequest& request);
+
+// The end of a merge script: the exit code of the command before it goes to
+// "$D/merge.exit" (written atomically; D a variable of the script), and is the script's.
+std::string exit_code_to_merge_exit();
+
 // "D-HH:MM:SS" (whole minutes, rounded up), Slurm's --time format.
 std::string slurm_time(double seconds);
 

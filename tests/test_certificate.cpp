@@ -14,12 +14,15 @@
 
 #include "branch_and_bound.hpp"
 #include "certificate_check.hpp"
+#include "certificate_support.hpp"
 #include "test_support.hpp"
 #include "tree_certificate.hpp"
 #include "tree_size_estimate.hpp"
 
 namespace multigoal {
 namespace {
+
+using test_support::check;
 
 BranchAndBoundOptions small_tree() {
   BranchAndBoundOptions options;
@@ -41,14 +44,6 @@ const Proof& exhausted() {
     return p;
   }();
   return proof;
-}
-
-CertificateCheck check(const TreeCertificate& c) {
-  CertificateCheckOptions o;
-  o.jobs = 2;
-  const CertificateCheck k = check_certificate(c, o);
-  std::cout << (k.holds ? "holds" : "fails: " + k.failure) << "; " << k.orders_resolved << " orders re-solved\n";
-  return k;
 }
 
 // A closed node whose bound rests on an enumeration (all are, in an exhausted tree).

@@ -20,6 +20,7 @@
 
 #include "branch_and_bound.hpp"
 #include "certificate_check.hpp"
+#include "certificate_support.hpp"
 #include "shared_incumbent.hpp"
 #include "test_support.hpp"
 #include "tree_certificate.hpp"
@@ -27,6 +28,8 @@
 
 namespace multigoal {
 namespace {
+
+using test_support::check;
 
 namespace fs = std::filesystem;
 using Ids = std::vector<int>;
@@ -88,14 +91,6 @@ std::vector<TreeMergePart> all_parts(const InParts& p) {
   std::vector<TreeMergePart> parts;
   for (std::size_t i = 0; i < p.parts.size(); ++i) parts.push_back({p.subtrees[i], &p.parts[i]});
   return parts;
-}
-
-CertificateCheck check(const TreeCertificate& c) {
-  CertificateCheckOptions o;
-  o.jobs = 2;
-  const CertificateCheck k = check_certificate(c, o);
-  std::cout << (k.holds ? "holds" : "fails: " + k.failure) << "; " << k.orders_resolved << " orders re-solved\n";
-  return k;
 }
 
 bool starts_with(const Ids& order, const Ids& prefix) {

@@ -74,17 +74,10 @@ std::string shards_script(const BenchSuite& suite, const SlurmArrayOptions& o, c
     << " tasks in " << n << " shards, batch " << batch << ".\n"
     << "# Array task I runs shard I/" << n << " into shards/shard-I.db, resuming it if it ran before:\n"
     << "# after a cancel or a time-out, `sbatch --array=I " << (dir / "shards.sbatch").string()
-    << "` finishes shard I, then `sbatch " << (dir / "merge.sbatch").string() << "` merges again.\n"
-    << "#SBATCH --job-name=mg-" << suite.name << "\n"
-    << "#SBATCH --array=0-" << shards - 1 << (o.array_limit > 0 ? "%" + std::to_string(o.array_limit) : "") << "\n"
-    << "#SBATCH --ntasks=1\n"
-    << "#SBATCH --cpus-per-task=" << o.jobs << "\n"
-    << "#SBATCH --mem=" << mem_mb << "M\n"
-    << "#SBATCH --time=" << slurm_time(seconds) << "\n"
-    << "#SBATCH --output=" << (dir / "logs" / "shard-%a.log").string() << "\n"
-    << "#SBATCH --open-mode=append\n";
-  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
-  if (o.exclusive) s << "#SBATCH --exclusive\n";
+    << "` finishes shard I, then `sbatch " << (dir / "merge.sbatch").string() << "` merges again.\n";
+  s << sbatch_lines({"mg-" + suite.name, "0-" + std::to_string(shards - 1) +
+                                             (o.array_limit > 0 ? "%" + std::to_string(o.array_limit) : ""),
+                     o.jobs, mem_mb, seconds, (dir / "logs" / "shard-%a.log").string(), o.partition, o.exclusive});
   char grace[32], shortest[32];
   std::snprintf(grace, sizeof grace, "%g", o.kill_grace_s);
   std::snprintf(shortest, sizeof shortest, "%g", o.short_task_s);
@@ -103,23 +96,15 @@ std::string merge_script(const BenchSuite& suite, const SlurmArrayOptions& o, co
   std::ostringstream s;
   s << "#!/bin/bash\n"
     << "# multigoal bench slurm: merges the " << shards << " shard histories of batch " << batch
-    << " into history.db; its exit code goes to merge.exit (0: every task of every shard, 3: some missing).\n"
-    << "#SBATCH --job-name=mg-" << suite.name << "-merge\n"
-    << "#SBATCH --ntasks=1\n"
-    << "#SBATCH --cpus-per-task=1\n"
-    << "#SBATCH --mem=1024M\n"
-    << "#SBATCH --time=0-00:30:00\n"
-    << "#SBATCH --output=" << (dir / "logs" / "merge.log").string() << "\n"
-    << "#SBATCH --open-mode=append\n";
-  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
+    << " into history.db; its exit code goes to merge.exit (0: every task of every shard, 3: some missing).\n";
+  s << sbatch_lines({"mg-" + suite.name + "-merge", "", 1, 1024, 1800, (dir / "logs" / "merge.log").string(),
+                     o.partition});
   s << "set -u\n"
     << "D=" << shell_quoted(dir.string()) << "\n"
     << "shopt -s nullglob\n"
     << "echo \"[$(date -u +%FT%TZ)] merge on $(hostname), job ${SLURM_JOB_ID:-?}\"\n"
     << shell_quoted(o.binary) << " bench merge \"$D\"/shards/shard-*.db --db \"$D/history.db\"\n"
-    << "code=$?\n"
-    << "echo \"$code\" > \"$D/merge.exit.tmp\" && mv \"$D/merge.exit.tmp\" \"$D/merge.exit\"\n"
-    << "exit \"$code\"\n";
+    << exit_code_to_merge_exit();
   return s.str();
 }
 

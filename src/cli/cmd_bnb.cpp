@@ -27,25 +27,6 @@ struct BnbArgs {
   std::string merge_dir;
 };
 
-// "3,1,4" as waypoint ids (checked against the instance by the options' validate).
-std::vector<int> parse_prefix(const std::string& text) {
-  std::vector<int> ids;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    std::size_t used = 0;
-    int id = 0;
-    try {
-      id = std::stoi(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size())
-      throw InputError("--subtree: '" + item + "' is not a waypoint id (expected e.g. 3,1,4)");
-    ids.push_back(id);
-  }
-  return ids;
-}
-
 int run_merge(const BnbArgs& a) {
   const TreeDirMerge m = merge_tree_dir(a.merge_dir);
   const TreeCertificate& c = m.merge.certificate;
@@ -206,7 +187,7 @@ Action register_bnb(CLI::App& root) {
         throw InputError("--options " + args->options_file + ": " + e.what());
       }
     }
-    for (const std::string& text : args->subtrees) o.subtrees.push_back(parse_prefix(text));
+    for (const std::string& text : args->subtrees) o.subtrees.push_back(parse_ids(text, "--subtree", "3,1,4"));
     o.validate(instance);
     if (!args->out.empty()) check_output_file(args->out);
     if (!args->certificate.empty()) {

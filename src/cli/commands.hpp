@@ -41,6 +41,10 @@ Action register_tradeoff(CLI::App& root);
 // they then run the build the user ran.
 std::string own_executable();
 
+// Waypoint ids joined by commas ("12,11,10"); throws InputError naming `option` and
+// showing `example` on an item that is not an integer.
+std::vector<int> parse_ids(const std::string& text, const std::string& option, const std::string& example);
+
 // "12,11,10" or "reference:NAME" (an order stored in the instance). Throws InputError.
 std::vector<int> parse_order(const Instance& instance, const std::string& text);
 

@@ -27,6 +27,24 @@ std::string own_executable() {
   return std::string(buf, static_cast<std::size_t>(n));
 }
 
+std::vector<int> parse_ids(const std::string& text, const std::string& option, const std::string& example) {
+  std::vector<int> ids;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    std::size_t used = 0;
+    int id = 0;
+    try {
+      id = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size())
+      throw InputError(option + ": '" + item + "' is not a waypoint id (expected e.g. " + example + ")");
+    ids.push_back(id);
+  }
+  return ids;
+}
+
 std::vector<int> parse_order(const Instance& instance, const std::string& text) {
   std::vector<int> order;
   const std::string prefix = "reference:";
@@ -41,20 +59,7 @@ std::vector<int> parse_order(const Instance& instance, const std::string& text) 
     }
     order = it->second;
   } else {
-    std::stringstream in(text);
-    std::string item;
-    while (std::getline(in, item, ',')) {
-      std::size_t used = 0;
-      int id = 0;
-      try {
-        id = std::stoi(item, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != item.size())
-        throw InputError("--order: '" + item + "' is not a waypoint id (expected e.g. 12,11,10)");
-      order.push_back(id);
-    }
+    order = parse_ids(text, "--order", "12,11,10");
   }
   try {
     check_visit_order(instance, order);
