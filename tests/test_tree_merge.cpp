@@ -97,7 +97,9 @@ bool starts_with(const Ids& order, const Ids& prefix) {
   return prefix.size() <= order.size() && std::equal(prefix.begin(), prefix.end(), order.begin());
 }
 
-TEST(TreeInParts, TheRampUpStopsAtItsOpenLimit) {
+// One fixture computation for what holds of the parts as they ran (each ctest case is a
+// process of its own, and the fixture is the expensive part).
+TEST(TreeInParts, ARampUpAndItsPartsProveTheWholeTreesOptimumWithACheckedCertificate) {
   const InParts& p = in_parts();
   ASSERT_EQ(p.whole.search, SearchOutcome::Complete);
   EXPECT_EQ(p.ramp_up_result.search, SearchOutcome::NodeLimit);
@@ -109,10 +111,8 @@ TEST(TreeInParts, TheRampUpStopsAtItsOpenLimit) {
   // Its incumbent went to the shared file.
   ASSERT_TRUE(p.shared.has_value());
   EXPECT_LE(p.shared->energy, p.ramp_up_result.energy);
-}
 
-TEST(TreeInParts, EachPartSearchesOnlyItsSubtrees) {
-  const InParts& p = in_parts();
+  // Each part searches only its subtrees.
   for (std::size_t i = 0; i < p.parts.size(); ++i) {
     EXPECT_EQ(p.part_results[i].search, SearchOutcome::Complete) << "part " << i;
     EXPECT_EQ(p.parts[i].subtrees, p.subtrees[i]);
@@ -126,10 +126,8 @@ TEST(TreeInParts, EachPartSearchesOnlyItsSubtrees) {
     ASSERT_FALSE(history.empty()) << "part " << i;
     EXPECT_EQ(history[0].at("source"), "incumbent file");
   }
-}
 
-TEST(TreeInParts, MergedPartsProveTheWholeTreesOptimumAndPassTheCheck) {
-  const InParts& p = in_parts();
+  // Merged, they prove the whole tree's optimum.
   const TreeMerge m = merge_tree_parts(p.ramp_up, all_parts(p), {{p.shared->order, p.shared->energy}});
   EXPECT_TRUE(m.proven);
   EXPECT_TRUE(m.missing_parts.empty());
@@ -147,7 +145,7 @@ TEST(TreeInParts, MergedPartsProveTheWholeTreesOptimumAndPassTheCheck) {
   EXPECT_EQ(back.enumerations.size(), m.certificate.enumerations.size());
 }
 
-TEST(TreeInParts, AMissingPartLeavesItsSubtreesOpen) {
+TEST(TreeInParts, AMissingPartLeavesItsSubtreesOpenAndPartsThatDoNotFitAreRefused) {
   const InParts& p = in_parts();
   std::vector<TreeMergePart> parts = all_parts(p);
   parts[1].certificate = nullptr;
@@ -167,17 +165,13 @@ TEST(TreeInParts, AMissingPartLeavesItsSubtreesOpen) {
   EXPECT_FALSE(k.complete);
   EXPECT_EQ(k.completions, 720.0L);  // the open leaves still stand for their orders
   EXPECT_EQ(k.open_nodes, static_cast<int>(p.subtrees[1].size()));
-}
 
-TEST(TreeInParts, APartAloneProvesNothing) {
-  const InParts& p = in_parts();
-  const CertificateCheck k = check(p.parts[0]);
-  EXPECT_FALSE(k.holds);
-  EXPECT_NE(k.failure.find("merge"), std::string::npos) << k.failure;
-}
+  // A part alone proves nothing.
+  const CertificateCheck alone = check(p.parts[0]);
+  EXPECT_FALSE(alone.holds);
+  EXPECT_NE(alone.failure.find("merge"), std::string::npos) << alone.failure;
 
-TEST(TreeInParts, PartsThatDoNotFitTheRampUpAreRefused) {
-  const InParts& p = in_parts();
+  // Parts that do not fit the ramp-up are refused.
   {  // a part claiming a subtree it was not given
     std::vector<TreeMergePart> parts = all_parts(p);
     TreeCertificate edited = p.parts[0];
