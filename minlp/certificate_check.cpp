@@ -83,6 +83,8 @@ class Checker {
     return orders;
   }
 
+  bool in_part(int node) const { return node % o_.parts == o_.part; }
+
   const TreeCertificate& c_;
   const CertificateCheckOptions& o_;
   CertificateCheck& out_;
@@ -215,9 +217,9 @@ bool Checker::evidence() {
 bool Checker::resolve_all(const std::function<void(const std::string&)>& log) {
   std::set<Ids> wanted;
   if (!c_.incumbent_order.empty()) wanted.insert(c_.incumbent_order);
-  for (const CertificateNode& node : c_.nodes)
-    if (node.enumeration >= 0)
-      for (Ids& order : relevant_orders(node)) wanted.insert(std::move(order));
+  for (int i = 0; i < out_.nodes; ++i)
+    if (c_.nodes[i].enumeration >= 0 && in_part(i))
+      for (Ids& order : relevant_orders(c_.nodes[i])) wanted.insert(std::move(order));
   std::vector<nlohmann::json> tasks;
   std::vector<Ids> orders(wanted.begin(), wanted.end());
   for (const Ids& order : orders) tasks.push_back({{"order", order}});
@@ -286,6 +288,7 @@ bool Checker::bounds() {
   double lower = incumbent;
   for (int i = 0; i < out_.nodes; ++i) {
     const CertificateNode& node = c_.nodes[i];
+    if (!in_part(i)) continue;
     if (node.enumeration < 0) {
       lower = -kInf;
       continue;
@@ -326,16 +329,25 @@ const OptionTable<CertificateCheckOptions>& certificate_check_option_table() {
                   "Mesh refinement tolerance of the re-solves")
           .number("jobs", "--jobs", &O::jobs, closed(1, 256), "Worker processes re-solving orders", "number of cores")
           .number("time_limit_s", "--time-limit", &O::time_limit_s, at_least(0),
-                  "Wall-clock limit [s]; a check cut short does not hold", "none");
+                  "Wall-clock limit [s]; a check cut short does not hold", "none")
+          .number("part", "--part", &O::part, at_least(0),
+                  "Re-solve only the leaves i with i % --parts == this (the rest of the check is whole)")
+          .number("parts", "--parts", &O::parts, closed(1, 1e6), "Parts the leaves are split into (see --part)");
   return table;
 }
 
-void CertificateCheckOptions::validate() const { certificate_check_option_table().validate(*this); }
+void CertificateCheckOptions::validate() const {
+  certificate_check_option_table().validate(*this);
+  if (part >= parts)
+    throw InputError("part (--part) " + std::to_string(part) + ": must be below --parts " + std::to_string(parts));
+}
 
 CertificateCheck check_certificate(const TreeCertificate& certificate, const CertificateCheckOptions& options,
                                    const std::function<void(const std::string&)>& log) {
   options.validate();
   CertificateCheck out;
+  out.part = options.part;
+  out.parts = options.parts;
   const double started = monotonic_seconds();
   Checker checker(certificate, options, out);
   out.holds = checker.structure() && checker.evidence() && checker.resolve_all(log) && checker.bounds();

@@ -19,6 +19,11 @@ struct CertificateCheckOptions {
   double mesh_tolerance = 1e-6; // their mesh refinement tolerance
   int jobs = 0;                 // worker processes; 0 = cores
   double time_limit_s = 0;      // 0 = none; a check cut short does not hold
+  // Re-solve and hold against the incumbent only the leaves i with i % parts == part (the
+  // coverage, the evidence and the incumbent are checked whole by every part): a large
+  // certificate checked as a job array, each part holding = the whole check holding.
+  int part = 0;
+  int parts = 1;
 
   void validate() const;  // throws InputError naming the option
 };
@@ -41,7 +46,8 @@ struct CertificateCheck {
   // The least re-solved bound of the open leaves and the incumbent: what the certificate
   // proves no order is below. Complete: no open leaf, optimal within the tolerance.
   double lower_bound = 0;
-  bool complete = false;
+  bool complete = false;         // no open leaf (of the whole certificate)
+  int part = 0, parts = 1;       // which leaves were re-solved (options.part, options.parts)
   double tolerance = 0;         // relative: prune tolerance + energy tolerance
   double wall_time_s = 0;
 };

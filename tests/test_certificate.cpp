@@ -172,6 +172,27 @@ TEST(Certificate, StoppedSearchHoldsItsBoundAndAFakedClosureFails) {
   EXPECT_EQ(k.failing_node, open) << k.failure;
   EXPECT_NE(k.failure.find("re-solved, its bound"), std::string::npos) << k.failure;
   EXPECT_GT(k.orders_resolved, 0);
+
+  // Checked in three parts: the part holding the faked leaf fails on it, the others hold.
+  for (int part = 0; part < 3; ++part) {
+    CertificateCheckOptions o;
+    o.jobs = 2;
+    o.part = part;
+    o.parts = 3;
+    const CertificateCheck p = check_certificate(c, o);
+    EXPECT_EQ(p.parts, 3);
+    if (part == open % 3) {
+      EXPECT_FALSE(p.holds);
+      EXPECT_EQ(p.failing_node, open) << p.failure;
+    } else {
+      EXPECT_TRUE(p.holds) << "part " << part << ": " << p.failure;
+    }
+    EXPECT_LT(p.orders_resolved, k.orders_resolved + 1);
+  }
+  CertificateCheckOptions bad;
+  bad.part = 3;
+  bad.parts = 3;
+  EXPECT_THROW(bad.validate(), InputError);
 }
 
 TEST(TreeSizeEstimate, ExhaustedSearchEstimatesItsOwnCount) {

@@ -47,6 +47,10 @@ Action register_check_certificate(CLI::App& root) {
                   k.closed_nodes, k.open_nodes, count_text(k.completions).c_str(), count_text(k.orders).c_str());
     else
       std::printf("leaves:         %d; their coverage failed (below)\n", k.nodes);
+    if (k.parts > 1)
+      std::printf("part:           %d of %d: the leaves i with i %% %d == %d re-solved and held against the "
+                  "incumbent; the whole check is every part holding\n",
+                  k.part, k.parts, k.parts, k.part);
     std::printf("re-solved:      %d orders (%d infeasible) of %d enumerations, %d segments per phase first, mesh "
                 "tolerance %s; largest change of a stated energy %s\n",
                 k.orders_resolved, k.infeasible_orders, k.enumerations_used, args->options.segments,
@@ -54,7 +58,11 @@ Action register_check_certificate(CLI::App& root) {
     if (k.holds) {
       std::printf("incumbent:      %s (stated %s): %s\n", format_fixed(k.incumbent_energy).c_str(),
                   format_fixed(c.incumbent_energy).c_str(), format_order(c.incumbent_order).c_str());
-      if (k.complete)
+      if (k.parts > 1)
+        std::printf("holds:          for the leaves of part %d of %d (least re-solved bound among its open leaves "
+                    "and the incumbent: %s)\n",
+                    k.part, k.parts, format_fixed(k.lower_bound).c_str());
+      else if (k.complete)
         std::printf("holds:          every order is within %s of the incumbent or above it (prune tolerance %s + "
                     "energy tolerance %s)\n",
                     format_percent(k.tolerance).c_str(), format_number(c.prune_tolerance).c_str(),
