@@ -238,7 +238,8 @@ TreeOnSlurmOutcome run_tree_on_slurm(const Instance& instance, const BranchAndBo
                                  {"earlier", earlier},
                                  {"binary", o.binary}});
   if (parts == 0) {
-    say("the ramp-up closed the tree: no parts to submit");
+    say(o.continue_from.empty() ? "the ramp-up closed the tree: no parts to submit"
+                                : "no open leaf is left: nothing to submit");
     const TreeDirMerge m = merge_tree_dir(dir.string());
     out.merge_exit_code = m.merge.proven ? 0 : 3;
     return out;
