@@ -1,7 +1,5 @@
 #include "tree_on_slurm.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -119,15 +117,8 @@ const OptionTable<TreeOnSlurmOptions>& tree_on_slurm_option_table() {
 }
 
 void TreeOnSlurmOptions::validate(const BranchAndBoundOptions& tree) const {
-  if (out_dir.empty()) throw InputError("--out: no folder given");
-  if (fs::absolute(out_dir).string().find_first_of(" \t\n'\"") != std::string::npos)
-    throw InputError("--out: '" + out_dir + "' has a space or quote in its path, which #SBATCH lines cannot hold");
-  if (binary.empty() || !fs::path(binary).is_absolute() || ::access(binary.c_str(), X_OK) != 0)
-    throw InputError(std::string(kWho) + ": cannot execute the multigoal binary '" + binary + "'");
+  check_slurm_request(out_dir, binary, partition, submit, wait, kWho);
   tree_on_slurm_option_table().validate(*this);
-  if (wait && !submit) throw InputError("wait (--wait) needs --submit");
-  if (partition.find_first_of(" \n'\"$`") != std::string::npos)
-    throw InputError("partition (--partition): '" + partition + "' is not a partition name");
   if (tree.time_limit_s <= 0) throw InputError("--time-limit: each part needs one (it sets the array's --time)");
   if (tree.bound != BranchAndBoundOptions::Bound::Subset)
     throw InputError("bnb slurm needs --bound subset (the parts' proofs are merged as certificates)");

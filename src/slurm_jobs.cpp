@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -123,6 +124,20 @@ std::string exit_code_to_merge_exit() {
   return "code=$?\n"
          "echo \"$code\" > \"$D/merge.exit.tmp\" && mv \"$D/merge.exit.tmp\" \"$D/merge.exit\"\n"
          "exit \"$code\"\n";
+}
+
+void check_slurm_request(const std::string& out_dir, const std::string& binary, const std::string& partition,
+                         bool submit, bool wait, const std::string& who) {
+  namespace fs = std::filesystem;
+  if (out_dir.empty()) throw InputError("--out: no folder given");
+  // #SBATCH lines name files in the folder unquoted.
+  if (fs::absolute(out_dir).string().find_first_of(" \t\n'\"") != std::string::npos)
+    throw InputError("--out: '" + out_dir + "' has a space or quote in its path, which #SBATCH lines cannot hold");
+  if (binary.empty() || !fs::path(binary).is_absolute() || ::access(binary.c_str(), X_OK) != 0)
+    throw InputError(who + ": cannot execute the multigoal binary '" + binary + "'");
+  if (wait && !submit) throw InputError("wait (--wait) needs --submit");
+  if (partition.find_first_of(" \n'\"$`") != std::string::npos)
+    throw InputError("partition (--partition): '" + partition + "' is not a partition name");
 }
 
 std::string slurm_time(double seconds) {

@@ -49,6 +49,12 @@ std::string sbatch_lines(const SbatchRequest& request);
 // "$D/merge.exit" (written atomically; D a variable of the script), and is the script's.
 std::string exit_code_to_merge_exit();
 
+// Throws InputError unless the folder the scripts go to can be named in #SBATCH lines (no
+// space or quote in its path), `binary` is an absolute executable, `partition` is a name
+// and `wait` comes with `submit`. `who` begins the binary's message.
+void check_slurm_request(const std::string& out_dir, const std::string& binary, const std::string& partition,
+                         bool submit, bool wait, const std::string& who);
+
 // "D-HH:MM:SS" (whole minutes, rounded up), Slurm's --time format.
 std::string slurm_time(double seconds);
 

@@ -141,18 +141,9 @@ const OptionTable<SlurmArrayOptions>& slurm_array_option_table() {
 }
 
 void SlurmArrayOptions::validate() const {
-  if (out_dir.empty()) throw InputError("--out: no folder given");
-  // #SBATCH lines name files in DIR unquoted.
-  if (fs::absolute(out_dir).string().find_first_of(" \t\n'\"") != std::string::npos)
-    throw InputError("--out: '" + out_dir + "' has a space or quote in its path, which #SBATCH lines cannot hold");
-  if (binary.empty() || !fs::path(binary).is_absolute() || ::access(binary.c_str(), X_OK) != 0)
-    throw InputError("bench slurm: cannot execute the multigoal binary '" + binary + "'");
+  check_slurm_request(out_dir, binary, partition, submit, wait, "bench slurm");
   slurm_array_option_table().validate(*this);
-  if (wait && !submit) throw InputError("wait (--wait) needs --submit");
-  if (partition.find_first_of(" \n'\"$`") != std::string::npos)
-    throw InputError("partition (--partition): '" + partition + "' is not a partition name");
 }
-
 SlurmArrayOutcome write_slurm_array(const BenchSuite& suite, const SlurmArrayOptions& o,
                                     const SlurmProgress& progress) {
   o.validate();
