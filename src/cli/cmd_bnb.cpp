@@ -59,7 +59,7 @@ int run_merge(const BnbArgs& a) {
     if (m.merge.open_leaves_ramp_up > 0) std::printf("%sramp-up: %d", first ? "" : ", ", m.merge.open_leaves_ramp_up);
     std::printf(")\n");
   }
-  std::printf("tree:          %s closed (tree weight), %ld nodes so far, %.3f CPU hours", 
+  std::printf("tree:          %s closed (tree weight), %ld nodes so far, %.3f CPU hours",
               format_percent(t.value("covered", 0.0)).c_str(), t.value("nodes_so_far", 0L),
               t.value("cpu_time_s", 0.0) / 3600);
   if (!m.merge.proven && t["projected_cpu_time_s"].is_number())
