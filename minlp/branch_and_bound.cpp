@@ -530,11 +530,7 @@ Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOption
     // Each part's weight is its share of the parts' orders, so that "closed" reads as the
     // share of this search's own tree.
     std::vector<double> weight;
-    for (const std::vector<int>& prefix : options.subtrees) {
-      double w = 1.0;
-      for (std::size_t k = 0; k < prefix.size(); ++k) w /= static_cast<double>(n - k);
-      weight.push_back(w);
-    }
+    for (const std::vector<int>& prefix : options.subtrees) weight.push_back(prefix_probability(prefix.size(), n));
     double total = 0.0;
     for (double w : weight) total += w;
     created = 0;

@@ -122,7 +122,8 @@ const char* to_string(BranchAndBoundOptions::Bound b);
 // "tree_nodes" counts the tree's nodes so far (the root and every child, pruned ones too)
 // and "tree_estimate" {nodes, closed_leaves, covered, projected_time_s} how many the whole
 // tree has (tree_size_estimate.hpp; a finished tree: its count) and how long it would take
-// at the rate so far. With the subset bound, `certificate` (when given) receives what the
+// at the rate so far. "shared_incumbent" {energy, order}: the incumbent file's, when lower
+// than the search's own (best_bound and gap are against it). With the subset bound, `certificate` (when given) receives what the
 // proof rests on (tree_certificate.hpp), also for a search a limit stopped.
 Result run_branch_and_bound(const Instance& instance, const BranchAndBoundOptions& options,
                             const std::function<void(const std::string&)>& log = {},

@@ -11,6 +11,7 @@
 #include "shared_incumbent.hpp"
 #include "slurm_jobs.hpp"
 #include "task_runner.hpp"  // resolve_jobs
+#include "tree_size_estimate.hpp"
 
 namespace multigoal {
 
@@ -81,13 +82,6 @@ std::string merge_script(const TreeOnSlurmOptions& o, const fs::path& dir, const
 }
 
 void write_json(const fs::path& path, const json& j) { write_file_atomically(path.string(), j.dump(1) + "\n"); }
-
-// The share of all orders below a prefix: the weight of its node in a uniform descent.
-double weight_of(const Ids& prefix, int n) {
-  double w = 1.0;
-  for (std::size_t k = 0; k < prefix.size(); ++k) w /= static_cast<double>(n - static_cast<int>(k));
-  return w;
-}
 
 }  // namespace
 
@@ -320,7 +314,7 @@ TreeDirMerge merge_tree_dir(const std::string& dir_text) {
   double covered = 0.0;
   long closed = 0, open_leaves = 0;
   for (const CertificateNode& leaf : out.merge.certificate.nodes) {
-    if (leaf.closed) covered += weight_of(leaf.prefix, n), ++closed;
+    if (leaf.closed) covered += prefix_probability(leaf.prefix.size(), n), ++closed;
     else ++open_leaves;
   }
   const TreeCertificate& c = out.merge.certificate;

@@ -7,6 +7,7 @@
 // the deep, hard one, so this is a low estimate early; the share's trend over a run says
 // more than one value.
 
+#include <cstddef>
 #include <optional>
 
 namespace multigoal {
@@ -36,5 +37,13 @@ class TreeSizeEstimate {
 
 // A child's weight from its parent's, for a node with `children` children.
 inline double child_probability(double parent_probability, int children) { return parent_probability / children; }
+
+// The weight of a next-visit node with `depth` visits fixed, of `n` waypoints (each level
+// has one child per waypoint left): the share of all orders that begin with its prefix.
+inline double prefix_probability(std::size_t depth, int n) {
+  double w = 1.0;
+  for (std::size_t k = 0; k < depth; ++k) w = child_probability(w, n - static_cast<int>(k));
+  return w;
+}
 
 }  // namespace multigoal
