@@ -9,7 +9,7 @@ cmake --build build -j"$(nproc)"
 # The Slurm test (tests/test_slurm.cpp) starts its own private Slurm, and the browser test
 # (tests/test_browser.cpp) opens the reports in Chromium; here neither may skip.
 MULTIGOAL_REQUIRE_SLURM=1 MULTIGOAL_REQUIRE_CHROMIUM=1 ctest --test-dir build --output-on-failure -j"$(nproc)"
-# The smoke benchmark suite (about 35 s on 2 cores) and its history report: every method
+# The smoke benchmark suite (under 2 minutes on 2 cores) and its history report: every method
 # runs end to end through the command line. Failed tasks are rows, not a red build;
 # regressions are not enforced here (two runs on a loaded machine differ in time).
 rm -f build/smoke.db build/smoke.db-wal build/smoke.db-shm

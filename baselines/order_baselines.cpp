@@ -1,7 +1,7 @@
 // Visit orders from the geometry alone: Held-Karp (shortest path), the turning-angle
 // dynamic programme, nearest neighbour, random permutations and the full enumeration.
 
-#include "order_baselines.hpp"
+#include "baselines/order_baselines.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,13 +10,11 @@
 #include <numeric>
 #include <string>
 
-#include "candidate_orders.hpp"
+#include "heuristic/candidate_orders.hpp"
 
 namespace multigoal {
 
 namespace {
-
-double distance(const Vec2& a, const Vec2& b) { return std::hypot(b[0] - a[0], b[1] - a[1]); }
 
 // Angle between (b - a) and (c - b), in [0, pi]: the same expression as the heuristic's
 // total_turning_angle (heuristic/candidate_orders.cpp), so both agree to the last bit.

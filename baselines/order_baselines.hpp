@@ -16,9 +16,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "result.hpp"
+#include "model/instance.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 

@@ -9,12 +9,14 @@
 #include <optional>
 #include <thread>
 
-#include "candidate_orders.hpp"
-#include "nlp_solve.hpp"
-#include "number_format.hpp"
-#include "order_baselines.hpp"
-#include "task_runner.hpp"
-#include "worker_pool.hpp"
+#include "base/median.hpp"
+#include "base/number_format.hpp"
+#include "baselines/order_baselines.hpp"
+#include "heuristic/candidate_orders.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "run/task_runner.hpp"
+#include "solve/solve_task.hpp"
+#include "run/worker_pool.hpp"
 
 namespace multigoal {
 
@@ -22,9 +24,6 @@ using nlohmann::json;
 
 namespace {
 
-// Time a worker may overrun the run's deadline (Ipopt checks it once per iteration)
-// before it is killed.
-constexpr double kGrace_s = 2.0;
 constexpr int kMaxCount = 10000;
 constexpr int kBestOrdersKept = 10;
 
@@ -55,7 +54,7 @@ struct Record {
 struct Batch {
   std::vector<Record> records;
   int best = -1;
-  std::optional<json> best_result;
+  std::optional<SolveReply> best_reply;  // the best order's, when it brought its final point
   int evaluated = 0, solved = 0, failed = 0, solves_run = 0;
   bool interrupted = false;
   std::vector<TaskFailure> task_failures;  // tasks lost to a worker's death or budget
@@ -72,23 +71,10 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
   };
 
   const FixedOrderOptions solve_options = options.solve;
-  auto handler = [&instance, solve_options, stop](const json& task) -> json {
-    FixedOrderOptions o = solve_options;
-    if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit reached before this order started"}};
-    const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), o, stop);
-    json reply = {{"status", to_string(r.status)},
-                  {"energy", has_solution(r.status) ? json(r.energy) : json(nullptr)},
-                  {"iterations", r.solver.value("iterations", 0)},
-                  {"nlp_solves", r.nlp_solves},  // refinement passes included
-                  {"solve_time_s", r.wall_time_s}};
-    const json& threshold = task["ship_if_at_most"];
-    if (has_solution(r.status) && (threshold.is_null() || r.energy <= threshold.get<double>()))
-      reply["result"] = result_to_json(r);
-    return reply;
+  auto handler = [&instance, solve_options, stop](const json& task) {
+    return solve_reply_to_json(run_solve_task(instance, solve_options, solve_task_from_json(task), stop));
   };
-  double budget = 0.0;  // per task, only as a backstop against a hung solve
-  if (options.solve.nlp.time_limit_s > 0) budget = options.solve.nlp.time_limit_s + kGrace_s;
-  if (deadline > 0) budget = budget > 0 ? std::min(budget, options.time_limit_s + kGrace_s) : options.time_limit_s + kGrace_s;
+  const double budget = task_budget_s(options.solve.nlp.time_limit_s, deadline);
 
   Batch b;
   b.records.resize(total);
@@ -134,10 +120,12 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
     RunHooks hooks;
     hooks.refill = [&] {
       if (submitted == total) return false;
-      json task = {{"order", orders[submitted]},
-                   {"deadline", deadline},
-                   {"ship_if_at_most", b.best >= 0 ? json(b.records[b.best].energy) : json(nullptr)}};
-      const int ticket = runner.submit(std::move(task), budget);
+      // Only an order that may be the best brings its final point.
+      SolveTask task;
+      task.order = orders[submitted];
+      task.deadline = deadline;
+      if (b.best >= 0) task.final_x_if_at_most = b.records[b.best].energy;
+      const int ticket = runner.submit(solve_task_to_json(task), budget);
       if (ticket >= static_cast<int>(index_of_ticket.size())) index_of_ticket.resize(ticket + 1, -1);
       index_of_ticket[ticket] = submitted++;
       return true;
@@ -162,12 +150,13 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
         r.status = Status::TimeLimit;
         r.failure = o.reply["skipped"].get<std::string>();
       } else {
-        b.solves_run += o.reply.value("nlp_solves", 1);
-        r.status = status_from_string(o.reply.value("status", "not_run"));
-        r.iterations = o.reply.value("iterations", 0);
-        r.solve_time_s = o.reply.value("solve_time_s", 0.0);
+        SolveReply reply = solve_reply_from_json(o.reply, instance);
+        b.solves_run += reply.result.nlp_solves;  // refinement passes included
+        r.status = reply.result.status;
+        r.iterations = reply.result.solver.value("iterations", 0);
+        r.solve_time_s = reply.result.wall_time_s;
         if (has_solution(r.status)) {
-          r.energy = o.reply["energy"].get<double>();
+          r.energy = reply.result.energy;
           r.evaluated = true;
           // ranks_before, and among equals the earlier order.
           const auto& held = b.best < 0 ? r : b.records[b.best];
@@ -175,8 +164,8 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
                               (!ranks_before(held.status, held.energy, r.status, r.energy) && index < b.best);
           if (better) {
             b.best = index;
-            b.best_result.reset();
-            if (o.reply.contains("result")) b.best_result = std::move(o.reply["result"]);
+            b.best_reply.reset();
+            if (!reply.final_x.empty()) b.best_reply = std::move(reply);
           }
         } else if (r.status == Status::Interrupted || (r.status == Status::TimeLimit && cut_by_deadline)) {
           // stopped from outside: not this order's own outcome
@@ -223,12 +212,6 @@ Result unsolved_result(const Instance& instance, const std::vector<int>& order, 
   return r;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // The batch as a Result: the best order's solve when every order has its outcome;
 // otherwise (time limit, interrupt) status time_limit or interrupted with the best order
 // found so far, and its energy under "best_found".
@@ -237,16 +220,18 @@ Result batch_result(const Instance& instance, const std::vector<std::vector<int>
   const int total = static_cast<int>(orders.size());
   const bool complete = b.evaluated == total;
   Result r;
-  if (b.best >= 0 && !b.best_result && complete) {
+  std::optional<Result> best_result;
+  if (b.best >= 0 && b.best_reply) best_result = keep_solution(instance, options.solve, std::move(*b.best_reply));
+  if (b.best >= 0 && !best_result && complete) {
     // Not expected (see solve_batch); re-solving in this process is safe now that the
     // pool is gone.
     if (progress) progress("re-solving the best order to obtain its trajectory");
     const Result again = solve_fixed_order(instance, orders[b.best], options.solve, stop);
     b.solves_run += again.nlp_solves;
-    if (has_solution(again.status)) b.best_result = result_to_json(again);
+    if (has_solution(again.status)) best_result = again;
   }
-  if (complete && b.best >= 0 && b.best_result) {
-    r = result_from_json(*b.best_result);
+  if (complete && b.best >= 0 && best_result) {
+    r = std::move(*best_result);
   } else if (complete) {
     const int shown = b.best >= 0 ? b.best : 0;
     r = unsolved_result(instance, orders[shown], b.best >= 0 ? Status::NumericalFailure : b.records[0].status);

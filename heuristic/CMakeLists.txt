@@ -8,5 +8,5 @@ add_library(multigoal_heuristic
   heuristic.cpp
   tradeoff.cpp
 )
-target_include_directories(multigoal_heuristic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(multigoal_heuristic PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(multigoal_heuristic PUBLIC multigoal_core)

@@ -1,4 +1,4 @@
-#include "candidate_orders.hpp"
+#include "heuristic/candidate_orders.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,14 +9,14 @@
 #include <string>
 #include <utility>
 
-#include "number_format.hpp"
+#include "base/number_format.hpp"
 
 // Conventions fixed here (the paper leaves them open):
 //
 // Step 1, membership. A pair (i, j) of waypoints is taken as the two ends of a
 // candidate segment; waypoint k joins it when the path i -> k -> j turns at k by at most
 // the tolerance, i.e. the interior angle at k is at least 180 deg - tolerance (the
-// paper's test, README, Formulation 5). Because the tolerance is below 90 deg, such a
+// paper's test, docs/formulation.md, section 5). Because the tolerance is below 90 deg, such a
 // k always projects strictly between i and j, so i and j are the set's ends and the set
 // found from the pair of its two ends contains every member; sets found from inner pairs
 // are subsets and are dropped. With a tolerance > 0 the members lie in a thin lens around
@@ -54,8 +54,6 @@ double turning_angle(const Vec2& a, const Vec2& b, const Vec2& c) {
   const double vx = c[0] - b[0], vy = c[1] - b[1];
   return std::atan2(std::abs(ux * vy - uy * vx), ux * vx + uy * vy);
 }
-
-double distance(const Vec2& a, const Vec2& b) { return std::hypot(b[0] - a[0], b[1] - a[1]); }
 
 void check_angle_tolerance(double angle_tolerance_deg) {
   if (!(angle_tolerance_deg >= 0.0 && angle_tolerance_deg < 90.0))

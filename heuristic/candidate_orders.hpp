@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "instance.hpp"
-#include "option_table.hpp"
+#include "base/option_table.hpp"
+#include "model/instance.hpp"
 
 namespace multigoal {
 
@@ -28,7 +28,7 @@ class SplitMix64 {
   std::uint64_t state_;
 };
 
-// README, Formulation 5: position floor(ln U / ln(1 - beta)) mod n of a list of n
+// docs/formulation.md, section 5: position floor(ln U / ln(1 - beta)) mod n of a list of n
 // items sorted best first; position k has probability close to beta (1 - beta)^k.
 int biased_position(double beta, int n, SplitMix64& rng);
 // The same in two steps, for a caller that can stop listing once it knows the answer:
@@ -60,7 +60,7 @@ struct CandidateOptions {
   // The paper used 10-15 rounds of step 2 and 30 of step 3. Generation costs
   // milliseconds and the NLP count stays nlp_top, so the defaults search more: with
   // 15 x 30 the default seed's LIN-18B best was 4.2566, with 50 x 60 it is 4.0241 on
-  // every seed tried (README, "Multi-start heuristic").
+  // every seed tried (docs/heuristic.md, Multi-start heuristic).
   int segment_rounds = 50;      // step 4: rounds of step 2
   int join_rounds = 60;         // step 4: rounds of step 3 per round of step 2
   double angle_tolerance_deg = 0.0;

@@ -1,12 +1,12 @@
-#include "heuristic.hpp"
+#include "heuristic/heuristic.hpp"
 
 #include <algorithm>
 #include <cstdio>
 #include <limits>
 #include <optional>
 
-#include "fixed_order_solver.hpp"  // monotonic_seconds
-#include "worker_pool.hpp"         // resolve_jobs
+#include "run/worker_pool.hpp"         // resolve_jobs
+#include "solve/fixed_order_solver.hpp"  // monotonic_seconds
 
 namespace multigoal {
 

@@ -4,10 +4,10 @@
 // result, the two stages sharing the seed, the workers, the per-NLP options and, when
 // the run has a time limit, its budget.
 
-#include "local_search.hpp"
-#include "multistart.hpp"
-#include "option_table.hpp"
-#include "result.hpp"
+#include "base/option_table.hpp"
+#include "heuristic/local_search.hpp"
+#include "heuristic/multistart.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 

@@ -1,4 +1,4 @@
-#include "local_search.hpp"
+#include "heuristic/local_search.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,50 +13,32 @@
 #include <unordered_set>
 #include <thread>
 
-#include "candidate_orders.hpp"
-#include "nlp_solve.hpp"
-#include "transcription.hpp"
-#include "task_runner.hpp"
-#include "warm_start.hpp"
-#include "worker_pool.hpp"
+#include "collocation/transcription.hpp"
+#include "collocation/warm_start.hpp"
+#include "heuristic/candidate_orders.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "run/task_runner.hpp"
+#include "run/worker_pool.hpp"
+#include "solve/solve_task.hpp"
 
 namespace multigoal {
 
 namespace {
 
-// Time a worker may overrun the deadline (Ipopt checks it once per iteration) before
-// it is killed.
-constexpr double kGrace_s = 2.0;
 constexpr double kProgressEvery_s = 3.0;
-// Samples of the trajectory a worker returns: the parent resamples the winner itself.
-constexpr int kWorkerSamples = 2;
-
 using nlohmann::json;
 using Order = std::vector<int>;
-
-json point_to_json(const NlpPoint& p) {
-  return {{"x", p.x}, {"z_lower", p.z_lower}, {"z_upper", p.z_upper}, {"multipliers", p.multipliers}};
-}
-
-NlpPoint point_from_json(const json& j) {
-  NlpPoint p;
-  p.x = j.at("x").get<std::vector<double>>();
-  p.z_lower = j.at("z_lower").get<std::vector<double>>();
-  p.z_upper = j.at("z_upper").get<std::vector<double>>();
-  p.multipliers = j.at("multipliers").get<std::vector<double>>();
-  return p;
-}
 
 // A solved order: its energy, Ipopt's primal-dual point of the first (uniform) pass (with
 // the warm guess only: it is the next warm start's base; empty otherwise), the
 // primal point of the last pass (on the refined mesh of result.solver.mesh.segments) and the
-// worker's result (with kWorkerSamples samples).
+// worker's result (with two trajectory samples: solve_task.hpp).
 struct Solution {
   Order order;
   double energy = 0.0;
   NlpPoint point;
   std::vector<double> final_x;
-  json result;
+  Result result;
 };
 
 // Workspace path lengths of orders of one instance. The local searches rank every
@@ -248,13 +230,11 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const Order& st
 
 // The worker: one fixed-order solve, cold or warm-started from the task's base point.
 WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOptions& options, const StopToken& stop) {
-  FixedOrderOptions solve = options.solve;
-  solve.samples = kWorkerSamples;
-  const bool duals = options.dual_warm_start;
+  const FixedOrderOptions solve = options.solve;
   // The layout depends only on the number of visits and S, the same for every task.
   auto layout = std::make_shared<std::unique_ptr<FixedOrderTranscription>>();
   SurrogateOptions surrogate = options.surrogate_options();
-  return [&instance, &options, solve, duals, layout, surrogate, stop](const json& task) -> json {
+  return [&instance, &options, solve, layout, surrogate, stop](const json& task) -> json {
     if (task.contains("surrogate")) {
       json energies = json::array();
       int evaluations = 0;
@@ -274,40 +254,7 @@ WorkerPool::Handler make_handler(const Instance& instance, const LocalSearchOpti
               {"estimate", std::isfinite(r.estimate) ? json(r.estimate) : json(nullptr)},
               {"evaluations", r.evaluations}};
     }
-    FixedOrderOptions o = solve;
-    if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit"}};
-    const Order order = task.at("order").get<Order>();
-    NlpPoint start;
-    bool have_start = false;
-    if (task.contains("base")) {
-      if (!*layout) *layout = std::make_unique<FixedOrderTranscription>(fixed_order_setup(instance, order, o));
-      const Order base_order = task.at("base_order").get<Order>();
-      const NlpPoint base = point_from_json(task.at("base"));
-      if (duals) {
-        start = warm_start_point(**layout, base_order, base, order);
-        o.nlp.warm_start = true;
-      } else {
-        start.x = warm_start_guess(**layout, base_order, base.x, order);
-      }
-      have_start = true;
-    } else if (task.contains("guess")) {
-      o.guess = task["guess"] == "spline" ? DurationGuess::Spline : DurationGuess::Surrogate;
-    }
-    NlpPoint solution;
-    std::vector<double> final_x;
-    const Result r = solve_fixed_order(instance, order, o, have_start ? &start : nullptr, &solution, &final_x, stop);
-    json reply = {{"result", result_to_json(r)}};
-    if (has_solution(r.status)) {
-      // The primal-dual point is what a warm start of a neighbour needs; otherwise the
-      // parent needs only the last pass's primal point, to sample the winner from.
-      if (options.guess == InitialGuess::Warm) {
-        reply["point"] = point_to_json(solution);
-        if (r.nlp_solves > 1) reply["final_x"] = final_x;  // refined: another mesh than the point's
-      } else {
-        reply["final_x"] = final_x;
-      }
-    }
-    return reply;
+    return solve_reply_to_json(run_solve_task(instance, solve, solve_task_from_json(task), stop, layout.get()));
   };
 }
 
@@ -523,7 +470,7 @@ class Search {
     auto by_score = [](const Candidate& a, const Candidate& b) { return a.score < b.score; };
     if (options_.ranking == NeighbourRanking::Surrogate) {
       // The surrogate agrees with the NLP far better than the path length does
-      // (README, "Order improvement"), but costs milliseconds per order: only the
+      // (docs/heuristic.md, Order improvement), but costs milliseconds per order: only the
       // shortest surrogate_pool are estimated, and they go first.
       const int estimated = std::min<int>(pool, static_cast<int>(all.size()));
       std::vector<Order> shortest;
@@ -632,20 +579,26 @@ class Search {
   // by waiting for its slowest solve.
   std::optional<Solution> first_below(const std::vector<Order>& orders, const Solution* base, double threshold,
                                       const std::vector<OrderMove>* moves) {
-    json task = json::object();
-    if (base && options_.guess == InitialGuess::Warm) task = {{"base_order", base->order}, {"base", point_to_json(base->point)}};
+    SolveTask task;
+    if (base && options_.guess == InitialGuess::Warm) {
+      task.base_order = base->order;
+      task.base = base->point;
+      task.warm_duals = options_.dual_warm_start;
+    }
     // Without a base the warm guess starts where the fixed-order solve does by default.
-    if (options_.guess == InitialGuess::Surrogate) task["guess"] = "surrogate";
-    if (options_.guess == InitialGuess::Spline) task["guess"] = "spline";
-    task["deadline"] = deadline_;
+    if (options_.guess == InitialGuess::Surrogate) task.guess = DurationGuess::Surrogate;
+    if (options_.guess == InitialGuess::Spline) task.guess = DurationGuess::Spline;
+    // The primal-dual point is what a warm start of a neighbour needs.
+    task.want_point = options_.guess == InitialGuess::Warm;
+    task.deadline = deadline_;
     const int n = static_cast<int>(orders.size());
     int size = options_.batch;
     for (int begin = 0; begin < n && !should_stop(); begin += size, size = std::min(2 * size, 8 * options_.batch)) {
       const int end = std::min(n, begin + size);
       std::map<int, int> index_of_ticket;
       for (int i = begin; i < end; ++i) {
-        task["order"] = orders[i];
-        index_of_ticket[runner_.submit(task, budget_s())] = i;
+        task.order = orders[i];
+        index_of_ticket[runner_.submit(solve_task_to_json(task), budget_s())] = i;
       }
       std::vector<std::optional<WorkerPool::Outcome>> outcomes(end - begin);
       RunHooks hooks;
@@ -677,21 +630,21 @@ class Search {
   // The solution in an outcome, if any; every finished solve goes into the cache.
   std::optional<Solution> take(const Order& order, const WorkerPool::Outcome& o) {
     if (!o.ok || o.reply.contains("skipped")) return std::nullopt;  // failed or cut: not cached
-    const json& r = o.reply.at("result");
-    const Status status = status_from_string(r.value("status", "not_run"));
+    SolveReply reply = solve_reply_from_json(o.reply, instance_);
+    const Status status = reply.result.status;
     if (status == Status::TimeLimit || status == Status::Interrupted) return std::nullopt;
     // An order whose mesh could not be refined to tolerance has no trustworthy energy to
     // compare: it is not taken, like a failed solve.
-    if (!is_accurate(status) || !(o.reply.contains("point") || o.reply.contains("final_x"))) {
+    if (!is_accurate(status) || reply.final_x.empty()) {
       cache_[order] = std::numeric_limits<double>::quiet_NaN();
       return std::nullopt;
     }
     Solution s;
     s.order = order;
-    s.energy = r.at("energy").get<double>();
-    if (o.reply.contains("point")) s.point = point_from_json(o.reply.at("point"));
-    s.final_x = o.reply.contains("final_x") ? o.reply["final_x"].get<std::vector<double>>() : s.point.x;
-    s.result = r;
+    s.energy = reply.result.energy;
+    if (reply.point) s.point = std::move(*reply.point);
+    s.final_x = std::move(reply.final_x);
+    s.result = std::move(reply.result);
     cache_[order] = s.energy;
     return s;
   }
@@ -729,12 +682,7 @@ class Search {
   }
 
   double budget_s() const {
-    double b = options_.solve.nlp.time_limit_s > 0 ? options_.solve.nlp.time_limit_s + kGrace_s : 0.0;
-    if (deadline_ > 0) {
-      const double left = std::max(0.0, deadline_ - monotonic_seconds()) + kGrace_s;
-      b = b > 0 ? std::min(b, left) : left;
-    }
-    return b;
+    return task_budget_s(options_.solve.nlp.time_limit_s, deadline_);
   }
 
   const Instance& instance_;
@@ -824,7 +772,7 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
   if (best && (!have_start || best->energy < multistart.energy * (1.0 - options.min_improvement))) {
     // The workers sent a few samples only: the full trajectory is sampled here from the
     // best order's last-pass point, on the mesh that pass solved on.
-    result = result_from_json(best->result);
+    result = best->result;
     sample_solution(instance, options.solve, best->final_x, result);
     result.solver["options"] = options.solve.to_json();
     result.extra = multistart.extra;

@@ -1,6 +1,6 @@
 #pragma once
 // Beyond the paper: improvement of the multi-start's orders by local search over visit
-// orders (README, "Order improvement"). Every neighbour (order_moves.hpp) is solved by
+// orders (docs/heuristic.md, Order improvement). Every neighbour (order_moves.hpp) is solved by
 // the fixed-order NLP in worker processes, from the spline guess with the energy
 // surrogate's phase durations (`guess`; the warm start from the current solution,
 // warm_start.hpp, took ~7x more Ipopt iterations where measured).
@@ -32,11 +32,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "fixed_order_solver.hpp"
-#include "local_search_options.hpp"
-#include "multistart.hpp"  // ProgressSink
-#include "energy_surrogate.hpp"
-#include "result.hpp"
+#include "heuristic/local_search_options.hpp"
+#include "heuristic/multistart.hpp"  // ProgressSink
+#include "solve/energy_surrogate.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 

@@ -1,8 +1,8 @@
-#include "local_search_options.hpp"
+#include "heuristic/local_search_options.hpp"
 
 #include <algorithm>
 
-#include "worker_pool.hpp"  // resolve_jobs
+#include "run/worker_pool.hpp"  // resolve_jobs
 
 namespace multigoal {
 

@@ -7,10 +7,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "energy_surrogate.hpp"
-#include "fixed_order_solver.hpp"
-#include "option_table.hpp"
-#include "order_moves.hpp"
+#include "base/option_table.hpp"
+#include "heuristic/order_moves.hpp"
+#include "solve/energy_surrogate.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 namespace multigoal {
 
@@ -37,7 +37,7 @@ struct LocalSearchOptions {
   NeighbourhoodOptions neighbourhoods;
   NeighbourRanking ranking = NeighbourRanking::Surrogate;
   // Neighbours estimated by the surrogate per step (Surrogate ranking); 0: 1100 / N
-  // within [20, 60], since an estimate costs more with more waypoints (README).
+  // within [20, 60], since an estimate costs more with more waypoints (docs/heuristic.md).
   int surrogate_pool = 0;
   // Surrogate-only iterated local searches run from the starts' best order (Surrogate
   // ranking; 0: none), each with this many surrogate evaluations (0: 360000 / N^2 within
@@ -52,7 +52,7 @@ struct LocalSearchOptions {
   // (1 + screen_margin) times the current order's: a step at a local optimum then solves
   // few or none instead of max_neighbours. Measured on eleven 18-waypoint instances, 404
   // of 412 moves the NLP accepted had an estimate below the current one and all within
-  // +4% (README, "Order improvement").
+  // +4% (docs/heuristic.md, Order improvement).
   bool screen = true;
   double screen_margin = 0.05;
   int kick_candidates = 1;   // double bridges drawn per perturbation, the surrogate's best kept

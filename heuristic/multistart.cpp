@@ -1,4 +1,4 @@
-#include "multistart.hpp"
+#include "heuristic/multistart.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -6,18 +6,13 @@
 #include <limits>
 #include <thread>
 
-#include "nlp_solve.hpp"
-#include "number_format.hpp"
-#include "task_runner.hpp"
-#include "worker_pool.hpp"
+#include "base/number_format.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "run/task_runner.hpp"
+#include "solve/solve_task.hpp"
+#include "run/worker_pool.hpp"
 
 namespace multigoal {
-
-namespace {
-// Time a worker may overrun the run's deadline (Ipopt checks it once per iteration)
-// before it is killed.
-constexpr double kGrace_s = 2.0;
-}  // namespace
 
 const OptionTable<MultistartOptions>& multistart_option_table() {
   using namespace option_range;
@@ -64,25 +59,19 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   // Each worker solves one order; the run's deadline travels with the task (the
   // monotonic clock is shared by the processes) so a solve started late gets less time.
   const FixedOrderOptions solve_options = options.solve;
-  auto handler = [&instance, solve_options, stop](const nlohmann::json& task) -> nlohmann::json {
-    FixedOrderOptions o = solve_options;
-    if (!limit_to_deadline(o, task.value("deadline", 0.0))) return {{"skipped", "time limit reached before this candidate started"}};
-    const std::vector<int> order = task.at("order").get<std::vector<int>>();
-    // A full trajectory is thousands of samples: the worker sends two and its last
-    // pass's point, and the parent samples the one result it keeps.
-    o.samples = 2;
-    std::vector<double> final_x;
-    const Result r = solve_fixed_order(instance, order, o, nullptr, nullptr, &final_x, stop);
-    nlohmann::json reply = result_to_json(r);
-    if (has_solution(r.status)) reply["final_x"] = std::move(final_x);
-    return reply;
+  auto handler = [&instance, solve_options, stop](const nlohmann::json& task) {
+    return solve_reply_to_json(run_solve_task(instance, solve_options, solve_task_from_json(task), stop));
   };
 
+  // Any candidate may be the one kept: every reply brings its final point.
   std::vector<nlohmann::json> tasks;
-  for (int i = 0; i < K; ++i) tasks.push_back({{"order", candidates[i].order}, {"deadline", deadline}});
-  double budget = 0.0;  // per task, only as a backstop against a hung solve
-  if (options.solve.nlp.time_limit_s > 0) budget = options.solve.nlp.time_limit_s + kGrace_s;
-  if (deadline > 0) budget = budget > 0 ? std::min(budget, options.time_limit_s + kGrace_s) : options.time_limit_s + kGrace_s;
+  for (int i = 0; i < K; ++i) {
+    SolveTask task;
+    task.order = candidates[i].order;
+    task.deadline = deadline;
+    tasks.push_back(solve_task_to_json(task));
+  }
+  const double budget = task_budget_s(options.solve.nlp.time_limit_s, deadline);
 
   std::vector<WorkerPool::Outcome> outcomes;
   std::vector<TaskFailure> task_failures;
@@ -109,8 +98,9 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
       } else if (o.reply.contains("skipped")) {
         what = "skipped: time limit";
       } else {
-        const std::string status = o.reply.value("status", "");
-        const double e = o.reply["energy"].is_number() ? o.reply["energy"].get<double>() : NAN;
+        const nlohmann::json& r = o.reply.at("result");
+        const std::string status = r.value("status", "");
+        const double e = r["energy"].is_number() ? r["energy"].get<double>() : NAN;
         if (has_solution(status_from_string(status)) && e < best) best = e;
         std::snprintf(line, sizeof line, "%s %.6f", status.c_str(), e);
         what = line;
@@ -149,12 +139,9 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
       c["status"] = to_string(Status::TimeLimit);
       c["failure"] = o.reply["skipped"];
     } else {
-      std::vector<double> final_x;
-      if (o.reply.contains("final_x")) {
-        final_x = o.reply["final_x"].get<std::vector<double>>();
-        o.reply.erase("final_x");
-      }
-      Result r = result_from_json(o.reply);
+      SolveReply reply = solve_reply_from_json(o.reply, instance);
+      std::vector<double> final_x = std::move(reply.final_x);
+      Result r = std::move(reply.result);
       solves += r.nlp_solves;
       if (r.status == Status::TimeLimit || r.status == Status::Interrupted) ++cut_short;
       c["status"] = to_string(r.status);
@@ -164,7 +151,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
       c["iterations"] = r.solver.value("iterations", 0);
       c["nlp_solves"] = r.nlp_solves;
       // The energy on the first (uniform) mesh, before refinement: how the candidates would
-      // have ranked without it (README, "Mesh refinement").
+      // have ranked without it (docs/numerics.md, Mesh refinement).
       const nlohmann::json passes = r.solver.value("mesh", nlohmann::json::object()).value("passes", nlohmann::json::array());
       if (!passes.empty()) {
         c["first_pass_energy"] = passes[0]["energy"];

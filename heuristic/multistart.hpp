@@ -8,9 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "candidate_orders.hpp"
-#include "fixed_order_solver.hpp"
-#include "result.hpp"
+#include "heuristic/candidate_orders.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 

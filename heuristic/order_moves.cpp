@@ -1,10 +1,10 @@
-#include "order_moves.hpp"
+#include "heuristic/order_moves.hpp"
 
 #include <algorithm>
 #include <stdexcept>
 #include <string>
 
-#include "instance.hpp"  // InputError
+#include "model/instance.hpp"  // InputError
 
 namespace multigoal {
 

@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "candidate_orders.hpp"  // SplitMix64
-#include "option_table.hpp"
+#include "base/option_table.hpp"
+#include "heuristic/candidate_orders.hpp"  // SplitMix64
 
 namespace multigoal {
 

@@ -1,21 +1,22 @@
-#include "surrogate_study.hpp"
+#include "heuristic/surrogate_study.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
 
-#include "candidate_orders.hpp"
-#include "nlp_solve.hpp"
-#include "task_runner.hpp"
-#include "worker_pool.hpp"
+#include "base/median.hpp"
+#include "heuristic/candidate_orders.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "run/task_runner.hpp"
+#include "solve/solve_task.hpp"
+#include "run/worker_pool.hpp"
 
 namespace multigoal {
 
 namespace {
 
 // Time a worker may overrun its NLP time limit before it is killed.
-constexpr double kGrace_s = 2.0;
 
 double factorial(std::size_t n) {
   double f = 1.0;
@@ -62,13 +63,6 @@ std::vector<StudyRow> draw_orders(const Instance& instance, int count, std::uint
     rows.push_back(std::move(row));
   }
   return rows;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 
@@ -139,18 +133,20 @@ SurrogateStudyResult run_surrogate_study(const Instance& instance, const Surroga
 
   // The pool is forked before any solver runs in this process.
   const FixedOrderOptions nlp_options = result.options.nlp;
-  auto handler = [&instance, nlp_options, stop](const nlohmann::json& task) -> nlohmann::json {
-    const Result r = solve_fixed_order(instance, task.at("order").get<std::vector<int>>(), nlp_options, stop);
-    return {{"status", to_string(r.status)},
-            {"energy", has_solution(r.status) ? nlohmann::json(r.energy) : nlohmann::json(nullptr)},
-            {"iterations", r.solver.value("iterations", 0)},
-            {"wall_time_s", r.wall_time_s}};
+  auto handler = [&instance, nlp_options, stop](const nlohmann::json& task) {
+    return solve_reply_to_json(run_solve_task(instance, nlp_options, solve_task_from_json(task), stop));
   };
-  const double budget = nlp_options.nlp.time_limit_s > 0 ? nlp_options.nlp.time_limit_s + kGrace_s : 0.0;
+
+  const double budget = task_budget_s(nlp_options.nlp.time_limit_s, 0.0);
   WorkerPool pool(std::min(resolve_jobs(options.jobs), n), handler);
   TaskRunner runner(pool);
   std::vector<int> tickets;
-  for (const StudyRow& row : rows) tickets.push_back(runner.submit({{"order", row.order}}, budget));
+  for (const StudyRow& row : rows) {
+    SolveTask task;  // the study keeps energies only: no final point
+    task.order = row.order;
+    task.final_x_if_at_most = -std::numeric_limits<double>::infinity();
+    tickets.push_back(runner.submit(solve_task_to_json(task), budget));
+  }
 
   // The surrogate runs here while the workers solve.
   for (StudyRow& row : rows) row.surrogate = estimate_energy(instance, row.order, options.surrogate);
@@ -169,12 +165,12 @@ SurrogateStudyResult run_surrogate_study(const Instance& instance, const Surroga
     answered[index] = true;
     StudyNlp& nlp = rows[index].nlp;
     if (o.ok) {
-      nlp.status = status_from_string(o.reply.at("status").get<std::string>());
-      const nlohmann::json& energy = o.reply.at("energy");
-      nlp.energy = energy.is_number() ? energy.get<double>() : std::numeric_limits<double>::quiet_NaN();
+      const SolveReply reply = solve_reply_from_json(o.reply, instance);
+      nlp.status = reply.result.status;
+      nlp.energy = has_solution(reply.result.status) ? reply.result.energy : std::numeric_limits<double>::quiet_NaN();
       nlp.replied = true;
-      nlp.iterations = o.reply.at("iterations").get<int>();
-      nlp.wall_time_s = o.reply.at("wall_time_s").get<double>();
+      nlp.iterations = reply.result.solver.value("iterations", 0);
+      nlp.wall_time_s = reply.result.wall_time_s;
     } else {
       nlp.status = Status::NumericalFailure;
       nlp.energy = std::numeric_limits<double>::quiet_NaN();

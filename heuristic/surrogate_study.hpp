@@ -13,12 +13,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "energy_surrogate.hpp"
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "multistart.hpp"  // ProgressSink
-#include "option_table.hpp"
-#include "status.hpp"
+#include "base/option_table.hpp"
+#include "base/status.hpp"
+#include "heuristic/multistart.hpp"  // ProgressSink
+#include "model/instance.hpp"
+#include "solve/energy_surrogate.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 namespace multigoal {
 

@@ -1,4 +1,4 @@
-#include "tradeoff.hpp"
+#include "heuristic/tradeoff.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,9 @@
 #include <limits>
 #include <sstream>
 
-#include "fixed_order_solver.hpp"  // monotonic_seconds, solve_fixed_order
-#include "gnuplot_quote.hpp"
-#include "number_format.hpp"
+#include "base/gnuplot_quote.hpp"
+#include "base/number_format.hpp"
+#include "solve/fixed_order_solver.hpp"  // monotonic_seconds, solve_fixed_order
 
 namespace multigoal {
 

@@ -19,10 +19,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "heuristic.hpp"
-#include "option_table.hpp"
-#include "result.hpp"
-#include "run_control.hpp"
+#include "base/option_table.hpp"
+#include "base/run_control.hpp"
+#include "heuristic/heuristic.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 

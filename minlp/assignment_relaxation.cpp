@@ -1,11 +1,11 @@
-#include "assignment_relaxation.hpp"
+#include "minlp/assignment_relaxation.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "fixed_order_solver.hpp"  // fixed_order_option_table
-#include "robot_model.hpp"
+#include "model/robot_model.hpp"
+#include "solve/fixed_order_solver.hpp"  // fixed_order_option_table
 
 namespace multigoal {
 

@@ -1,5 +1,5 @@
 #pragma once
-// The continuous relaxation of the MINLP of README, Formulation 4, for the
+// The continuous relaxation of the MINLP of docs/formulation.md, section 4, for the
 // branch-and-bound: the fixed-order GL5 transcription with the visit order replaced by
 // assignment variables b_kj (the k-th visit is waypoint j), 0 <= b_kj <= 1.
 //
@@ -20,7 +20,7 @@
 // orders everywhere in this API are lists of waypoint ids, as in the rest of multigoal.
 //
 // The relaxation is non-convex: a local solve of it is not a valid lower bound in
-// general (README, Formulation 4); report its value as a relaxation value, never as
+// general (docs/formulation.md, section 4); report its value as a relaxation value, never as
 // a certificate.
 
 #include <optional>
@@ -28,10 +28,10 @@
 
 #include <Eigen/Core>
 
-#include "instance.hpp"
-#include "nlp_problem.hpp"
-#include "option_table.hpp"
-#include "transcription.hpp"
+#include "base/option_table.hpp"
+#include "collocation/transcription.hpp"
+#include "model/instance.hpp"
+#include "nlp/nlp_problem.hpp"
 
 namespace multigoal {
 

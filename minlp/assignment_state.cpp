@@ -1,8 +1,8 @@
-#include "assignment_state.hpp"
+#include "minlp/assignment_state.hpp"
 
 #include <string>
 
-#include "instance.hpp"
+#include "model/instance.hpp"
 
 namespace multigoal {
 

@@ -11,7 +11,7 @@
 #include <optional>
 #include <vector>
 
-#include "assignment_relaxation.hpp"
+#include "minlp/assignment_relaxation.hpp"
 
 namespace multigoal {
 

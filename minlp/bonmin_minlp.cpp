@@ -1,4 +1,4 @@
-#include "bonmin_minlp.hpp"
+#include "minlp/bonmin_minlp.hpp"
 
 #include <algorithm>
 #include <cmath>

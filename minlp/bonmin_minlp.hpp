@@ -1,5 +1,5 @@
 #pragma once
-// Bonmin's view of the MINLP of README, Formulation 4: a Bonmin::TMINLP over an
+// Bonmin's view of the MINLP of docs/formulation.md, section 4: a Bonmin::TMINLP over an
 // AssignmentRelaxation with no fixings, so that Bonmin solves exactly the problem the
 // in-house branch-and-bound solves.
 //
@@ -26,7 +26,7 @@
 
 #include <BonTMINLP.hpp>
 
-#include "assignment_relaxation.hpp"
+#include "minlp/assignment_relaxation.hpp"
 
 namespace multigoal {
 

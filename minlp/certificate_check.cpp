@@ -1,4 +1,4 @@
-#include "certificate_check.hpp"
+#include "minlp/certificate_check.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <optional>
 #include <set>
 
-#include "fixed_order_solver.hpp"
-#include "number_format.hpp"
-#include "worker_pool.hpp"
+#include "base/number_format.hpp"
+#include "run/worker_pool.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 namespace multigoal {
 

@@ -9,8 +9,8 @@
 #include <functional>
 #include <string>
 
-#include "option_table.hpp"
-#include "tree_certificate.hpp"
+#include "base/option_table.hpp"
+#include "minlp/tree_certificate.hpp"
 
 namespace multigoal {
 

@@ -1,4 +1,4 @@
-#include "restriction_bound.hpp"
+#include "minlp/restriction_bound.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -13,9 +13,9 @@
 #include <map>
 #include <vector>
 
-#include "energy_surrogate.hpp"
-#include "instance.hpp"
-#include "tree_certificate.hpp"
+#include "minlp/tree_certificate.hpp"
+#include "model/instance.hpp"
+#include "solve/energy_surrogate.hpp"
 
 namespace multigoal {
 

@@ -12,7 +12,7 @@
 // Incumbents and progress reach the parent while Bonmin runs, so even a killed worker
 // leaves its best order.
 
-#include "run_bonmin.hpp"
+#include "minlp/run_bonmin.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -39,12 +39,12 @@
 #include <CoinError.hpp>
 #include <IpException.hpp>
 
-#include "bonmin_minlp.hpp"
-#include "fixed_order_solver.hpp"
-#include "nlp_solve.hpp"
-#include "number_format.hpp"
-#include "task_runner.hpp"
-#include "worker_pool.hpp"
+#include "base/number_format.hpp"
+#include "minlp/bonmin_minlp.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "run/task_runner.hpp"
+#include "run/worker_pool.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 // Bonmin's own "stop everything" flag (libbonmin, BonCbc.cpp): its SIGINT handler sets
 // it, and the NLPs of the tree search check it once per Ipopt iteration.

@@ -1,6 +1,6 @@
 #pragma once
-// The real Bonmin (Debian's 1.8.9, C++ TMINLP API) on the MINLP of README,
-// Formulation 4, the same AssignmentRelaxation the in-house branch-and-bound uses: an
+// The real Bonmin (Debian's 1.8.9, C++ TMINLP API) on the MINLP of
+// docs/formulation.md, section 4, the same AssignmentRelaxation the in-house branch-and-bound uses: an
 // outside reference for it.
 //
 // Bonmin runs in a worker process (WorkerPool): Ipopt is not thread-safe here, Bonmin
@@ -16,16 +16,16 @@
 // inside the root node carries the time the root ended.
 //
 // The relaxation is non-convex: Bonmin's "optimal" and its best bound are those of a
-// local NLP-based search, never certificates (README, Formulation 4).
+// local NLP-based search, never certificates (docs/formulation.md, section 4).
 
 #include <functional>
 #include <string>
 #include <vector>
 
-#include "assignment_relaxation.hpp"
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "result.hpp"
+#include "minlp/assignment_relaxation.hpp"
+#include "model/instance.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 

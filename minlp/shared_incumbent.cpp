@@ -1,4 +1,4 @@
-#include "shared_incumbent.hpp"
+#include "minlp/shared_incumbent.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "file_write.hpp"
+#include "base/file_write.hpp"
 
 namespace multigoal {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "instance.hpp"
+#include "model/instance.hpp"
 
 namespace multigoal {
 

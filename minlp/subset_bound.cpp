@@ -1,4 +1,4 @@
-#include "subset_bound.hpp"
+#include "minlp/subset_bound.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,6 @@ namespace multigoal {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 
 // Shortest path from `from` through every point of `points` to `to`, over all orders
 // (at most a handful of points: choose_subset's k).
@@ -77,7 +75,7 @@ SubsetBound subset_bound(const Instance& instance, const std::vector<int>& prefi
   bound.exact = sub.waypoints.size() == instance.waypoints.size();
 
   FixedOrderOptions o = options;
-  o.samples = 2;  // the bound needs energies; the exact case's best is sampled at the end
+  o.samples = 2;  // the bound needs energies; the exact case's best is sampled where it is kept
   // The listed order first (the caller's best guess), then every other.
   std::vector<std::vector<int>> perms{subset};
   std::vector<int> perm = subset;
@@ -87,7 +85,6 @@ SubsetBound subset_bound(const Instance& instance, const std::vector<int>& prefi
   } while (std::next_permutation(perm.begin(), perm.end()));
 
   double least = kInf;
-  std::vector<double> best_x;
   for (const std::vector<int>& perm : perms) {
     if (stop.stop_requested() || (deadline > 0 && !limit_to_deadline(o, deadline))) {
       bound.stopped = true;
@@ -122,7 +119,7 @@ SubsetBound subset_bound(const Instance& instance, const std::vector<int>& prefi
       least = r.energy;
       bound.best_order = order;
       if (bound.exact) {
-        best_x = std::move(final_x);
+        bound.best_final_x = std::move(final_x);
         bound.best = std::move(r);
       }
     }
@@ -138,7 +135,6 @@ SubsetBound subset_bound(const Instance& instance, const std::vector<int>& prefi
   bound.value = least;
   // Even from an incomplete enumeration the best order solved is an order of the
   // instance, good for an incumbent; only `valid` says it is the subtree's best.
-  if (bound.best) sample_solution(instance, options, best_x, *bound.best);
   return bound;
 }
 

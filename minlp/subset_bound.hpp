@@ -27,10 +27,10 @@
 #include <utility>
 #include <vector>
 
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "result.hpp"
-#include "run_control.hpp"
+#include "base/run_control.hpp"
+#include "model/instance.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 
@@ -56,7 +56,10 @@ struct SubsetBound {
   int infeasible = 0;
   bool stopped = false;        // the stop token or the deadline cut the enumeration short
   bool below_cutoff = false;   // an order of the subset came below the cutoff: enumeration ended
-  std::optional<Result> best;  // when exact: the best order solved, trajectory sampled
+  // When exact: the best order solved (two trajectory samples) and its last pass's primal
+  // point, to sample it from where it is kept (keep_solution).
+  std::optional<Result> best;
+  std::vector<double> best_final_x;
   // For each waypoint of the subset (id), the least energy of the orders that visit it
   // first: when valid, a bound of the child node that visits it next, at no extra cost.
   std::map<int, double> least_by_first;

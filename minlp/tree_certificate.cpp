@@ -1,9 +1,9 @@
-#include "tree_certificate.hpp"
+#include "minlp/tree_certificate.hpp"
 
 #include <cmath>
 
-#include "known_keys.hpp"
-#include "result.hpp"
+#include "base/known_keys.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 

@@ -21,7 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "instance.hpp"
+#include "model/instance.hpp"
 
 namespace multigoal {
 

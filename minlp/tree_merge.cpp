@@ -1,4 +1,4 @@
-#include "tree_merge.hpp"
+#include "minlp/tree_merge.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <map>
 #include <set>
 
-#include "instance.hpp"
+#include "model/instance.hpp"
 
 namespace multigoal {
 

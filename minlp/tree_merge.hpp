@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "tree_certificate.hpp"
+#include "minlp/tree_certificate.hpp"
 
 namespace multigoal {
 

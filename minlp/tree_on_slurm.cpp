@@ -1,4 +1,4 @@
-#include "tree_on_slurm.hpp"
+#include "minlp/tree_on_slurm.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,12 +6,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "file_write.hpp"
-#include "number_format.hpp"
-#include "shared_incumbent.hpp"
-#include "slurm_jobs.hpp"
-#include "task_runner.hpp"  // resolve_jobs
-#include "tree_size_estimate.hpp"
+#include "base/file_write.hpp"
+#include "base/number_format.hpp"
+#include "minlp/shared_incumbent.hpp"
+#include "minlp/tree_size_estimate.hpp"
+#include "run/slurm_jobs.hpp"
+#include "run/task_runner.hpp"  // resolve_jobs
 
 namespace multigoal {
 

@@ -25,9 +25,9 @@
 #include <string>
 #include <vector>
 
-#include "branch_and_bound.hpp"
-#include "option_table.hpp"
-#include "tree_merge.hpp"
+#include "base/option_table.hpp"
+#include "minlp/branch_and_bound.hpp"
+#include "minlp/tree_merge.hpp"
 
 namespace multigoal {
 

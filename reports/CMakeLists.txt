@@ -8,5 +8,5 @@ add_library(multigoal_reports
   history_report.cpp
   history_figures.cpp
 )
-target_include_directories(multigoal_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(multigoal_reports PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(multigoal_reports PUBLIC multigoal_bench multigoal_core)

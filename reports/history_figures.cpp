@@ -1,4 +1,4 @@
-#include "history_figures.hpp"
+#include "reports/history_figures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <set>
 #include <sstream>
 
-#include "gnuplot_quote.hpp"
-#include "report_common.hpp"
+#include "base/gnuplot_quote.hpp"
+#include "reports/report_common.hpp"
 
 namespace multigoal {
 

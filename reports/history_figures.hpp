@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "history_report.hpp"
-#include "report_figures.hpp"
+#include "reports/history_report.hpp"
+#include "reports/report_figures.hpp"
 
 namespace multigoal {
 

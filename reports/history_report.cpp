@@ -1,4 +1,4 @@
-#include "history_report.hpp"
+#include "reports/history_report.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,9 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "instance.hpp"
-#include "report_figures.hpp"
-#include "search_outcome.hpp"
+#include "base/median.hpp"
+#include "base/search_outcome.hpp"
+#include "model/instance.hpp"
+#include "reports/report_figures.hpp"
 
 namespace multigoal {
 
@@ -129,12 +130,6 @@ CellComparison compare(const HistoryCell& previous, const HistoryCell& latest, s
                                   : "") +
                        "; allowed " + format("%.0f%%", 100.0 * allowed) + ")"});
   return c;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // (max - min) / median of `v`, when it has at least `least` values.

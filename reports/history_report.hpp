@@ -34,10 +34,10 @@
 #include <string>
 #include <vector>
 
-#include "bench_history.hpp"
-#include "option_table.hpp"
-#include "report.hpp"
-#include "report_figures.hpp"
+#include "base/option_table.hpp"
+#include "reports/bench/bench_history.hpp"
+#include "reports/report.hpp"
+#include "reports/report_figures.hpp"
 
 namespace multigoal {
 

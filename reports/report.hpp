@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "option_table.hpp"
-#include "result.hpp"
-#include "results_table.hpp"
-#include "verify.hpp"
+#include "base/option_table.hpp"
+#include "reports/results_table.hpp"
+#include "solve/result.hpp"
+#include "solve/verify.hpp"
 
 namespace multigoal {
 

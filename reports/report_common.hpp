@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "result.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 

@@ -10,9 +10,9 @@
 #include <set>
 #include <system_error>
 
-#include "file_write.hpp"
-#include "report.hpp"
-#include "report_common.hpp"
+#include "base/file_write.hpp"
+#include "reports/report.hpp"
+#include "reports/report_common.hpp"
 
 namespace multigoal {
 

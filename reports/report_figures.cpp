@@ -1,4 +1,4 @@
-#include "report_figures.hpp"
+#include "reports/report_figures.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -15,9 +15,9 @@
 #include <sstream>
 #include <thread>
 
-#include "gnuplot_quote.hpp"
-#include "report_common.hpp"
-#include "robot_model.hpp"
+#include "base/gnuplot_quote.hpp"
+#include "model/robot_model.hpp"
+#include "reports/report_common.hpp"
 
 namespace multigoal {
 

@@ -12,11 +12,11 @@
 
 #include <unistd.h>
 
-#include "file_write.hpp"
-#include "number_format.hpp"
-#include "report.hpp"
-#include "report_common.hpp"
-#include "report_figures.hpp"
+#include "base/file_write.hpp"
+#include "base/number_format.hpp"
+#include "reports/report.hpp"
+#include "reports/report_common.hpp"
+#include "reports/report_figures.hpp"
 
 namespace multigoal {
 

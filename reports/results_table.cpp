@@ -1,11 +1,11 @@
-#include "results_table.hpp"
+#include "reports/results_table.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "report.hpp"  // csv_field
-#include "report_common.hpp"
+#include "reports/report.hpp"  // csv_field
+#include "reports/report_common.hpp"
 
 namespace multigoal {
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "result.hpp"
-#include "verify.hpp"
+#include "solve/result.hpp"
+#include "solve/verify.hpp"
 
 namespace multigoal {
 
@@ -61,7 +61,7 @@ struct ResultsTable {
   std::vector<ResultRow> rows;                // the files that are results, in input order
   std::vector<std::string> skipped;           // "file: why", one per file that is not a result
   std::map<std::string, double> best_energy;  // instance name -> E_best, for the instances that have one
-  // Said once per name that several different instances share (README, "Result format":
+  // Said once per name that several different instances share (docs/formats.md, Result:
   // instance_fingerprint); their rows are named NAME@FINGERPRINT and compared apart.
   std::vector<std::string> notes;
 };

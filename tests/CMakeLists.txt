@@ -27,6 +27,7 @@ set(links_test_minlp_relaxation multigoal_minlp)
 set(links_test_multistart multigoal_heuristic)
 set(links_test_option_table multigoal_bonmin multigoal_baselines multigoal_reports CLI11::CLI11)  # every method's and tool's table, and the flags
 set(links_test_order_moves multigoal_heuristic)
+set(links_test_quoted_energies multigoal_heuristic)  # test_support.hpp; runs the binary
 set(links_test_paper_suite multigoal_bench multigoal_baselines multigoal_heuristic)
 set(links_test_report multigoal_reports)
 set(links_test_restriction_bound multigoal_minlp)
@@ -34,6 +35,7 @@ set(links_test_robot_model multigoal_core)
 set(links_test_robustness multigoal_bench multigoal_heuristic)
 set(links_test_slurm multigoal_reports multigoal_heuristic)
 set(links_test_solve multigoal_heuristic)
+set(links_test_solve_task multigoal_core)
 set(links_test_subset_bound multigoal_minlp)
 set(links_test_surrogate_study multigoal_heuristic)
 set(links_test_tradeoff multigoal_heuristic)
@@ -67,3 +69,6 @@ endforeach()
 if(MULTIGOAL_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The include rule of docs/architecture.md: includes name their folder and none runs upward.
+add_test(NAME include_layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_include_layers.sh ${PROJECT_SOURCE_DIR})

@@ -4,7 +4,7 @@
 
 #include <iostream>
 
-#include "certificate_check.hpp"
+#include "minlp/certificate_check.hpp"
 
 namespace multigoal::test_support {
 

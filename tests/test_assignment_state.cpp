@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "assignment_state.hpp"
-#include "candidate_orders.hpp"  // SplitMix64
+#include "heuristic/candidate_orders.hpp"  // SplitMix64
+#include "minlp/assignment_state.hpp"
 
 namespace multigoal {
 namespace {

@@ -1,6 +1,6 @@
 // Bad destinations and bad inputs, through the library and the command line: each is an
 // exit 2 (or an InputError) that names it, before any work, and nothing is lost or
-// replaced. The table of command-line cases is the one the README's "Bad input" lists.
+// replaced. The table of command-line cases is exit code 2 of the README's exit codes.
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -13,9 +13,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "file_write.hpp"
-#include "instance.hpp"
-#include "result.hpp"
+#include "base/file_write.hpp"
+#include "model/instance.hpp"
+#include "solve/result.hpp"
 #include "test_support.hpp"
 
 namespace multigoal {

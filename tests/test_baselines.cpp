@@ -28,13 +28,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "baselines/order_baselines.hpp"
+#include "heuristic/candidate_orders.hpp"
+#include "model/instance.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 #include "test_support.hpp"
-#include "candidate_orders.hpp"
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "nlp_solve.hpp"
-#include "order_baselines.hpp"
-#include "result.hpp"
 
 namespace multigoal {
 namespace {

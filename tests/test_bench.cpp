@@ -14,10 +14,10 @@
 #include <nlohmann/json.hpp>
 #include <sqlite3.h>
 
-#include "bench_history.hpp"
-#include "bench_runner.hpp"
-#include "bench_suite.hpp"
-#include "history_report.hpp"
+#include "reports/bench/bench_history.hpp"
+#include "reports/bench/bench_runner.hpp"
+#include "reports/bench/bench_suite.hpp"
+#include "reports/history_report.hpp"
 #include "test_support.hpp"
 
 namespace {

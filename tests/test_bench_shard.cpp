@@ -14,12 +14,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "bench_history.hpp"
-#include "bench_merge.hpp"
-#include "bench_runner.hpp"
-#include "bench_shard.hpp"
-#include "bench_suite.hpp"
-#include "slurm_array.hpp"
+#include "reports/bench/bench_history.hpp"
+#include "reports/bench/bench_merge.hpp"
+#include "reports/bench/bench_runner.hpp"
+#include "reports/bench/bench_shard.hpp"
+#include "reports/bench/bench_suite.hpp"
+#include "reports/bench/slurm_array.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -20,7 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "result.hpp"
+#include "solve/result.hpp"
 #include "test_support.hpp"
 
 namespace multigoal {

@@ -18,10 +18,10 @@
 
 #include <gtest/gtest.h>
 
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "result.hpp"
-#include "run_bonmin.hpp"
+#include "minlp/run_bonmin.hpp"
+#include "model/instance.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 #include "test_support.hpp"
 
 namespace multigoal {

@@ -13,10 +13,10 @@
 
 #include <gtest/gtest.h>
 
-#include "branch_and_bound.hpp"
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "nlp_solve.hpp"
+#include "minlp/branch_and_bound.hpp"
+#include "model/instance.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "solve/fixed_order_solver.hpp"
 #include "test_support.hpp"
 
 namespace multigoal {

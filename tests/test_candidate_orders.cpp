@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "candidate_orders.hpp"
+#include "heuristic/candidate_orders.hpp"
 
 namespace multigoal {
 namespace {

@@ -12,12 +12,12 @@
 
 #include <gtest/gtest.h>
 
-#include "branch_and_bound.hpp"
-#include "certificate_check.hpp"
 #include "certificate_support.hpp"
+#include "minlp/branch_and_bound.hpp"
+#include "minlp/certificate_check.hpp"
+#include "minlp/tree_certificate.hpp"
+#include "minlp/tree_size_estimate.hpp"
 #include "test_support.hpp"
-#include "tree_certificate.hpp"
-#include "tree_size_estimate.hpp"
 
 namespace multigoal {
 namespace {

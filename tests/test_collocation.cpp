@@ -15,9 +15,9 @@
 
 #include <gtest/gtest.h>
 
-#include "gauss_lobatto.hpp"
-#include "robot_model.hpp"
-#include "transcription.hpp"
+#include "collocation/gauss_lobatto.hpp"
+#include "collocation/transcription.hpp"
+#include "model/robot_model.hpp"
 
 namespace multigoal {
 namespace {
@@ -104,7 +104,7 @@ TEST(GaussLobatto, InterpolationRowsAreTheHermiteValuesAtTheCollocationPoints) {
 }
 
 TEST(GaussLobatto, DefectRowsAreTheScaledSlopeMismatchAtTheCollocationPoints) {
-  // README, Formulation 3: D_i = (49/180) h (f(x_ci, u_ci) - p'(t_ci)), with p' = (2/h) dp/dtau.
+  // docs/formulation.md, section 3: D_i = (49/180) h (f(x_ci, u_ci) - p'(t_ci)), with p' = (2/h) dp/dtau.
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> u(-3.0, 3.0), hd(0.01, 2.0);
   const double taus[2] = {-std::sqrt(3.0 / 7.0), std::sqrt(3.0 / 7.0)};

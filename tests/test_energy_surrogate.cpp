@@ -19,11 +19,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "clamped_spline.hpp"
-#include "energy_surrogate.hpp"
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "robot_model.hpp"
+#include "collocation/clamped_spline.hpp"
+#include "model/instance.hpp"
+#include "model/robot_model.hpp"
+#include "solve/energy_surrogate.hpp"
+#include "solve/fixed_order_solver.hpp"
 #include "test_support.hpp"
 
 namespace multigoal {
@@ -33,7 +33,7 @@ namespace fs = std::filesystem;
 using test_support::make_instance;
 using test_support::random_instance;
 
-// M(q2) entries from README, Formulation 1, written out here rather than taken from
+// M(q2) entries from docs/formulation.md, section 1, written out here rather than taken from
 // RobotModel.
 struct Inertia {
   double m11, m12, b;

@@ -10,9 +10,9 @@
 
 #include <gtest/gtest.h>
 
-#include "bench_history.hpp"
-#include "history_figures.hpp"
-#include "history_report.hpp"
+#include "reports/bench/bench_history.hpp"
+#include "reports/history_figures.hpp"
+#include "reports/history_report.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "instance.hpp"
-#include "result.hpp"
+#include "model/instance.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 namespace {

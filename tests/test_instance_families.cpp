@@ -1,4 +1,4 @@
-// Generated instance families (src/instance_families.hpp): every generated instance is
+// Generated instance families (src/model/instance_families.hpp): every generated instance is
 // read back through the instance file reader, and its geometry is checked against closed
 // forms (lattice distances and angles, ring radius and chords), the usable annulus, the
 // minimum spacing, and the t_final rule against the paper's own instances.
@@ -10,9 +10,9 @@
 
 #include <gtest/gtest.h>
 
-#include "fixed_order_solver.hpp"
-#include "instance_families.hpp"
-#include "robot_model.hpp"
+#include "model/instance_families.hpp"
+#include "model/robot_model.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Joint limits, gravity and friction (README, Formulation 1b) against answers known in
+// Joint limits, gravity and friction (docs/formulation.md, section 1b) against answers known in
 // closed form: the gravity torques as the gradient of the potential energy, the shortest
 // rest-to-rest time of a torque-limited joint (bang-bang), the optimal rest-to-rest
 // motion of a joint with viscous friction (Pontryagin), and limited solves of a paper
@@ -12,12 +12,12 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "nlp_solve.hpp"
-#include "robot_model.hpp"
-#include "torque_effort.hpp"
-#include "transcription.hpp"
+#include "collocation/transcription.hpp"
+#include "model/instance.hpp"
+#include "model/robot_model.hpp"
+#include "model/torque_effort.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 namespace multigoal {
 namespace {

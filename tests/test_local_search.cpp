@@ -3,7 +3,7 @@
 // plus local search reaches the best of all 720 orders (each solved by the fixed-order
 // optimiser in worker processes) within 0.5%; from a poor start it improves, and every
 // recorded improvement is a real, decreasing energy; the same seed gives the same search
-// for 1 and 2 workers; the result follows the README's contract and passes the
+// for 1 and 2 workers; the result follows the result contract (docs/formats.md) and passes the
 // independent replay; the command line validates its options, keeps --paper-only
 // faithful and writes the best so far on SIGINT.
 
@@ -26,14 +26,14 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "fixed_order_solver.hpp"
-#include "local_search.hpp"
-#include "multistart.hpp"
-#include "order_moves.hpp"
-#include "result.hpp"
+#include "heuristic/local_search.hpp"
+#include "heuristic/multistart.hpp"
+#include "heuristic/order_moves.hpp"
+#include "run/worker_pool.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
+#include "solve/verify.hpp"
 #include "test_support.hpp"
-#include "verify.hpp"
-#include "worker_pool.hpp"
 
 namespace multigoal {
 namespace {

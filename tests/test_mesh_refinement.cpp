@@ -1,4 +1,4 @@
-// Mesh refinement (src/mesh_refinement.hpp, solve_fixed_order): the error estimate, the
+// Mesh refinement (src/collocation/mesh_refinement.hpp, solve_fixed_order): the error estimate, the
 // transfer between meshes, and the two cases where one fixed mesh of S = 3 reported
 // "optimal" for a motion far from the truth (issue 12). The references are independent of
 // the refinement: a cold solve on a much finer uniform mesh, and the per-phase replay of
@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "fixed_order_solver.hpp"
-#include "mesh_refinement.hpp"
+#include "collocation/mesh_refinement.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/verify.hpp"
 #include "test_support.hpp"
-#include "verify.hpp"
 
 using namespace multigoal;
 

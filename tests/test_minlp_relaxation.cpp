@@ -14,10 +14,10 @@
 
 #include <gtest/gtest.h>
 
-#include "assignment_relaxation.hpp"
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "nlp_solve.hpp"
+#include "minlp/assignment_relaxation.hpp"
+#include "model/instance.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 namespace multigoal {
 namespace {

@@ -1,7 +1,7 @@
 // The multi-start heuristic (heuristic/multistart.hpp), end to end: the same seed gives
 // the same answer for any number of worker processes; on 5-waypoint instances it is
 // compared with the exhaustive optimum over all 120 orders; the result JSON follows the
-// README's contract; a tight time limit ends the run honestly; and the `heuristic`
+// result contract (docs/formats.md, Result); a tight time limit ends the run honestly; and the `heuristic`
 // command writes a result that `verify` accepts and rejects bad options with exit 2.
 //
 // Small instances are built in code (fixed-order solves there take ~0.05 s), so the
@@ -28,13 +28,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "heuristic/candidate_orders.hpp"
+#include "heuristic/multistart.hpp"
+#include "model/instance.hpp"
+#include "run/worker_pool.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 #include "test_support.hpp"
-#include "candidate_orders.hpp"
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "multistart.hpp"
-#include "result.hpp"
-#include "worker_pool.hpp"
 
 namespace multigoal {
 namespace {
@@ -280,9 +280,9 @@ TEST(MultistartVsExhaustive, DiceIsALimitationOfWholeSegments) {
   const Result h = run_multistart(in, options);
   ASSERT_TRUE(has_solution(h.status)) << to_string(h.status);
   const double gap = (h.energy - best.energy) / best.energy;
-  EXPECT_GT(gap, 0.05) << "the heuristic now reaches the centre-first optimum: update this test and the README";
+  EXPECT_GT(gap, 0.05) << "the heuristic now reaches the centre-first optimum: update this test and docs/heuristic.md";
   for (const auto& c : generate_candidate_orders(in, options.candidates))
-    EXPECT_NE(c.order, optimum) << "the centre-first order is now generated: update this test and the README";
+    EXPECT_NE(c.order, optimum) << "the centre-first order is now generated: update this test and docs/heuristic.md";
   std::printf("dice-5: optimum 5 4 3 1 2 %.6f, heuristic %.6f (order %s, rank %d), gap %.3f%%, %.2f s\n", best.energy,
               h.energy, format_order(h.order).c_str(), h.extra["best_rank"].get<int>(), 100 * gap,
               seconds_since(began));

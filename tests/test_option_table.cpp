@@ -1,4 +1,4 @@
-// Options kept as data (src/option_table.hpp): ranges, messages, JSON and command-line
+// Options kept as data (src/base/option_table.hpp): ranges, messages, JSON and command-line
 // flags derived from one table, checked on a small record of this test's own and on
 // every method's table.
 
@@ -9,18 +9,18 @@
 #include <set>
 #include <sstream>
 
-#include "bench_runner.hpp"
-#include "branch_and_bound.hpp"
+#include "baselines/order_baselines.hpp"
 #include "cli/option_flags.hpp"
-#include "heuristic.hpp"
-#include "history_report.hpp"
-#include "instance_families.hpp"
-#include "order_baselines.hpp"
-#include "report.hpp"
-#include "run_bonmin.hpp"
-#include "slurm_array.hpp"
-#include "surrogate_study.hpp"
-#include "verify.hpp"
+#include "heuristic/heuristic.hpp"
+#include "heuristic/surrogate_study.hpp"
+#include "minlp/branch_and_bound.hpp"
+#include "minlp/run_bonmin.hpp"
+#include "model/instance_families.hpp"
+#include "reports/bench/bench_runner.hpp"
+#include "reports/bench/slurm_array.hpp"
+#include "reports/history_report.hpp"
+#include "reports/report.hpp"
+#include "solve/verify.hpp"
 
 using namespace multigoal;
 using nlohmann::json;

@@ -12,9 +12,9 @@
 
 #include <gtest/gtest.h>
 
-#include "candidate_orders.hpp"
-#include "instance.hpp"
-#include "order_moves.hpp"
+#include "heuristic/candidate_orders.hpp"
+#include "heuristic/order_moves.hpp"
+#include "model/instance.hpp"
 
 namespace multigoal {
 namespace {

@@ -11,9 +11,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "bench_suite.hpp"
-#include "multistart.hpp"
-#include "order_baselines.hpp"
+#include "baselines/order_baselines.hpp"
+#include "heuristic/multistart.hpp"
+#include "reports/bench/bench_suite.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -20,14 +20,14 @@
 
 #include <gtest/gtest.h>
 
-#include "bench_suite.hpp"
-#include "fixed_order_solver.hpp"
-#include "number_format.hpp"
-#include "report.hpp"
-#include "report_common.hpp"
-#include "report_figures.hpp"
-#include "result.hpp"
-#include "results_table.hpp"
+#include "base/number_format.hpp"
+#include "reports/bench/bench_suite.hpp"
+#include "reports/report.hpp"
+#include "reports/report_common.hpp"
+#include "reports/report_figures.hpp"
+#include "reports/results_table.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 namespace {

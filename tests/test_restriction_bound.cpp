@@ -13,8 +13,8 @@
 
 #include <gtest/gtest.h>
 
-#include "branch_and_bound.hpp"
-#include "restriction_bound.hpp"
+#include "minlp/branch_and_bound.hpp"
+#include "minlp/restriction_bound.hpp"
 #include "test_support.hpp"
 
 namespace multigoal {
@@ -23,7 +23,7 @@ namespace {
 using test_support::all_orders;
 using test_support::least_completion;
 
-// Both sides are fixed-order optima on meshes refined to 1e-5 (README, Mesh refinement),
+// Both sides are fixed-order optima on meshes refined to 1e-5 (docs/numerics.md, Mesh refinement),
 // of different discretisations.
 constexpr double kMeshSlack = 1e-4;
 

@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-#include "robot_model.hpp"
+#include "model/robot_model.hpp"
 
 namespace multigoal {
 namespace {

@@ -23,9 +23,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "bench_history.hpp"
-#include "fixed_order_solver.hpp"
-#include "result.hpp"
+#include "reports/bench/bench_history.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 #include "test_support.hpp"
 
 namespace {

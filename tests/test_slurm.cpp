@@ -22,8 +22,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "bench_history.hpp"
-#include "history_report.hpp"
+#include "reports/bench/bench_history.hpp"
+#include "reports/history_report.hpp"
 #include "test_support.hpp"
 
 namespace {

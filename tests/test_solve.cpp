@@ -1,6 +1,6 @@
 // The fixed-order solver end to end: the paper's instances against reference energies
-// from a separate, independent implementation of the same formulation (README,
-// Formulation 1-3: default robot, GL5 with S = 4, Ipopt 3.11.9 with MUMPS, L-BFGS
+// from a separate, independent implementation of the same formulation (docs/formulation.md,
+// sections 1-3: default robot, GL5 with S = 4, Ipopt 3.11.9 with MUMPS, L-BFGS
 // Hessian, tol 1e-8, elbow-down start, minimum phase 0.02 s), recorded when this test was
 // written; each result is also checked by the independent replay
 // of verify.hpp; mesh refinement; exact invariances of the optimal control problem; and
@@ -16,13 +16,13 @@
 
 #include <gtest/gtest.h>
 
+#include "collocation/transcription.hpp"
+#include "model/instance.hpp"
+#include "model/robot_model.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/verify.hpp"
 #include "test_support.hpp"
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "nlp_solve.hpp"
-#include "robot_model.hpp"
-#include "transcription.hpp"
-#include "verify.hpp"
 
 namespace multigoal {
 namespace {
@@ -53,7 +53,7 @@ TEST_P(PaperInstance, SolvesVerifiesAndMatchesTheReferenceEnergy) {
   const std::vector<int>& order = instance.reference_orders.at(c.order);
 
   // The default S (3). The reference used S = 4; on these orders S = 3 and S = 4 agree
-  // to better than 1e-5 relative (README, "Choice of S"), far inside the 1e-3 below.
+  // to better than 1e-5 relative (docs/numerics.md, Mesh refinement), far inside the 1e-3 below.
   FixedOrderOptions options;
   const Result r = solve_fixed_order(instance, order, options);
   ASSERT_TRUE(has_solution(r.status)) << to_string(r.status) << " (" << r.solver.dump() << ")";

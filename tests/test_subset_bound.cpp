@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "fixed_order_solver.hpp"
-#include "subset_bound.hpp"
+#include "minlp/subset_bound.hpp"
+#include "solve/fixed_order_solver.hpp"
 #include "test_support.hpp"
 
 namespace multigoal {
@@ -74,13 +74,16 @@ void expect_valid_on_every_node(const Instance& in, int k, bool check_exact) {
       EXPECT_NEAR(b.value, least, 1e-9 * least) << "prefix " << format_order(prefix);
       ASSERT_TRUE(b.best.has_value());
       EXPECT_EQ(b.best->order, b.best_order);
+      EXPECT_FALSE(b.best_final_x.empty());  // to sample the best from where it is kept
     } else {
       tightest = std::max(tightest, b.value / least);
     }
   }
   std::cout << in.name << ", k = " << k << ": " << nodes << " nodes checked (" << exact
             << " exact), tightest inexact bound " << tightest << " of its least completion\n";
-  if (check_exact) EXPECT_GT(exact, 0);
+  if (check_exact) {
+    EXPECT_GT(exact, 0);
+  }
 }
 
 TEST(SubsetBound, BelowEveryCompletionOfEveryNodeFiveWaypoints) {

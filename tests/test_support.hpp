@@ -21,9 +21,9 @@
 
 #include <gtest/gtest.h>
 
-#include "candidate_orders.hpp"  // SplitMix64
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
+#include "heuristic/candidate_orders.hpp"  // SplitMix64
+#include "model/instance.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 namespace multigoal::test_support {
 

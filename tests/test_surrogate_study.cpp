@@ -15,12 +15,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "candidate_orders.hpp"
-#include "energy_surrogate.hpp"
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "nlp_solve.hpp"
-#include "surrogate_study.hpp"
+#include "heuristic/candidate_orders.hpp"
+#include "heuristic/surrogate_study.hpp"
+#include "model/instance.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "solve/energy_surrogate.hpp"
+#include "solve/fixed_order_solver.hpp"
 #include "test_support.hpp"
 
 namespace multigoal {

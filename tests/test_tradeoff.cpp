@@ -23,11 +23,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "instance_families.hpp"
+#include "heuristic/tradeoff.hpp"
+#include "model/instance.hpp"
+#include "model/instance_families.hpp"
+#include "solve/fixed_order_solver.hpp"
 #include "test_support.hpp"
-#include "tradeoff.hpp"
 
 namespace multigoal {
 namespace {

@@ -18,13 +18,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "branch_and_bound.hpp"
-#include "certificate_check.hpp"
 #include "certificate_support.hpp"
-#include "shared_incumbent.hpp"
+#include "minlp/branch_and_bound.hpp"
+#include "minlp/certificate_check.hpp"
+#include "minlp/shared_incumbent.hpp"
+#include "minlp/tree_certificate.hpp"
+#include "minlp/tree_merge.hpp"
 #include "test_support.hpp"
-#include "tree_certificate.hpp"
-#include "tree_merge.hpp"
 
 namespace multigoal {
 namespace {

@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "fixed_order_solver.hpp"
-#include "verify.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/verify.hpp"
 
 namespace multigoal {
 namespace {

@@ -1,4 +1,4 @@
-// Warm starts for neighbouring orders (src/warm_start.hpp): where each phase comes from;
+// Warm starts for neighbouring orders (src/collocation/warm_start.hpp): where each phase comes from;
 // a copied or reversed phase of a solution satisfies its defects in the new order (the
 // scheme is symmetric in time) and its mapped multipliers follow the rows exactly; the
 // durations keep their bounds and sum; warm-started solves reach the cold solve's energy
@@ -10,11 +10,11 @@
 
 #include <gtest/gtest.h>
 
-#include "fixed_order_solver.hpp"
-#include "order_moves.hpp"
+#include "collocation/transcription.hpp"
+#include "collocation/warm_start.hpp"
+#include "heuristic/order_moves.hpp"
+#include "solve/fixed_order_solver.hpp"
 #include "test_support.hpp"
-#include "transcription.hpp"
-#include "warm_start.hpp"
 
 namespace multigoal {
 namespace {

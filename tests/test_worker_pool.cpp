@@ -1,4 +1,4 @@
-// The worker pool (src/worker_pool.hpp): tasks run in forked child processes and come
+// The worker pool (src/run/worker_pool.hpp): tasks run in forked child processes and come
 // back matched to their tickets; a crash, an overrun or an exception in the handler fails
 // only its own task, the worker is replaced and the pool goes on; queued work can be
 // cancelled; large replies arrive intact; a dead worker does not take the parent down.
@@ -30,9 +30,9 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "fixed_order_solver.hpp"  // monotonic_seconds
-#include "task_runner.hpp"
-#include "worker_pool.hpp"
+#include "run/task_runner.hpp"
+#include "run/worker_pool.hpp"
+#include "solve/fixed_order_solver.hpp"  // monotonic_seconds
 
 namespace multigoal {
 namespace {
@@ -410,7 +410,7 @@ TEST(WorkerPoolDeathTest, ParentSurvivesAWorkerKilledMidTask) {
       ::testing::ExitedWithCode(0), "");
 }
 
-// BUG (src/worker_pool.cpp:95, WorkerPool::spawn): fork() is called without flushing the
+// BUG (src/run/worker_pool.cpp:95, WorkerPool::spawn): fork() is called without flushing the
 // parent's stdio buffers first, so each child inherits a copy of whatever the parent had
 // written to stdout but not yet flushed, and the first child that flushes stdout writes
 // it again. Ipopt does flush stdout at the end of every solve, even at print_level 0, so
@@ -445,7 +445,7 @@ TEST(WorkerPoolDeathTest, BufferedParentOutputIsNotRepeatedByWorkers) {
   EXPECT_EQ(count, 1) << "the parent's unflushed output was written again by the workers";
 }
 
-// BUG (src/worker_pool.cpp:81-90, ~WorkerPool; cause in spawn(), lines 98-104): a
+// BUG (src/run/worker_pool.cpp:81-90, ~WorkerPool; cause in spawn(), lines 98-104): a
 // child closes only the pipe ends of its own pool's other workers, so the workers of a
 // pool created later inherit this pool's write ends (to_child). When the older pool is
 // destroyed first, closing its to_child no longer gives its idle child EOF (a worker of
@@ -470,7 +470,7 @@ TEST(WorkerPoolDeathTest, OlderPoolCanBeDestroyedWhileANewerOneLives) {
 }
 
 // ---------------------------------------------------------------------------------------
-// TaskRunner (src/task_runner.hpp): the loop over a pool that every search uses.
+// TaskRunner (src/run/task_runner.hpp): the loop over a pool that every search uses.
 
 TEST(TaskRunner, EveryOutcomeReachesTheCallbackOnce) {
   WorkerPool pool(2, handler);

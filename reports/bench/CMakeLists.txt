@@ -8,5 +8,5 @@ add_library(multigoal_bench
   bench_merge.cpp
   slurm_array.cpp
 )
-target_include_directories(multigoal_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(multigoal_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(multigoal_bench PUBLIC multigoal_core PRIVATE PkgConfig::SQLITE3)

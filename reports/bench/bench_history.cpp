@@ -1,4 +1,4 @@
-#include "bench_history.hpp"
+#include "reports/bench/bench_history.hpp"
 
 #include <sys/stat.h>
 
@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <sqlite3.h>
 
-#include "file_write.hpp"
-#include "instance.hpp"
+#include "base/file_write.hpp"
+#include "model/instance.hpp"
 
 namespace multigoal {
 

@@ -1,12 +1,12 @@
-#include "bench_merge.hpp"
+#include "reports/bench/bench_merge.hpp"
 
 #include <algorithm>
 #include <filesystem>
 #include <map>
 #include <set>
 
-#include "bench_history.hpp"
-#include "instance.hpp"
+#include "model/instance.hpp"
+#include "reports/bench/bench_history.hpp"
 
 namespace multigoal {
 

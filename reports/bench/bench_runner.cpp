@@ -1,4 +1,4 @@
-#include "bench_runner.hpp"
+#include "reports/bench/bench_runner.hpp"
 
 #include <fcntl.h>
 #include <sys/prctl.h>
@@ -21,10 +21,11 @@
 #include <sstream>
 #include <thread>
 
-#include "build_info.hpp"
-#include "file_write.hpp"
-#include "nlp_solve.hpp"
-#include "result.hpp"
+#include "base/build_info.hpp"
+#include "base/file_write.hpp"
+#include "base/median.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal {
 
@@ -280,12 +281,6 @@ double cpu_seconds(const struct rusage& u) {
 // The time a repeat is judged by: the method's own, else the child's.
 double method_time(const TaskRecord& t) { return t.wall_time_s ? *t.wall_time_s : t.process_time_s; }
 
-double median_of(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // `t` is the row of the run of `r` that just ended. true: run the task again (the row is
 // kept in `r` until the last repeat); false: `t` is the row to record, with the samples.
 bool repeat_or_finish(RunningTask& r, TaskRecord& t, const BenchOptions& options) {
@@ -316,10 +311,10 @@ bool repeat_or_finish(RunningTask& r, TaskRecord& t, const BenchOptions& options
       return true;
     }
   }
-  const double m = median_of(first.time_samples);
+  const double m = median(first.time_samples);
   if (first.wall_time_s) first.wall_time_s = m;
   else first.process_time_s = m;
-  if (first.cpu_time_s) first.cpu_time_s = median_of(r.cpu_samples);
+  if (first.cpu_time_s) first.cpu_time_s = median(r.cpu_samples);
   if (t.max_rss_mb && (!first.max_rss_mb || *t.max_rss_mb > *first.max_rss_mb)) first.max_rss_mb = t.max_rss_mb;
   t = first;
   return false;

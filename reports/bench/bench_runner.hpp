@@ -30,10 +30,10 @@
 #include <functional>
 #include <string>
 
-#include "bench_history.hpp"
-#include "bench_shard.hpp"
-#include "bench_suite.hpp"
-#include "option_table.hpp"
+#include "base/option_table.hpp"
+#include "reports/bench/bench_history.hpp"
+#include "reports/bench/bench_shard.hpp"
+#include "reports/bench/bench_suite.hpp"
 
 namespace multigoal {
 

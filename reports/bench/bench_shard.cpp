@@ -1,9 +1,9 @@
-#include "bench_shard.hpp"
+#include "reports/bench/bench_shard.hpp"
 
 #include <algorithm>
 #include <numeric>
 
-#include "instance.hpp"
+#include "model/instance.hpp"
 
 namespace multigoal {
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "bench_suite.hpp"
+#include "reports/bench/bench_suite.hpp"
 
 namespace multigoal {
 

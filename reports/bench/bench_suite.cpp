@@ -1,4 +1,4 @@
-#include "bench_suite.hpp"
+#include "reports/bench/bench_suite.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "known_keys.hpp"
+#include "base/known_keys.hpp"
 
 namespace multigoal {
 

@@ -26,8 +26,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "instance.hpp"
-#include "instance_families.hpp"
+#include "model/instance.hpp"
+#include "model/instance_families.hpp"
 
 namespace multigoal {
 

@@ -1,4 +1,4 @@
-#include "slurm_array.hpp"
+#include "reports/bench/slurm_array.hpp"
 
 #include <unistd.h>
 
@@ -11,13 +11,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bench_history.hpp"
-#include "bench_runner.hpp"  // bench_option_table
-#include "bench_shard.hpp"
-#include "file_write.hpp"
-#include "instance.hpp"
-#include "nlp_solve.hpp"
-#include "slurm_jobs.hpp"
+#include "base/file_write.hpp"
+#include "model/instance.hpp"
+#include "nlp/nlp_solve.hpp"
+#include "reports/bench/bench_history.hpp"
+#include "reports/bench/bench_runner.hpp"  // bench_option_table
+#include "reports/bench/bench_shard.hpp"
+#include "run/slurm_jobs.hpp"
 
 namespace multigoal {
 

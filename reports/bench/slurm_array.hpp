@@ -24,9 +24,9 @@
 #include <functional>
 #include <string>
 
-#include "bench_suite.hpp"
-#include "option_table.hpp"
-#include "slurm_jobs.hpp"  // slurm_time
+#include "base/option_table.hpp"
+#include "reports/bench/bench_suite.hpp"
+#include "run/slurm_jobs.hpp"  // slurm_time
 
 namespace multigoal {
 

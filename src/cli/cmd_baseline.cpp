@@ -2,10 +2,10 @@
 #include <iostream>
 #include <memory>
 
-#include "commands.hpp"
-#include "file_write.hpp"
-#include "option_flags.hpp"
-#include "order_baselines.hpp"
+#include "base/file_write.hpp"
+#include "baselines/order_baselines.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
 
 namespace multigoal::cli {
 

@@ -8,14 +8,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bench_merge.hpp"
-#include "bench_suite.hpp"
-#include "bench_runner.hpp"
-#include "commands.hpp"
-#include "file_write.hpp"
-#include "history_report.hpp"
-#include "option_flags.hpp"
-#include "slurm_array.hpp"
+#include "base/file_write.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "reports/bench/bench_merge.hpp"
+#include "reports/bench/bench_runner.hpp"
+#include "reports/bench/bench_suite.hpp"
+#include "reports/bench/slurm_array.hpp"
+#include "reports/history_report.hpp"
 
 namespace multigoal::cli {
 

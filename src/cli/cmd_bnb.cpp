@@ -4,12 +4,12 @@
 #include <memory>
 #include <sstream>
 
-#include "branch_and_bound.hpp"
-#include "commands.hpp"
-#include "tree_on_slurm.hpp"
-#include "file_write.hpp"
-#include "number_format.hpp"
-#include "option_flags.hpp"
+#include "base/file_write.hpp"
+#include "base/number_format.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "minlp/branch_and_bound.hpp"
+#include "minlp/tree_on_slurm.hpp"
 
 namespace multigoal::cli {
 

@@ -3,10 +3,10 @@
 #include <iostream>
 #include <memory>
 
-#include "commands.hpp"
-#include "file_write.hpp"
-#include "option_flags.hpp"
-#include "run_bonmin.hpp"
+#include "base/file_write.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "minlp/run_bonmin.hpp"
 
 namespace multigoal::cli {
 

@@ -4,10 +4,10 @@
 #include <memory>
 #include <string>
 
-#include "certificate_check.hpp"
-#include "commands.hpp"
-#include "number_format.hpp"
-#include "option_flags.hpp"
+#include "base/number_format.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "minlp/certificate_check.hpp"
 
 namespace multigoal::cli {
 

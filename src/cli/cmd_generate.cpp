@@ -2,11 +2,11 @@
 #include <iostream>
 #include <memory>
 
-#include "commands.hpp"
-#include "file_write.hpp"
-#include "instance_families.hpp"
-#include "option_flags.hpp"
-#include "result.hpp"
+#include "base/file_write.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "model/instance_families.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal::cli {
 

@@ -6,10 +6,10 @@
 #include <iostream>
 #include <memory>
 
-#include "bench_runner.hpp"
-#include "commands.hpp"
-#include "option_flags.hpp"
-#include "report.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "reports/bench/bench_runner.hpp"
+#include "reports/report.hpp"
 
 namespace multigoal::cli {
 

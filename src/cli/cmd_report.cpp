@@ -3,12 +3,12 @@
 #include <iostream>
 #include <memory>
 
-#include "commands.hpp"
-#include "file_write.hpp"
-#include "history_figures.hpp"
-#include "history_report.hpp"
-#include "option_flags.hpp"
-#include "report.hpp"
+#include "base/file_write.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "reports/history_figures.hpp"
+#include "reports/history_report.hpp"
+#include "reports/report.hpp"
 
 namespace multigoal::cli {
 

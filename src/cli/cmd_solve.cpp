@@ -2,10 +2,10 @@
 #include <iostream>
 #include <memory>
 
-#include "commands.hpp"
-#include "file_write.hpp"
-#include "fixed_order_solver.hpp"
-#include "option_flags.hpp"
+#include "base/file_write.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 namespace multigoal::cli {
 

@@ -2,9 +2,9 @@
 #include <iostream>
 #include <memory>
 
-#include "commands.hpp"
-#include "file_write.hpp"
-#include "results_table.hpp"
+#include "base/file_write.hpp"
+#include "cli/commands.hpp"
+#include "reports/results_table.hpp"
 
 namespace multigoal::cli {
 

@@ -5,13 +5,13 @@
 #include <iostream>
 #include <memory>
 
-#include "commands.hpp"
-#include "energy_surrogate.hpp"
-#include "file_write.hpp"
-#include "fixed_order_solver.hpp"
-#include "option_flags.hpp"
-#include "result.hpp"
-#include "surrogate_study.hpp"
+#include "base/file_write.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "heuristic/surrogate_study.hpp"
+#include "solve/energy_surrogate.hpp"
+#include "solve/fixed_order_solver.hpp"
+#include "solve/result.hpp"
 
 namespace multigoal::cli {
 

@@ -3,11 +3,11 @@
 #include <memory>
 #include <system_error>
 
-#include "commands.hpp"
-#include "file_write.hpp"
-#include "option_flags.hpp"
-#include "report_figures.hpp"  // GnuplotRunner
-#include "tradeoff.hpp"
+#include "base/file_write.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "heuristic/tradeoff.hpp"
+#include "reports/report_figures.hpp"  // GnuplotRunner
 
 namespace multigoal::cli {
 

@@ -4,10 +4,10 @@
 #include <memory>
 #include <string>
 
-#include "commands.hpp"
-#include "number_format.hpp"
-#include "option_flags.hpp"
-#include "verify.hpp"
+#include "base/number_format.hpp"
+#include "cli/commands.hpp"
+#include "cli/option_flags.hpp"
+#include "solve/verify.hpp"
 
 namespace multigoal::cli {
 

@@ -10,9 +10,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "status.hpp"
+#include "base/status.hpp"
+#include "model/instance.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 namespace multigoal::cli {
 

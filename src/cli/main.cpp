@@ -7,10 +7,10 @@
 #include <iostream>
 #include <sstream>
 
-#include "build_info.hpp"
-#include "commands.hpp"
-#include "nlp_solve.hpp"
-#include "number_format.hpp"
+#include "base/build_info.hpp"
+#include "base/number_format.hpp"
+#include "cli/commands.hpp"
+#include "nlp/nlp_solve.hpp"
 
 namespace multigoal::cli {
 
@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   // maps such blocks fresh and returns them to the kernel when freed, so every solve paid
   // page faults and zeroing again: at 40 waypoints the heuristic spent 5 of its 38 CPU
   // seconds in the kernel. Keeping freed memory in the heap took it from 22.9 s to 15.0 s
-  // (the same 379 NLP solves; README, "Speed"). The worker processes inherit this.
+  // (the same 379 NLP solves; docs/numerics.md, Speed). The worker processes inherit this.
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App root{"multigoal: energy-optimal motion of a planar RR arm through waypoints in a free order"};

@@ -9,8 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "instance.hpp"  // InputError
-#include "option_table.hpp"
+#include "base/option_table.hpp"
+#include "model/instance.hpp"  // InputError
 
 namespace multigoal::cli {
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The accuracy check of README "Mesh refinement": every result of every method (heuristic,
+"""The accuracy check of docs/numerics.md, Mesh refinement: every result of every method (heuristic,
 baselines nearest and min-turn, bnb and Bonmin at 20 s up to 10 waypoints) on generated
 lattice, lines, random and ring families of 5 to 100 waypoints (seed 1, default and halved
 t_final) and on the paper's instances, against a cold uniform S = 12 solve of the same

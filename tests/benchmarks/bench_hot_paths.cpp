@@ -1,5 +1,5 @@
-// Micro-benchmarks of the hot paths, on LAT-18 and its paper order (the README's timing
-// case): the robot's dynamics and the effort derivatives, the NLP's function, Jacobian
+// Micro-benchmarks of the hot paths, on LAT-18 and its paper order (the timing case of
+// docs/numerics.md, Speed): the robot's dynamics and the effort derivatives, the NLP's function, Jacobian
 // and Hessian evaluations at the initial guess, one whole fixed-order solve, and the
 // heuristic's candidate generation. Not part of the test suite:
 //   build/tests/benchmarks/multigoal_benchmarks [--benchmark_filter=REGEX]
@@ -9,14 +9,14 @@
 #include <cmath>
 #include <vector>
 
-#include "candidate_orders.hpp"
-#include "energy_surrogate.hpp"
-#include "fixed_order_solver.hpp"
-#include "instance.hpp"
-#include "instance_families.hpp"
-#include "robot_model.hpp"
-#include "torque_effort.hpp"
-#include "transcription.hpp"
+#include "collocation/transcription.hpp"
+#include "heuristic/candidate_orders.hpp"
+#include "model/instance.hpp"
+#include "model/instance_families.hpp"
+#include "model/robot_model.hpp"
+#include "model/torque_effort.hpp"
+#include "solve/energy_surrogate.hpp"
+#include "solve/fixed_order_solver.hpp"
 
 namespace {
 

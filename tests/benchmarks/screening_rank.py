@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How often the first (uniform S = 3) mesh mis-ranks the multi-start's candidates against
-their refined energies, on generated instances with halved t_final (README, "Mesh
-refinement"). Prints a Markdown table. Run from the repository root after a build:
+their refined energies, on generated instances with halved t_final (docs/numerics.md, Mesh
+refinement). Prints a Markdown table. Run from the repository root after a build:
 python3 tests/benchmarks/screening_rank.py [BUILD_DIR]"""
 import sys
 import json, subprocess, itertools, os

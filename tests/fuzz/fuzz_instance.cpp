@@ -1,4 +1,4 @@
-// libFuzzer harness of the instance reader (README, "Instance format"): any bytes either
+// libFuzzer harness of the instance reader (docs/formats.md, Instance): any bytes either
 // are refused with InputError or give an instance that survives its own round trip.
 // Anything else (another exception, a crash, a sanitizer report) is a finding.
 
@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "instance.hpp"
 #include "json_mutator.hpp"
+#include "model/instance.hpp"
 
 extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
                                                unsigned seed) {

@@ -1,4 +1,4 @@
-// libFuzzer harness of the result reader (README, "Result format"): InputError or a
+// libFuzzer harness of the result reader (docs/formats.md, Result): InputError or a
 // result that survives its own round trip; anything else is a finding.
 
 #include <cstddef>
@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "json_mutator.hpp"
-#include "result.hpp"
+#include "solve/result.hpp"
 
 extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
                                                unsigned seed) {

@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bench_suite.hpp"
 #include "json_mutator.hpp"
+#include "reports/bench/bench_suite.hpp"
 
 extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
                                                unsigned seed) {

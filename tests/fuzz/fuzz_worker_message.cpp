@@ -1,4 +1,4 @@
-// libFuzzer harness of the worker pool's reply decoding (src/worker_message.hpp): the
+// libFuzzer harness of the worker pool's reply decoding (src/run/worker_message.hpp): the
 // bytes a parent reads from a worker's pipe, then the "result" member as the searches
 // read it (result_from_json). A decoded message must encode to one that decodes again.
 
@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "json_mutator.hpp"
-#include "result.hpp"
-#include "worker_message.hpp"
+#include "run/worker_message.hpp"
+#include "solve/result.hpp"
 
 // Mostly well-framed messages with a changed JSON body; libFuzzer's own mutations break
 // the framing.
