@@ -4,6 +4,9 @@ add_library(multigoal_heuristic
   surrogate_study.cpp
   order_moves.cpp
   local_search.cpp
+  local_search_worker.cpp
+  neighbours_by_length.cpp
+  surrogate_search.cpp
   local_search_options.cpp
   heuristic.cpp
   tradeoff.cpp

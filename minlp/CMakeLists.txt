@@ -21,6 +21,8 @@ target_link_libraries(multigoal_minlp PUBLIC multigoal_core multigoal_heuristic)
 add_library(multigoal_bonmin
   bonmin_minlp.cpp
   run_bonmin.cpp
+  bonmin_options.cpp
+  bonmin_worker.cpp
 )
 target_include_directories(multigoal_bonmin PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(multigoal_bonmin PUBLIC multigoal_minlp PRIVATE PkgConfig::BONMIN PkgConfig::IPOPT)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "base/number_format.hpp"
+#include "base/relative_gap.hpp"
 #include "collocation/transcription.hpp"
 #include "heuristic/local_search.hpp"
 #include "minlp/assignment_state.hpp"
@@ -73,8 +74,6 @@ struct InFlight {
   std::vector<int> ids;      // the order of an order task
   std::string source;        // "leaf", "rounding", "integral relaxation"
 };
-
-enum class Stop { None, TimeLimit, NodeLimit, Interrupted };
 
 double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
   const double dx = b[0] - a[0], dy = b[1] - a[1], length2 = dx * dx + dy * dy;
@@ -179,7 +178,7 @@ class BranchAndBoundSearch {
         solved_[shared_->order] = has_solution(r.status) ? r.energy : kInf;
         offer(std::move(r), shared_->order, "incumbent file");
       }
-      if (stop_token_.stop_requested()) stop_ = Stop::Interrupted;
+      if (stop_token_.stop_requested()) stop_ = SearchOutcome::Interrupted;
     }
   }
 
@@ -199,7 +198,7 @@ class BranchAndBoundSearch {
   }
 
   void multistart_incumbent() {
-    if (options_.incumbent == Options::IncumbentSource::Multistart && stop_ == Stop::None) {
+    if (options_.incumbent == Options::IncumbentSource::Multistart && !stop_) {
       MultistartOptions mo = options_.multistart;
       mo.jobs = options_.jobs;
       mo.solve.segments = options_.setup.segments;
@@ -216,12 +215,12 @@ class BranchAndBoundSearch {
         if (c["energy"].is_number()) solved_[c["order"].get<std::vector<int>>()] = c["energy"].get<double>();
       const std::vector<int> ids = h.order;
       offer(std::move(h), ids, "multistart");
-      if (stop_token_.stop_requested()) stop_ = Stop::Interrupted;
+      if (stop_token_.stop_requested()) stop_ = SearchOutcome::Interrupted;
     }
   }
 
   void root_search_incumbent() {
-    if (options_.incumbent == Options::IncumbentSource::RootSearch && stop_ == Stop::None &&
+    if (options_.incumbent == Options::IncumbentSource::RootSearch && !stop_ &&
         !stop_token_.stop_requested()) {
       // The root's partial order is empty; its completion inserts every waypoint, the
       // farthest from the start-goal segment first, where it lengthens the path least.
@@ -252,13 +251,13 @@ class BranchAndBoundSearch {
         const std::vector<int> ids = improved.order;
         offer(std::move(improved), ids, "root search");
       }
-      if (stop_token_.stop_requested()) stop_ = Stop::Interrupted;
+      if (stop_token_.stop_requested()) stop_ = SearchOutcome::Interrupted;
     }
   }
 
   // The restricted tree, whose leaves floor every node's bound.
   void build_restriction() {
-    if (options_.restriction_size > 0 && have_incumbent_ && stop_ == Stop::None && !out_of_time()) {
+    if (options_.restriction_size > 0 && have_incumbent_ && !stop_ && !out_of_time()) {
       SurrogateOptions surrogate;
       surrogate.min_phase_duration = options_.setup.min_phase_duration;
       const std::vector<int> kept =
@@ -284,7 +283,7 @@ class BranchAndBoundSearch {
                              {"bound", finite_or_null(restriction_->root())},
                              {"nodes", rr.extra.value("nodes", 0L)},
                              {"wall_time_s", rr.wall_time_s}};
-      if (stop_token_.stop_requested()) stop_ = Stop::Interrupted;
+      if (stop_token_.stop_requested()) stop_ = SearchOutcome::Interrupted;
     }
   }
 
@@ -369,8 +368,7 @@ class BranchAndBoundSearch {
   void progress_line(const char* what) {
     const double best = best_known();
     const double bound = std::min(lowest_open_bound(), best);
-    const double gap =
-        (std::isfinite(best) && std::isfinite(bound) && best != 0) ? (best - bound) / std::abs(best) : kInf;
+    const double gap = relative_gap(best, bound);
     char buf[256];
     std::snprintf(buf, sizeof buf, "%snodes %ld, open %zu, incumbent %s, best bound %s, gap %s, tree %s closed, %.1f s",
                   what, nodes_, open_.size() + flight_.size(), format_fixed(best).c_str(), format_fixed(bound).c_str(),
@@ -441,9 +439,9 @@ class BranchAndBoundSearch {
   }
 
   // A stop noticed while handling an outcome ends the run as the runner's own stops do.
-  void stop_as(Stop why) {
-    if (stop_ == Stop::None) stop_ = why;
-    runner_->stop(stop_ == Stop::Interrupted ? RunEnd::Interrupt : RunEnd::Deadline);
+  void stop_as(SearchOutcome why) {
+    if (!stop_) stop_ = why;
+    runner_->stop(*stop_ == SearchOutcome::Interrupted ? RunEnd::Interrupt : RunEnd::Deadline);
   }
 
   // Children of an expanded node, pushed so that depth-first pops the favourite first.
@@ -541,7 +539,7 @@ class BranchAndBoundSearch {
     }
     if (reply.at("stopped").get<bool>()) {  // cut short: not a bound; stays open
       open_.push_back(std::move(node));
-      stop_as(out_of_time() ? Stop::TimeLimit : Stop::Interrupted);
+      stop_as(out_of_time() ? SearchOutcome::TimeLimit : SearchOutcome::Interrupted);
       return;
     }
     ++nodes_;
@@ -612,9 +610,9 @@ class BranchAndBoundSearch {
     flight_.erase(it);
     if (!f.is_relaxation) pending_orders_.erase(f.ids);
     const bool skipped = o.ok && o.reply.contains("skipped");
-    if (skipped || (!o.ok && stop_ != Stop::None)) {  // not run: the deadline had passed, or killed on stopping
+    if (skipped || (!o.ok && stop_.has_value())) {  // not run: the deadline had passed, or killed on stopping
       if (f.node) open_.push_back(std::move(*f.node));
-      if (skipped) stop_as(Stop::TimeLimit);
+      if (skipped) stop_as(SearchOutcome::TimeLimit);
       return;
     }
     if (!f.is_relaxation) {
@@ -627,7 +625,7 @@ class BranchAndBoundSearch {
         ++nlp_solves_;
         if (r.status == Status::Interrupted || (r.status == Status::TimeLimit && out_of_time())) {
           if (f.node) open_.push_back(std::move(*f.node));  // cut short: not an answer for this order
-          stop_as(r.status == Status::Interrupted ? Stop::Interrupted : Stop::TimeLimit);
+          stop_as(r.status == Status::Interrupted ? SearchOutcome::Interrupted : SearchOutcome::TimeLimit);
           return;
         }
       } else {
@@ -651,7 +649,7 @@ class BranchAndBoundSearch {
       ++nlp_solves_;
       if (s.status == Status::Interrupted || (s.status == Status::TimeLimit && out_of_time())) {
         open_.push_back(std::move(node));  // not processed: stays open with its bound
-        stop_as(s.status == Status::Interrupted ? Stop::Interrupted : Stop::TimeLimit);
+        stop_as(s.status == Status::Interrupted ? SearchOutcome::Interrupted : SearchOutcome::TimeLimit);
         return;
       }
     } else {
@@ -703,7 +701,7 @@ class BranchAndBoundSearch {
     budget_ = deadline_ > 0 ? options_.time_limit_s + kDrainAfterTimeLimit_s + 1.0 : 0.0;
 
     double next_log = elapsed() + options_.log_interval_s;
-    if (stop_ == Stop::None) {
+    if (!stop_) {
       progress_line("start: ");
       // On a stop the running solves may end (they have the deadline themselves) and what
       // they found is kept; unfinished nodes go back among the open ones for the bound.
@@ -717,21 +715,21 @@ class BranchAndBoundSearch {
       hooks.refill = [this] { return dispatch_one(); };
       hooks.on_outcome = [&](WorkerPool::Outcome& o) { handle(std::move(o)); };
       hooks.on_stop = [&](RunEnd why) {
-        if (stop_ == Stop::None) stop_ = why == RunEnd::Interrupt ? Stop::Interrupted : Stop::TimeLimit;
+        if (!stop_) stop_ = why == RunEnd::Interrupt ? SearchOutcome::Interrupted : SearchOutcome::TimeLimit;
       };
       hooks.tick = [&] {
         look_at_shared();
-        if (stop_ == Stop::None && elapsed() >= next_log) {
+        if (!stop_ && elapsed() >= next_log) {
           progress_line("");
           next_log = elapsed() + options_.log_interval_s;
         }
       };
       runner_->run(limits, hooks);
       // Nothing in flight and nodes still open: the node limit held them back.
-      if (stop_ == Stop::None && !open_.empty() && options_.node_limit > 0 && nodes_ >= options_.node_limit)
-        stop_ = Stop::NodeLimit;
-      if (stop_ == Stop::None && options_.open_limit > 0 && static_cast<long>(open_.size()) >= options_.open_limit)
-        stop_ = Stop::NodeLimit;
+      if (!stop_ && !open_.empty() && options_.node_limit > 0 && nodes_ >= options_.node_limit)
+        stop_ = SearchOutcome::NodeLimit;
+      if (!stop_ && options_.open_limit > 0 && static_cast<long>(open_.size()) >= options_.open_limit)
+        stop_ = SearchOutcome::NodeLimit;
     }
   }
 
@@ -784,16 +782,11 @@ class BranchAndBoundSearch {
 
     next_shared_look_ = 0.0;  // one last look, whatever the interval
     look_at_shared();
-    const bool exhausted = open_.empty() && stop_ == Stop::None;
+    const bool exhausted = open_.empty() && !stop_;
     const double best = best_known();
     const double best_bound = exhausted ? best : std::min(lowest_open_bound(), best);
-    const double gap =
-        (std::isfinite(best) && std::isfinite(best_bound) && best != 0) ? (best - best_bound) / std::abs(best) : kInf;
-    const SearchOutcome outcome = exhausted                    ? SearchOutcome::Complete
-                                  : stop_ == Stop::TimeLimit   ? SearchOutcome::TimeLimit
-                                  : stop_ == Stop::NodeLimit   ? SearchOutcome::NodeLimit
-                                  : stop_ == Stop::Interrupted ? SearchOutcome::Interrupted
-                                                               : SearchOutcome::Complete;
+    const double gap = relative_gap(best, best_bound);
+    const SearchOutcome outcome = exhausted || !stop_ ? SearchOutcome::Complete : *stop_;
     progress_line((std::string("done (") + (exhausted ? "tree exhausted" : to_string(outcome)) + "): ").c_str());
     // On an exhausted tree the estimate is its count (the leaves' weights sum to 1).
     const std::optional<double> estimated_nodes = tree_size_.nodes(created_);
@@ -819,11 +812,11 @@ class BranchAndBoundSearch {
     } else {
       result.instance = instance_;
       // A tree exhausted without an incumbent closed every node as infeasible (joint limits).
-      result.status = exhausted                    ? Status::Infeasible
-                      : stop_ == Stop::TimeLimit   ? Status::TimeLimit
-                      : stop_ == Stop::Interrupted ? Status::Interrupted
-                      : stop_ == Stop::NodeLimit   ? Status::NotRun
-                                                   : Status::NumericalFailure;
+      result.status = exhausted                             ? Status::Infeasible
+                      : stop_ == SearchOutcome::TimeLimit   ? Status::TimeLimit
+                      : stop_ == SearchOutcome::Interrupted ? Status::Interrupted
+                      : stop_ == SearchOutcome::NodeLimit   ? Status::NotRun
+                                                            : Status::NumericalFailure;
     }
     result.instance = instance_;
     // An outside incumbent makes it another method in every table (as multistart+ls is).
@@ -887,7 +880,7 @@ class BranchAndBoundSearch {
   long nlp_solves_ = 0, nodes_ = 0, pruned_ = 0, infeasible_ = 0, relaxation_failures_ = 0, exact_nodes_ = 0,
        below_cutoff_ = 0;
   double root_bound_ = -kInf;  // subset bound: the root's, when it was solved whole
-  Stop stop_ = Stop::None;
+  std::optional<SearchOutcome> stop_;  // why the search ended before the tree did, once it has
   // The proof as it grows (subset bound): every valid enumeration, and the tree's leaves.
   std::vector<CertificateEnumeration> enumerations_;
   std::vector<CertificateNode> leaves_;

@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "base/relative_gap.hpp"
 #include "model/instance.hpp"
 
 namespace multigoal {
@@ -119,9 +120,7 @@ TreeMerge merge_tree_parts(const TreeCertificate& ramp_up, const std::vector<Tre
   c.lower_bound = lower;
   m.proven = std::isfinite(c.incumbent_energy) &&
              std::none_of(c.nodes.begin(), c.nodes.end(), [](const CertificateNode& n) { return !n.closed; });
-  m.gap = std::isfinite(c.incumbent_energy) && c.incumbent_energy != 0 && std::isfinite(lower)
-              ? (c.incumbent_energy - lower) / std::abs(c.incumbent_energy)
-              : kInf;
+  m.gap = relative_gap(c.incumbent_energy, lower);
   return m;
 }
 

@@ -4,6 +4,8 @@ add_library(multigoal_bench
   bench_suite.cpp
   bench_history.cpp
   bench_runner.cpp
+  child_process.cpp
+  machine_info.cpp
   bench_shard.cpp
   bench_merge.cpp
   slurm_array.cpp

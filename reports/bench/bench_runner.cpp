@@ -24,6 +24,8 @@
 #include "base/build_info.hpp"
 #include "base/file_write.hpp"
 #include "base/median.hpp"
+#include "reports/bench/child_process.hpp"
+#include "reports/bench/machine_info.hpp"
 #include "nlp/nlp_solve.hpp"
 #include "solve/result.hpp"
 
@@ -36,33 +38,6 @@ using nlohmann::json;
 
 double seconds_since(const std::chrono::steady_clock::time_point& t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      return colon == std::string::npos ? "" : line.substr(line.find_first_not_of(' ', colon + 1));
-    }
-  return {};
-}
-
-std::string host_name() {
-  char buf[256] = {};
-  return ::gethostname(buf, sizeof buf - 1) == 0 ? buf : "unknown";
-}
-
-// The last lines of a child's stderr: enough to say why it failed, small enough for a row.
-std::string tail_of(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  constexpr std::size_t kMax = 1500;
-  if (text.size() > kMax) text = "..." + text.substr(text.size() - kMax);
-  while (!text.empty() && text.back() == '\n') text.pop_back();
-  return text;
 }
 
 std::string file_stem_for(const std::string& text) {
@@ -87,36 +62,6 @@ struct RunningTask {
   int repeats_left = 0;
 };
 
-pid_t spawn(const std::vector<std::string>& argv, const std::string& stderr_path) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("bench: fork failed: ") + std::strerror(errno));
-  if (pid == 0) {
-    // Only async-signal-safe calls between fork and exec.
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(127);  // the runner died before prctl took effect
-    const int null_fd = ::open("/dev/null", O_RDWR);
-    const int err_fd = ::open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (null_fd >= 0) {
-      ::dup2(null_fd, 0);
-      ::dup2(null_fd, 1);
-    }
-    if (err_fd >= 0) ::dup2(err_fd, 2);
-    ::execv(args[0], args.data());
-    const char* msg = "bench: cannot execute the multigoal binary\n";
-    (void)!::write(2, msg, std::strlen(msg));
-    ::_exit(127);
-  }
-  return pid;
-}
-
-std::string exit_text(int code) {
-  return code > 128 ? "killed by signal " + std::to_string(code - 128) : "exit code " + std::to_string(code);
-}
-
 // The row for a task whose child has ended with `exit_code`.
 TaskRecord task_record(const BenchSuite& suite, const RunningTask& r, std::int64_t run_id, int exit_code) {
   const BenchTask& task = *r.task;
@@ -139,7 +84,7 @@ TaskRecord task_record(const BenchSuite& suite, const RunningTask& r, std::int64
   std::error_code ec;
   if (!fs::exists(r.result_path, ec)) {
     t.status = "failed";
-    const std::string tail = tail_of(r.stderr_path);
+    const std::string tail = stderr_tail(r.stderr_path);
     t.error += (t.error.empty() ? "" : "; ") + ("no result file (" + exit_text(exit_code) + ")") +
                (tail.empty() ? "" : ": " + tail);
     return t;
@@ -255,7 +200,7 @@ RunningTask start_task(const BenchSuite& suite, const BenchTask& task, const Ben
   r.budget_s = m.time_limit_s + options.kill_grace_s;
   r.started_at = utc_now();
   r.began = std::chrono::steady_clock::now();
-  r.pid = spawn(r.argv, r.stderr_path);
+  r.pid = spawn_child(r.argv, r.stderr_path);
   return r;
 }
 
@@ -270,12 +215,6 @@ void enforce_budget(RunningTask& r, double grace_s) {
     ::kill(r.pid, SIGKILL);
     r.kill_sent = true;
   }
-}
-
-// User and system time of a child and of every descendant it waited for (Linux's wait4
-// counts those in), so a method's worker processes count too.
-double cpu_seconds(const struct rusage& u) {
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 // The time a repeat is judged by: the method's own, else the child's.
@@ -327,7 +266,7 @@ RunningTask restart_task(RunningTask r) {
   r.term_sent = r.kill_sent = false;
   r.term_sent_at = 0.0;
   r.began = std::chrono::steady_clock::now();
-  r.pid = spawn(r.argv, r.stderr_path);
+  r.pid = spawn_child(r.argv, r.stderr_path);
   return r;
 }
 

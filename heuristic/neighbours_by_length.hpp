@@ -1,0 +1,123 @@
+#pragma once
+// Neighbours of a visit order ranked by workspace path length, the local searches' cheap
+// first filter: the path lengths of one instance tabulated once, the distinct neighbours of
+// an order, and the neighbours shortest path first, each built only when asked for.
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "heuristic/order_moves.hpp"
+#include "model/instance.hpp"
+
+namespace multigoal {
+
+// Workspace path lengths of orders of one instance. The local searches rank every
+// neighbour of every step by it, so the distances are tabulated once (each by the same
+// hypot as before, summed in the same order: the same lengths to the bit).
+class PathLength {
+ public:
+  explicit PathLength(const Instance& instance) {
+    std::vector<Vec2> points = {instance.start};  // 0: start, 1..N: waypoints, N + 1: goal
+    for (const Waypoint& w : instance.waypoints) {
+      index_of_id_[w.id] = static_cast<int>(points.size());
+      points.push_back(w.p);
+    }
+    points.push_back(instance.goal);
+    size_ = static_cast<int>(points.size());
+    distance_.resize(size_ * size_);
+    for (int a = 0; a < size_; ++a)
+      for (int b = 0; b < size_; ++b)
+        distance_[a * size_ + b] = std::hypot(points[b][0] - points[a][0], points[b][1] - points[a][1]);
+  }
+  double operator()(const std::vector<int>& order) const {
+    double length = 0.0;
+    int previous = 0;
+    for (int id : order) {
+      const int here = index_of_id_.at(id);
+      length += distance_[previous * size_ + here];
+      previous = here;
+    }
+    return length + distance_[previous * size_ + size_ - 1];
+  }
+  // The table's index of each visit of `order`, for moved_length.
+  std::vector<int> indices(const std::vector<int>& order) const {
+    std::vector<int> out;
+    for (int id : order) out.push_back(index_of_id_.at(id));
+    return out;
+  }
+  // The length of apply_move(order, move), summed in the same sequence, without building
+  // it; `indices` = indices(order).
+  double moved_length(const std::vector<int>& indices, const OrderMove& move) const {
+    double length = 0.0;
+    int previous = 0;
+    for_each_in_moved_order(indices, move, [&](int here) {
+      length += distance_[previous * size_ + here];
+      previous = here;
+    });
+    return length + distance_[previous * size_ + size_ - 1];
+  }
+
+ private:
+  std::unordered_map<int, int> index_of_id_;
+  int size_ = 0;
+  std::vector<double> distance_;  // size_ x size_
+};
+
+struct OrderHash {
+  std::size_t operator()(const std::vector<int>& order) const {
+    std::size_t h = order.size();
+    for (int id : order) h ^= std::hash<int>()(id) + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+    return h;
+  }
+};
+
+struct Neighbour {
+  std::vector<int> order;
+  OrderMove move;
+};
+
+// The distinct neighbours of `order` (without itself), in enumeration order.
+std::vector<Neighbour> distinct_neighbours(const std::vector<int>& order, const NeighbourhoodOptions& hood);
+
+// The distinct neighbours of `order` (not itself), shortest path first, ties in
+// enumeration order: the order a stable sort of distinct_neighbours by path length gives.
+// Every move is ranked by the length it gives without building it; a neighbour is built,
+// and checked for a repeat, only when next() is asked for it, as the searches use a few
+// of the thousands a step has.
+class NeighboursByLength {
+ public:
+  struct Ranked {
+    std::vector<int> order;
+    OrderMove move;
+    double length;
+  };
+  NeighboursByLength(const std::vector<int>& order, const std::vector<OrderMove>& moves, const PathLength& path_length)
+      : order_(order), moves_(moves), seen_({order}) {
+    const std::vector<int> indices = path_length.indices(order);
+    ranked_.reserve(moves.size());
+    for (std::size_t i = 0; i < moves.size(); ++i)
+      ranked_.push_back({path_length.moved_length(indices, moves[i]), static_cast<int>(i)});
+    std::sort(ranked_.begin(), ranked_.end());
+  }
+  std::optional<Ranked> next() {
+    while (next_ < ranked_.size()) {
+      const auto [length, i] = ranked_[next_++];
+      std::vector<int> neighbour = apply_move(order_, moves_[i]);
+      if (seen_.insert(neighbour).second) return Ranked{std::move(neighbour), moves_[i], length};
+    }
+    return std::nullopt;
+  }
+
+ private:
+  const std::vector<int> order_;  // a copy: a search moves on from the order it ranked
+  const std::vector<OrderMove>& moves_;
+  std::vector<std::pair<double, int>> ranked_;  // (length, move index)
+  std::size_t next_ = 0;
+  std::unordered_set<std::vector<int>, OrderHash> seen_;
+};
+
+}  // namespace multigoal
