@@ -9,8 +9,8 @@
 #include "base/number_format.hpp"
 #include "nlp/nlp_solve.hpp"
 #include "run/task_runner.hpp"
-#include "solve/solve_task.hpp"
 #include "run/worker_pool.hpp"
+#include "solve/solve_task.hpp"
 
 namespace multigoal {
 

@@ -4,9 +4,9 @@
 #include <optional>
 #include <unordered_map>
 
+#include "base/run_control.hpp"
 #include "heuristic/neighbours_by_length.hpp"
 #include "heuristic/order_moves.hpp"
-#include "base/run_control.hpp"
 #include "solve/energy_surrogate.hpp"
 
 namespace multigoal {

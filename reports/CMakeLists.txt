@@ -5,6 +5,7 @@ add_library(multigoal_reports
   report_data.cpp
   report_figures.cpp
   report_write.cpp
+  text_escape.cpp
   history_report.cpp
   history_figures.cpp
 )

@@ -16,6 +16,7 @@
 
 #include "base/option_table.hpp"
 #include "reports/results_table.hpp"
+#include "reports/text_escape.hpp"
 #include "solve/result.hpp"
 #include "solve/verify.hpp"
 
@@ -65,10 +66,6 @@ ReportSummary write_report(const std::vector<std::string>& inputs, const std::st
 // (report --db without result files). Throws InputError when out_dir cannot be written.
 ReportSummary write_sections_report(const std::string& out_dir, const ReportOptions& options);
 
-// Text into the report's HTML and Markdown (for sections made elsewhere).
-std::string html_escape(const std::string& s);
-std::string md_escape(const std::string& s);
-std::string csv_field(const std::string& s);  // quoted when it holds , " or a line break
 
 // An instance's robot beyond the default arm, in one short line: its joint limits, gravity
 // and friction, e.g. "limits: torque 1.2325/1.5569 N m, speed 3/3 rad/s; gravity 9.81 m/s^2;

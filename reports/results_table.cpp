@@ -4,8 +4,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "reports/report.hpp"  // csv_field
 #include "reports/report_common.hpp"
+#include "reports/text_escape.hpp"
 
 namespace multigoal {
 

@@ -24,9 +24,9 @@
 #include "base/build_info.hpp"
 #include "base/file_write.hpp"
 #include "base/median.hpp"
+#include "nlp/nlp_solve.hpp"
 #include "reports/bench/child_process.hpp"
 #include "reports/bench/machine_info.hpp"
-#include "nlp/nlp_solve.hpp"
 #include "solve/result.hpp"
 
 namespace multigoal {
