@@ -88,7 +88,7 @@ int LocalSearchOptions::resolved_surrogate_budget(int waypoints) const {
   if (surrogate_budget > 0) return surrogate_budget;
   // Sized when an estimate cost about N^2 (3 ms at N = 18, SLSQP): about 3 s per search at
   // any size. With L-BFGS an estimate grows about linearly (0.26 ms at 18, 2.8 ms at 100);
-  // the budget was kept, so the searches are the same, only faster (issue 14's note).
+  // the budget was kept, so the searches are the same, only faster.
   const int n = std::max(waypoints, 1);
   return std::clamp(360000 / (n * n), 100, 2000);
 }

@@ -61,7 +61,7 @@ struct LocalSearchOptions {
   double time_limit_s = 20.0;     // the improvement stage, wall clock; 0 = none
   // ... raised to this many seconds per waypoint where that is more (0: not raised): an
   // NLP and a neighbourhood cost more with more waypoints, and a fixed 20 s let the
-  // search do next to nothing at 100 (issue 14).
+  // search do next to nothing at 100 waypoints.
   double time_per_waypoint_s = 0.4;
   // The limit for an instance of `waypoints` (0 = none).
   double resolved_time_limit(int waypoints) const;

@@ -1,6 +1,6 @@
 // Mesh refinement (src/collocation/mesh_refinement.hpp, solve_fixed_order): the error estimate, the
 // transfer between meshes, and the two cases where one fixed mesh of S = 3 reported
-// "optimal" for a motion far from the truth (issue 12). The references are independent of
+// "optimal" for a motion far from the truth. The references are independent of
 // the refinement: a cold solve on a much finer uniform mesh, and the per-phase replay of
 // verify, which shares nothing with the transcription.
 
@@ -81,7 +81,7 @@ TEST(MeshRefinement, FastFiveWaypointOrderMatchesAFineMesh) {
 TEST(MeshRefinement, TwentyScatteredPointsNearestOrderMatchesAFineMesh) {
   // `generate random --points 20 --seed 1`, the nearest-neighbour order: S = 3 said 72.56,
   // the motion needs 42.53 (independent solver: 42.531892). Since Ipopt runs without
-  // second-order corrections (max_soc 0, issue 14) the S = 3 solve from the spline guess
+  // second-order corrections (max_soc 0, docs/numerics.md, Solver settings) the S = 3 solve from the spline guess
   // no longer lands in that spurious optimum (nor on 15 other orders of this instance), so
   // the case checks the refined solve against the fine mesh and the replay only; the
   // fast 5-waypoint case above still starts from a wrong coarse solve.

@@ -1,6 +1,6 @@
 #pragma once
-// A cheap energy estimate for a visit order, to rank orders before any full NLP solve
-// (issue 7, item 2). The motion is restricted to one family: in joint space, the
+// A cheap energy estimate for a visit order, to rank orders before any full NLP solve.
+// The motion is restricted to one family: in joint space, the
 // clamped cubic spline (at rest at both ends) through the inverse-kinematics points of
 // start, visits and goal on the instance's elbow branch; only the phase durations are
 // free, and NLopt's L-BFGS chooses them (sum = t_final, each > min_phase_duration, kept
