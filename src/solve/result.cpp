@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <utility>
 #include <cerrno>
 #include <climits>
 #include <cstdint>
@@ -88,12 +89,8 @@ std::vector<int> int_list_of(const json& j, const char* key) {
   return out;
 }
 
-}  // namespace
-
-Result result_from_json(const json& j) {
-  if (!j.is_object()) throw InputError("result: expected a JSON object");
-  Result r;
-  r.instance = instance_from_json(field(j, "instance"));
+// Every field but the instance, which `r` holds already.
+Result result_fields_from_json(const json& j, Result r) {
   // Older results have no fingerprint; one that is there must be the instance's own, or
   // the instance was edited after the run and the numbers belong to another problem.
   if (j.contains("instance_fingerprint")) {
@@ -155,6 +152,23 @@ Result result_from_json(const json& j) {
     r.extra[key] = value;
   }
   return r;
+}
+
+}  // namespace
+
+Result result_from_json(const json& j) {
+  if (!j.is_object()) throw InputError("result: expected a JSON object");
+  Result r;
+  r.instance = instance_from_json(field(j, "instance"));
+  return result_fields_from_json(j, std::move(r));
+}
+
+Result result_from_json(const json& j, const Instance& instance) {
+  if (!j.is_object()) throw InputError("result: expected a JSON object");
+  if (j.contains("instance")) throw InputError("result: instance: not expected here, the reader has it");
+  Result r;
+  r.instance = instance;
+  return result_fields_from_json(j, std::move(r));
 }
 
 json read_json_file(const std::string& path, const std::string& what) {

@@ -43,6 +43,9 @@ std::string status_label(const Result& result);
 nlohmann::json result_to_json(const Result& result);
 // Throws InputError naming the field when the file does not follow the contract.
 Result result_from_json(const nlohmann::json& j);
+// The same for a result written without its instance (a worker's reply, solve_task.hpp):
+// `instance` is the one it was solved on, checked against its fingerprint when it has one.
+Result result_from_json(const nlohmann::json& j, const Instance& instance);
 Result load_result(const std::string& path);
 
 // A number as JSON, or null when it is not finite (JSON has no infinity): which infinity a

@@ -87,9 +87,7 @@ SolveReply solve_reply_from_json(const json& j, const Instance& instance) {
     reply.skipped = j["skipped"].get<std::string>();
     return reply;
   }
-  json result = j.at("result");
-  result["instance"] = instance_to_json(instance);
-  reply.result = result_from_json(result);
+  reply.result = result_from_json(j.at("result"), instance);
   if (j.contains("final_x")) reply.final_x = j["final_x"].get<std::vector<double>>();
   if (j.contains("point")) reply.point = point_from_json(j["point"]);
   return reply;
