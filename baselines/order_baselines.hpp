@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "baselines/baseline_report.hpp"
 #include "model/instance.hpp"
 #include "solve/fixed_order_solver.hpp"
 #include "solve/result.hpp"
@@ -102,18 +103,14 @@ using BaselineProgress = std::function<void(const std::string&)>;
 
 // Runs the method and returns a Result with method "baseline:<name>" (e.g.
 // "baseline:shortest-path", "baseline:reference:paper-bonmin"): the order solved by
-// solve_fixed_order, plus extra fields:
-//   "baseline": {"method", "ordering_time_s", "path_length" and "turning_angle" of the
-//                order, "objective" and "objective_value" (what the method minimised,
-//                for shortest-path and min-turn), "seed" and "count" for random};
-//   "params": the options;
-//   random and exhaustive: "total", "evaluated", "failed", "not_evaluated",
-//                "best_orders" (up to 10: order, energy), and for random "random"
-//                (every draw, best, median, worst).
+// solve_fixed_order, and a BaselineReport: how the order was found (ordering time, path
+// length and turning angle, what shortest-path and min-turn minimised), the options, and
+// for random and exhaustive what became of every order (counts, the best ten, for random
+// every draw and the floor's best, median and worst).
 // Random and exhaustive solve in worker processes. When their time limit or an
 // interrupt stops them before every order was solved, the status is time_limit or
 // interrupted (no energy, no trajectory: the answer is not the method's answer), "order"
-// is the best order found so far and "best_found" holds its energy.
+// is the best order found so far and the report's best_found holds its energy.
 Result run_baseline(const Instance& instance, const BaselineOptions& options, const BaselineProgress& progress = {},
                     const StopToken& stop = StopToken::signals());
 

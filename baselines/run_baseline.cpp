@@ -29,8 +29,6 @@ constexpr int kBestOrdersKept = 10;
 
 bool is_reference(const std::string& method) { return method.rfind("reference:", 0) == 0; }
 
-json energy_json(double e) { return std::isfinite(e) ? json(e) : json(nullptr); }
-
 // ---------------------------------------------------------------------------------------
 // Many orders, each solved by solve_fixed_order in a worker process.
 //
@@ -130,8 +128,8 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
       index_of_ticket[ticket] = submitted++;
       return true;
     };
-    hooks.on_stop = [&](RunEnd why) {
-      if (why == RunEnd::Interrupt) b.interrupted = true;
+    hooks.on_stop = [&](SearchOutcome why) {
+      if (why == SearchOutcome::Interrupted) b.interrupted = true;
     };
     hooks.on_outcome = [&](WorkerPool::Outcome& o) {
       const int index = index_of_ticket.at(o.ticket);
@@ -153,7 +151,7 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
         SolveReply reply = solve_reply_from_json(o.reply, instance);
         b.solves_run += reply.result.nlp_solves;  // refinement passes included
         r.status = reply.result.status;
-        r.iterations = reply.result.solver.value("iterations", 0);
+        r.iterations = reply.result.solver.iterations;
         r.solve_time_s = reply.result.wall_time_s;
         if (has_solution(r.status)) {
           r.energy = reply.result.energy;
@@ -203,20 +201,12 @@ Batch solve_batch(const Instance& instance, const std::vector<std::vector<int>>&
   return b;
 }
 
-Result unsolved_result(const Instance& instance, const std::vector<int>& order, Status status) {
-  Result r;
-  r.instance = instance;
-  r.status = status;
-  r.order = order;
-  r.energy = std::numeric_limits<double>::quiet_NaN();
-  return r;
-}
-
 // The batch as a Result: the best order's solve when every order has its outcome;
 // otherwise (time limit, interrupt) status time_limit or interrupted with the best order
-// found so far, and its energy under "best_found".
+// found so far, and its energy in the record's best_found.
 Result batch_result(const Instance& instance, const std::vector<std::vector<int>>& orders, Batch& b,
-                    const BaselineOptions& options, const BaselineProgress& progress, const StopToken& stop) {
+                    const BaselineOptions& options, const BaselineProgress& progress, const StopToken& stop,
+                    OrderBatchRecord& record) {
   const int total = static_cast<int>(orders.size());
   const bool complete = b.evaluated == total;
   Result r;
@@ -238,10 +228,6 @@ Result batch_result(const Instance& instance, const std::vector<std::vector<int>
   } else {
     r = unsolved_result(instance, b.best >= 0 ? orders[b.best] : orders[0],
                         b.interrupted || stop.stop_requested() ? Status::Interrupted : Status::TimeLimit);
-    r.extra["best_found"] = b.best >= 0 ? json{{"order", orders[b.best]},
-                                               {"energy", b.records[b.best].energy},
-                                               {"status", to_string(b.records[b.best].status)}}
-                                        : json(nullptr);
   }
   r.instance = instance;
   r.nlp_solves = b.solves_run;
@@ -256,38 +242,36 @@ Result batch_result(const Instance& instance, const std::vector<std::vector<int>
     if (b.records[x].energy != b.records[y].energy) return b.records[x].energy < b.records[y].energy;
     return x < y;
   });
-  json best_orders = json::array();
+  record.total = total;
+  record.evaluated = b.evaluated;
+  record.solved = b.solved;
+  record.failed = b.failed;
+  record.task_failures = b.task_failures;
   for (int k = 0; k < std::min<int>(kBestOrdersKept, static_cast<int>(solved.size())); ++k)
-    best_orders.push_back({{"order", orders[solved[k]]}, {"energy", b.records[solved[k]].energy}});
-  r.extra["total"] = total;
-  r.extra["evaluated"] = b.evaluated;
-  r.extra["solved"] = b.solved;
-  r.extra["failed"] = b.failed;
-  r.extra["task_failures"] = task_failures_to_json(b.task_failures);
-  r.extra["not_evaluated"] = total - b.evaluated;
-  r.extra["best_orders"] = std::move(best_orders);
-  if (b.interrupted || stop.stop_requested()) r.extra["interrupted"] = true;
+    record.best_orders.push_back({orders[solved[k]], b.records[solved[k]].energy, b.records[solved[k]].status});
+  record.cut_short = !complete;
+  if (!complete && b.best >= 0) record.best_found = OrderEnergy{orders[b.best], b.records[b.best].energy, b.records[b.best].status};
 
   if (options.method == "random") {
     // The floor: what the fixed-order optimiser gives on orders chosen with no regard to
     // the geometry. An ordering method should beat the median comfortably and the best
     // of the draws at least; failed draws count as worse than the worst.
-    json draws = json::array();
+    RandomFloor floor;
     std::vector<double> energies;
     for (int i = 0; i < total; ++i) {
       const Record& rec = b.records[i];
-      json d = {{"draw", i + 1}, {"order", orders[i]}, {"status", to_string(rec.status)},
-                {"energy", energy_json(rec.energy)}, {"iterations", rec.iterations}, {"solve_time_s", rec.solve_time_s}};
-      if (!rec.failure.empty()) d["failure"] = rec.failure;
-      draws.push_back(std::move(d));
+      floor.draws.push_back({i + 1, orders[i], rec.status, rec.energy, rec.iterations, rec.solve_time_s, rec.failure});
       if (has_solution(rec.status)) energies.push_back(rec.energy);
     }
-    json floor = {{"seed", options.seed}, {"count", total}, {"solved", b.solved}, {"failed", b.failed}};
-    floor["best"] = energies.empty() ? json(nullptr) : json(*std::min_element(energies.begin(), energies.end()));
-    floor["median"] = energies.empty() ? json(nullptr) : json(median(energies));
-    floor["worst"] = energies.empty() ? json(nullptr) : json(*std::max_element(energies.begin(), energies.end()));
-    floor["draws"] = std::move(draws);
-    r.extra["random"] = std::move(floor);
+    floor.seed = options.seed;
+    floor.count = total;
+    floor.solved = b.solved;
+    floor.failed = b.failed;
+    const double none = std::nan("");
+    floor.best = energies.empty() ? none : *std::min_element(energies.begin(), energies.end());
+    floor.median = energies.empty() ? none : median(energies);
+    floor.worst = energies.empty() ? none : *std::max_element(energies.begin(), energies.end());
+    record.random = std::move(floor);
   }
   return r;
 }
@@ -362,40 +346,41 @@ Result run_baseline(const Instance& instance, const BaselineOptions& options, co
     if (progress) progress(line);
   };
   const std::string& method = options.method;
-  json info = {{"method", method}};
+  auto info = std::make_shared<BaselineReport>();
+  info->method = method;
   Result r;
 
   if (method == "random" || method == "exhaustive") {
     const std::vector<std::vector<int>> orders =
         method == "random" ? random_orders(instance, options.seed, options.count) : all_orders(instance);
     const double ordering = monotonic_seconds() - began;
-    info["ordering_time_s"] = ordering;
+    info->ordering_time_s = ordering;
     if (method == "random") {
-      info["seed"] = options.seed;
-      info["count"] = options.count;
+      info->seed = options.seed;
+      info->count = options.count;
     }
     say(method + ": " + std::to_string(orders.size()) + " orders to solve on " +
         std::to_string(std::min<int>(resolve_jobs(options.jobs), static_cast<int>(orders.size()))) + " worker processes");
     Batch batch = solve_batch(instance, orders, options, deadline, progress, method, stop);
-    r = batch_result(instance, orders, batch, options, progress, stop);
+    r = batch_result(instance, orders, batch, options, progress, stop, info->batch.emplace());
   } else {
     std::vector<int> order;
     if (method == "shortest-path") {
       order = shortest_path_order(instance);
-      info["objective"] = "path_length";
-      info["objective_value"] = path_length(instance, order);
+      info->objective = "path_length";
+      info->objective_value = path_length(instance, order);
     } else if (method == "min-turn") {
-      info["table_bytes"] = min_turn_memory_estimate(static_cast<int>(instance.waypoints.size()));
+      info->table_bytes = min_turn_memory_estimate(static_cast<int>(instance.waypoints.size()));
       order = min_turn_order(instance, options.memory_limit_bytes());
-      info["objective"] = "turning_angle";
-      info["objective_value"] = total_turning_angle(instance, order);
+      info->objective = "turning_angle";
+      info->objective_value = total_turning_angle(instance, order);
     } else if (method == "nearest") {
       order = nearest_neighbour_order(instance);
     } else {
       order = instance.reference_orders.at(method.substr(std::string("reference:").size()));
     }
     const double ordering = monotonic_seconds() - began;
-    info["ordering_time_s"] = ordering;
+    info->ordering_time_s = ordering;
     char line[256];
     std::snprintf(line, sizeof line, "%s: order found in %.3f s; solving it", method.c_str(), ordering);
     say(std::string(line) + ": " + format_order(order));
@@ -412,13 +397,13 @@ Result run_baseline(const Instance& instance, const BaselineOptions& options, co
     else r = solve_fixed_order(instance, order, o, stop);
   }
 
-  info["path_length"] = path_length(instance, r.order);
-  info["turning_angle"] = total_turning_angle(instance, r.order);
+  info->path_length = path_length(instance, r.order);
+  info->turning_angle = total_turning_angle(instance, r.order);
   r.instance = instance;
   r.method = "baseline:" + method;
   r.wall_time_s = monotonic_seconds() - began;
-  r.extra["baseline"] = std::move(info);
-  r.extra["params"] = options.to_json();
+  info->params = options.to_json();
+  r.report = std::move(info);
   return r;
 }
 

@@ -1,6 +1,8 @@
 add_library(multigoal_heuristic
   candidate_orders.cpp
   multistart.cpp
+  multistart_report.cpp
+  local_search_report.cpp
   surrogate_study.cpp
   order_moves.cpp
   local_search.cpp

@@ -1,6 +1,7 @@
 #include "heuristic/heuristic.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <optional>
@@ -56,26 +57,33 @@ nlohmann::json HeuristicOptions::to_json() const {
 
 namespace {
 
+// The multi-start's report of a heuristic's result, with or without its local search.
+const MultistartReport* starts_of(const Result& r) {
+  if (const auto* search = report_as<LocalSearchReport>(r)) return &search->starts;
+  return report_as<MultistartReport>(r);
+}
+
 // Solves each order on `instance` in this process and adds it to the multi-start result's
 // candidates (rank 0: not from the paper's list), where the local search takes its starts.
 // Returns the best of them that has a solution (ranks_before), trajectory included.
 std::optional<Result> add_seed_candidates(const Instance& instance, const std::vector<std::vector<int>>& orders,
                          const FixedOrderOptions& solve, const char* origin, Result& multistart,
                          const ProgressSink& progress, const StopToken& stop) {
-  if (!multistart.extra.contains("candidates")) multistart.extra["candidates"] = nlohmann::json::array();
+  const auto* had = report_as<MultistartReport>(multistart);
+  auto report = std::make_shared<MultistartReport>(had ? *had : MultistartReport{});
   std::optional<Result> best;
   for (const auto& order : orders) {
     if (stop.stop_requested()) break;
     Result s = solve_fixed_order(instance, order, solve, stop);
     multistart.nlp_solves += s.nlp_solves;
-    multistart.extra["candidates"].push_back(
-        {{"rank", 0},
-         {"origin", origin},
-         {"order", order},
-         {"status", to_string(s.status)},
-         {"energy", has_solution(s.status) ? nlohmann::json(s.energy) : nlohmann::json(nullptr)},
-         {"nlp_solves", s.nlp_solves},
-         {"solve_time_s", s.wall_time_s}});
+    CandidateRecord c;
+    c.origin = origin;
+    c.order = order;
+    c.status = s.status;
+    c.energy = has_solution(s.status) ? s.energy : std::nan("");
+    c.nlp_solves = s.nlp_solves;
+    c.solve_time_s = s.wall_time_s;
+    report->candidates.push_back(std::move(c));
     if (progress) {
       char line[160];
       std::snprintf(line, sizeof line, "%s order solved: %s %s (%.2f s)", origin, to_string(s.status),
@@ -85,6 +93,7 @@ std::optional<Result> add_seed_candidates(const Instance& instance, const std::v
     if (has_solution(s.status) && (!best || ranks_before(s.status, s.energy, best->status, best->energy)))
       best = std::move(s);
   }
+  multistart.report = std::move(report);
   return best;
 }
 
@@ -98,13 +107,12 @@ std::vector<std::vector<int>> orders_worth_trying(const Result& search, int coun
       out.push_back(order);
   };
   if (has_solution(search.status)) add(search.order);
-  const auto improvements = search.extra.value("improvements", nlohmann::json::array());
-  for (auto it = improvements.rbegin(); it != improvements.rend(); ++it)
-    if (it->contains("order")) add(it->at("order").get<std::vector<int>>());
+  if (const auto* local = report_as<LocalSearchReport>(search))
+    for (auto it = local->improvements.rbegin(); it != local->improvements.rend(); ++it) add(it->order);
   std::vector<std::pair<double, std::vector<int>>> solved;
-  for (const auto& c : search.extra.value("candidates", nlohmann::json::array()))
-    if (c.contains("energy") && c["energy"].is_number())
-      solved.push_back({c["energy"].get<double>(), c.at("order").get<std::vector<int>>()});
+  if (const MultistartReport* starts = starts_of(search))
+    for (const auto& c : starts->candidates)
+      if (std::isfinite(c.energy)) solved.push_back({c.energy, c.order});
   std::stable_sort(solved.begin(), solved.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (const auto& [energy, order] : solved) add(order);
   return out;
@@ -130,52 +138,52 @@ Result run_heuristic(const Instance& instance, const HeuristicOptions& options, 
     if (progress.multistart) progress.multistart("without limits: " + std::string(to_string(free.status)) + " " +
                                                  (has_solution(free.status) ? std::to_string(free.energy) : "") +
                                                  "; solving its best orders with the limits");
-    Result starts;
-    starts.instance = instance;
+    Result starts = unsolved_result(instance, free.order, Status::NotRun);
     starts.method = "multistart";
-    starts.status = Status::NotRun;
-    starts.energy = std::numeric_limits<double>::quiet_NaN();
-    starts.order = free.order;
     starts.search = SearchOutcome::Complete;
-    starts.extra["candidate_summary"] = free.extra.value("candidate_summary", nlohmann::json::object());
+    auto first_report = std::make_shared<MultistartReport>();
+    if (const MultistartReport* free_starts = starts_of(free)) {
+      // The orders it solves come from the search without limits, made with its options.
+      first_report->params = free_starts->params;
+      first_report->seed = free_starts->seed;
+      first_report->summary = free_starts->summary;
+    }
+    starts.report = std::move(first_report);
     std::vector<std::vector<int>> tries = seed_orders;
     for (const auto& o : orders_worth_trying(free, options.local_search.starts + kExtraLimitedStarts))
       if (std::find(tries.begin(), tries.end(), o) == tries.end()) tries.push_back(o);
     const std::optional<Result> best =
         add_seed_candidates(instance, tries, options.multistart.solve, "unlimited-search", starts, progress.multistart,
                             stop);
+    const auto& tried = report_as<MultistartReport>(starts)->candidates;
     int feasible = 0, infeasible = 0;
-    for (const auto& c : starts.extra["candidates"]) {
-      const Status st = status_from_string(c.value("status", "not_run"));
-      if (has_solution(st)) ++feasible;
-      if (st == Status::Infeasible) ++infeasible;
+    for (const auto& c : tried) {
+      if (has_solution(c.status)) ++feasible;
+      if (c.status == Status::Infeasible) ++infeasible;
     }
     if (best) {
       // improve_multistart keeps this result when it finds nothing better: the best
       // order's own solve, trajectory included.
-      const nlohmann::json extra = starts.extra;
+      const std::shared_ptr<const MethodReport> report = starts.report;
       const int solves = starts.nlp_solves;
       starts = *best;
       starts.method = "multistart";
       starts.search = SearchOutcome::Complete;
-      starts.extra = extra;
+      starts.report = report;
       starts.nlp_solves = solves;
-    } else if (!starts.extra["candidates"].empty()) {
-      starts.status = status_from_string(starts.extra["candidates"][0].value("status", "not_run"));
+    } else if (!tried.empty()) {
+      starts.status = tried[0].status;
     }
     starts.nlp_solves += free.nlp_solves;
     starts.wall_time_s = monotonic_seconds() - began;
     Result r = improve_multistart(instance, starts, composed_local_search(options), progress.improve,
                                   whole_limit > 0 ? began + whole_limit : 0.0, stop);
-    r.extra["limits"] = {{"unlimited_search",
-                          {{"status", to_string(free.status)},
-                           {"energy", has_solution(free.status) ? nlohmann::json(free.energy) : nlohmann::json(nullptr)},
-                           {"order", free.order},
-                           {"nlp_solves", free.nlp_solves},
-                           {"wall_time_s", free.wall_time_s}}},
-                         {"starts_solved", static_cast<int>(tries.size())},
-                         {"starts_feasible", feasible},
-                         {"starts_infeasible", infeasible}};
+    auto report = std::make_shared<LocalSearchReport>(*report_as<LocalSearchReport>(r));
+    report->limits = LimitedSearchRecord{
+        {free.status, has_solution(free.status) ? free.energy : std::nan(""), free.order, free.nlp_solves,
+         free.wall_time_s},
+        static_cast<int>(tries.size()), feasible, infeasible};
+    r.report = std::move(report);
     r.wall_time_s = monotonic_seconds() - began;
     return r;
   }

@@ -110,22 +110,28 @@ class Search {
 
   SearchOutcome outcome() const { return outcome_; }
 
-  json statistics() const {
-    return {{"nlp_solves", nlp_solves_},      {"orders_solved", static_cast<int>(cache_.size())},
-            {"steps", steps_},                {"local_optima", local_optima_},
-            {"perturbations", perturbations_}, {"stop_reason", stop_reason_},
-            {"surrogate_evaluations", surrogate_evaluations_}, {"surrogate_time_s", surrogate_time_s_},
-            {"accepted_ranks", accepted_ranks_},
-            {"surrogate_search_orders", surrogate_search_orders_},
-            {"screened_out", screened_out_},
-            {"surrogate_guesses", surrogate_guesses()},
-            {"surrogate_pool", options_.resolved_surrogate_pool(static_cast<int>(instance_.waypoints.size()))},
-            {"wall_time_s", monotonic_seconds() - began_}};
+  LocalSearchStats statistics() const {
+    LocalSearchStats st;
+    st.nlp_solves = nlp_solves_;
+    st.orders_solved = static_cast<int>(cache_.size());
+    st.steps = steps_;
+    st.local_optima = local_optima_;
+    st.perturbations = perturbations_;
+    st.stop_reason = stop_reason_;
+    st.surrogate_evaluations = surrogate_evaluations_;
+    st.surrogate_time_s = surrogate_time_s_;
+    st.accepted_ranks = accepted_ranks_;
+    st.surrogate_search_orders = surrogate_search_orders_;
+    st.screened_out = screened_out_;
+    st.surrogate_guesses = surrogate_guesses();
+    st.surrogate_pool = options_.resolved_surrogate_pool(static_cast<int>(instance_.waypoints.size()));
+    st.wall_time_s = monotonic_seconds() - began_;
+    st.task_failures = runner_.failures();
+    return st;
   }
   int nlp_solves() const { return nlp_solves_; }
-  const std::vector<TaskFailure>& task_failures() const { return runner_.failures(); }
   int surrogate_evaluations() const { return surrogate_evaluations_ + surrogate_guesses(); }
-  const json& improvements() const { return improvements_; }
+  const std::vector<Improvement>& improvements() const { return improvements_; }
 
  private:
   bool out_of_time() const { return deadline_ > 0 && monotonic_seconds() >= deadline_; }
@@ -438,14 +444,8 @@ class Search {
   void note_if_best(const Solution& s, const std::string& move, int rank = 0) {
     if (!(s.energy < best_energy_ * (1.0 - options_.min_improvement))) return;
     best_energy_ = s.energy;
-    improvements_.push_back({{"time_s", monotonic_seconds() - began_},
-                             {"energy", s.energy},
-                             {"order", s.order},
-                             {"move", move},
-                             {"stage", stage_},
-                             {"nlp_solves", nlp_solves_},
-                             {"surrogate_evaluations", surrogate_evaluations_}});
-    if (rank > 0) improvements_.back()["neighbour_rank"] = rank;
+    improvements_.push_back(Improvement{monotonic_seconds() - began_, s.energy, s.order, move, stage_, nlp_solves_,
+                                        surrogate_evaluations_, rank});
     char line[256];
     std::snprintf(line, sizeof line, "%.1f s: new best %.6f by %s (%s)", monotonic_seconds() - began_, s.energy,
                   move.c_str(), stage_.c_str());
@@ -484,7 +484,7 @@ class Search {
   std::map<Order, double> surrogate_cache_;
   int surrogate_evaluations_ = 0;
   double surrogate_time_s_ = 0.0;
-  json improvements_ = json::array();
+  std::vector<Improvement> improvements_;
   std::vector<int> accepted_ranks_;  // place of each accepted neighbour in its ranked list
   std::string stage_, last_move_, stop_reason_;
   SearchOutcome outcome_ = SearchOutcome::Complete;
@@ -503,11 +503,9 @@ std::vector<Order> start_orders(const Result& multistart, int count) {
     Order order;
   };
   std::vector<Candidate> solved;
-  for (const json& c : multistart.extra.value("candidates", json::array())) {
-    if (!c.contains("energy") || !c["energy"].is_number()) continue;
-    if (!has_solution(status_from_string(c.value("status", "not_run")))) continue;
-    solved.push_back({c["energy"].get<double>(), c.value("rank", 0), c.at("order").get<Order>()});
-  }
+  if (const auto* report = report_as<MultistartReport>(multistart))
+    for (const CandidateRecord& c : report->candidates)
+      if (has_solution(c.status) && std::isfinite(c.energy)) solved.push_back({c.energy, c.rank, c.order});
   std::stable_sort(solved.begin(), solved.end(), [](const Candidate& a, const Candidate& b) {
     return a.energy < b.energy || (a.energy == b.energy && a.rank < b.rank);
   });
@@ -531,10 +529,9 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
   const double incumbent = have_start ? multistart.energy : std::numeric_limits<double>::infinity();
 
   std::optional<Solution> best;
-  json statistics, improvements = json::array();
-  std::vector<TaskFailure> failures;
+  auto report = std::make_shared<LocalSearchReport>();
   SearchOutcome outcome = SearchOutcome::Interrupted;
-  int solves = 0, surrogate_evaluations = 0;
+  int solves = 0;
   if (!stop.stop_requested()) {
     const std::vector<Order> starts = start_orders(multistart, options.starts);
     char line[128];
@@ -543,15 +540,15 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
     if (progress) progress(line);
     Search search(instance, options, progress, deadline, began, incumbent, stop);
     best = search.run(starts);
-    statistics = search.statistics();
+    report->stats = search.statistics();
     outcome = search.outcome();
-    improvements = search.improvements();
+    report->improvements = search.improvements();
     solves = search.nlp_solves();
-    surrogate_evaluations = search.surrogate_evaluations();
-    failures = search.task_failures();
+    report->surrogate_evaluations = search.surrogate_evaluations();
   } else {
-    statistics = {{"nlp_solves", 0}, {"stop_reason", "interrupted"}};
+    report->stats.stop_reason = to_string(SearchOutcome::Interrupted);
   }
+  report->stats.options = options.to_json();
 
   Result result = multistart;
   if (best && (!have_start || best->energy < multistart.energy * (1.0 - options.min_improvement))) {
@@ -559,8 +556,7 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
     // best order's last-pass point, on the mesh that pass solved on.
     result = best->result;
     sample_solution(instance, options.solve, best->final_x, result);
-    result.solver["options"] = options.solve.to_json();
-    result.extra = multistart.extra;
+    result.solver.options = options.solve.to_json();
   }
   result.instance = instance;
   result.method = "multistart+ls";
@@ -569,24 +565,10 @@ Result improve_multistart(const Instance& instance, const Result& multistart, co
   result.search = first_complete ? outcome : *multistart.search;
   result.nlp_solves = multistart.nlp_solves + solves;
   result.wall_time_s = multistart.wall_time_s + (monotonic_seconds() - began);
-  statistics["options"] = options.to_json();
-  result.extra["paper_faithful"] = {
-      {"energy", have_start ? json(multistart.energy) : json(nullptr)},
-      {"order", multistart.order},
-      {"status", to_string(multistart.status)},
-      {"nlp_solves", multistart.nlp_solves},
-      {"wall_time_s", multistart.wall_time_s}};
-  result.extra["improvements"] = improvements;
-  statistics["task_failures"] = task_failures_to_json(failures);
-  result.extra["local_search"] = statistics;
-  result.extra["surrogate_evaluations"] = surrogate_evaluations;
-  // Both stages' lost tasks in one count, the local search's marked as such.
-  json all_failures = multistart.extra.value("task_failures", task_failures_to_json({}));
-  for (const auto& f : failures)
-    all_failures["tasks"].push_back({{"task", f.ticket}, {"failure", f.failure}, {"stage", "local search"}});
-  all_failures["count"] = all_failures["tasks"].size();
-  result.extra["task_failures"] = all_failures;
-  if (stop.stop_requested()) result.extra["interrupted"] = true;
+  if (const auto* starts = report_as<MultistartReport>(multistart)) report->starts = *starts;
+  report->paper_faithful = {multistart.status, have_start ? multistart.energy : std::nan(""), multistart.order,
+                            multistart.nlp_solves, multistart.wall_time_s};
+  result.report = std::move(report);
   return result;
 }
 

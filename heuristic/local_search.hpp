@@ -33,6 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include "heuristic/local_search_options.hpp"
+#include "heuristic/local_search_report.hpp"
 #include "heuristic/multistart.hpp"  // ProgressSink
 #include "solve/energy_surrogate.hpp"
 #include "solve/fixed_order_solver.hpp"
@@ -42,10 +43,9 @@ namespace multigoal {
 
 // Improves the orders of a multi-start result (run_multistart). Returns a result with
 // method "multistart+ls": the best order found (never worse than the multi-start's), its
-// trajectory, and in its extra fields everything of the multi-start's plus
-// "paper_faithful" {energy, order, nlp_solves, wall_time_s}, "improvements" [{time_s,
-// energy, order, move}], "local_search" (counts, stop reason, options),
-// "surrogate_evaluations". `deadline` (monotonic_seconds, 0 = none) bounds the stage
+// trajectory, and a LocalSearchReport: the multi-start's report, its answer before the
+// search (paper_faithful), every improvement, the search's counts and how it ended.
+// `deadline` (monotonic_seconds, 0 = none) bounds the stage
 // besides options.time_limit_s. nlp_solves and wall_time_s cover both stages.
 Result improve_multistart(const Instance& instance, const Result& multistart, const LocalSearchOptions& options,
                           const ProgressSink& progress = {}, double deadline = 0.0,

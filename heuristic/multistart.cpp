@@ -119,45 +119,46 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   Result best;
   std::vector<double> best_x;  // its last pass's point, to sample its trajectory from
   int best_rank = -1;
-  nlohmann::json evaluated = nlohmann::json::array();
+  auto report = std::make_shared<MultistartReport>();
   int solves = 0;
   int cut_short = 0;  // candidates the run's deadline or an interrupt left unsolved
   int infeasible = 0, unsolved = 0;  // candidates the NLP found infeasible / without a solution
   for (int i = 0; i < K; ++i) {
     auto& o = outcomes[i];
-    nlohmann::json c = {{"rank", i + 1},         {"order", candidates[i].order},
-                        {"turning_angle", candidates[i].turning_angle},
-                        {"energy", nullptr},     {"solve_time_s", nullptr}};
+    CandidateRecord c;
+    c.rank = i + 1;
+    c.order = candidates[i].order;
+    c.turning_angle = candidates[i].turning_angle;
+    c.energy = c.solve_time_s = std::nan("");
     if (o.ticket < 0) {
       ++cut_short;
-      c["status"] = to_string(stop.stop_requested() ? Status::Interrupted : Status::NotRun);
+      c.status = stop.stop_requested() ? Status::Interrupted : Status::NotRun;
     } else if (!o.ok) {
-      c["status"] = to_string(Status::NumericalFailure);
-      c["failure"] = o.failure;
+      c.status = Status::NumericalFailure;
+      c.failure = o.failure;
     } else if (o.reply.contains("skipped")) {
       ++cut_short;
-      c["status"] = to_string(Status::TimeLimit);
-      c["failure"] = o.reply["skipped"];
+      c.status = Status::TimeLimit;
+      c.failure = o.reply["skipped"].get<std::string>();
     } else {
       SolveReply reply = solve_reply_from_json(o.reply, instance);
       std::vector<double> final_x = std::move(reply.final_x);
       Result r = std::move(reply.result);
       solves += r.nlp_solves;
       if (r.status == Status::TimeLimit || r.status == Status::Interrupted) ++cut_short;
-      c["status"] = to_string(r.status);
+      c.status = r.status;
       if (r.status == Status::Infeasible) ++infeasible;
       if (!has_solution(r.status)) ++unsolved;
-      c["energy"] = has_solution(r.status) ? nlohmann::json(r.energy) : nlohmann::json(nullptr);
-      c["iterations"] = r.solver.value("iterations", 0);
-      c["nlp_solves"] = r.nlp_solves;
+      c.energy = has_solution(r.status) ? r.energy : std::nan("");
+      c.iterations = r.solver.iterations;
+      c.nlp_solves = r.nlp_solves;
       // The energy on the first (uniform) mesh, before refinement: how the candidates would
       // have ranked without it (docs/numerics.md, Mesh refinement).
-      const nlohmann::json passes = r.solver.value("mesh", nlohmann::json::object()).value("passes", nlohmann::json::array());
-      if (!passes.empty()) {
-        c["first_pass_energy"] = passes[0]["energy"];
-        c["mesh_passes"] = passes.size();
+      if (r.solver.mesh && !r.solver.mesh->passes.empty()) {
+        c.first_pass_energy = r.solver.mesh->passes[0].energy;
+        c.mesh_passes = static_cast<int>(r.solver.mesh->passes.size());
       }
-      c["solve_time_s"] = r.wall_time_s;
+      c.solve_time_s = r.wall_time_s;
       if (has_solution(r.status) && (best_rank < 0 || ranks_before(r.status, r.energy, best.status, best.energy))) {
         best = std::move(r);
         best_x = std::move(final_x);
@@ -166,13 +167,13 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
         best = std::move(r);  // keeps the first-ranked failure's status if nothing solves
       }
     }
-    evaluated.push_back(std::move(c));
+    report->candidates.push_back(std::move(c));
   }
 
   Result result = best;
   if (best_rank > 0) {
     sample_solution(instance, options.solve, best_x, result);
-    result.solver["options"] = options.solve.to_json();
+    result.solver.options = options.solve.to_json();
   }
   result.instance = instance;
   result.method = "multistart";
@@ -191,18 +192,12 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
   }
   result.nlp_solves = solves;
   result.wall_time_s = monotonic_seconds() - began;
-  result.extra["params"] = options.to_json();
-  result.extra["task_failures"] = task_failures_to_json(task_failures);
-  result.extra["seed"] = options.candidates.seed;
-  result.extra["best_rank"] = best_rank;
-  result.extra["candidate_summary"] = {{"segments_found", summary.segments_found},
-                                       {"orders_generated", summary.orders_generated},
-                                       {"distinct_orders", summary.distinct_orders},
-                                       {"evaluated", K},
-                                       {"infeasible", infeasible},
-                                       {"unsolved", unsolved}};
-  result.extra["candidates"] = std::move(evaluated);
-  if (stop.stop_requested()) result.extra["interrupted"] = true;
+  report->params = options.to_json();
+  report->task_failures = task_failures;
+  report->seed = options.candidates.seed;
+  report->best_rank = best_rank;
+  report->summary = {summary, K, infeasible, unsolved};
+  result.report = std::move(report);
   return result;
 }
 

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "heuristic/candidate_orders.hpp"
+#include "heuristic/multistart_report.hpp"
 #include "solve/fixed_order_solver.hpp"
 #include "solve/result.hpp"
 
@@ -34,10 +35,9 @@ const OptionTable<MultistartOptions>& multistart_option_table();
 // Progress lines for a person watching (stderr in the command line).
 using ProgressSink = std::function<void(const std::string&)>;
 
-// Result with method "multistart"; its extra fields hold "params", "seed",
-// "candidate_summary" and "candidates" (every evaluated order: rank, turning angle,
-// status, energy, solve time). Status: the best candidate's, or when none solved, the
-// first-ranked candidate's failure.
+// Result with method "multistart" and a MultistartReport (every evaluated order: rank,
+// turning angle, status, energy, solve time; the candidate list's summary; the options).
+// Status: the best candidate's, or when none solved, the first-ranked candidate's failure.
 // A stop requested on `stop` hands out no more candidates (search_outcome interrupted).
 Result run_multistart(const Instance& instance, const MultistartOptions& options, const ProgressSink& progress = {},
                       const StopToken& stop = StopToken::signals());

@@ -169,7 +169,7 @@ SurrogateStudyResult run_surrogate_study(const Instance& instance, const Surroga
       nlp.status = reply.result.status;
       nlp.energy = has_solution(reply.result.status) ? reply.result.energy : std::numeric_limits<double>::quiet_NaN();
       nlp.replied = true;
-      nlp.iterations = reply.result.solver.value("iterations", 0);
+      nlp.iterations = reply.result.solver.iterations;
       nlp.wall_time_s = reply.result.wall_time_s;
     } else {
       nlp.status = Status::NumericalFailure;

@@ -27,12 +27,19 @@
 #include "run/worker_pool.hpp"
 #include "solve/fixed_order_solver.hpp"
 #include "solve/solve_task.hpp"
+#include "solve/tree_search_report.hpp"
 
 namespace multigoal {
 
 using Options = BranchAndBoundOptions;
 
 namespace {
+
+// The nodes a tree search's result processed; 0 without a report that says.
+long nodes_of(const Result& r) {
+  const auto* tree = report_as<TreeSearchReport>(r);
+  return tree && tree->nodes ? *tree->nodes : 0L;
+}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // How long in-flight solves may finish after the search stopped: on a time limit every
@@ -151,8 +158,7 @@ class BranchAndBoundSearch {
     incumbent_ = std::move(r);
     incumbent_final_x_ = std::move(final_x);
     have_incumbent_ = true;
-    history_.push_back(
-        {{"time_s", elapsed()}, {"energy", incumbent_energy_}, {"order", ids}, {"source", source}, {"nodes", nodes_}});
+    history_.push_back(IncumbentRecord{elapsed(), incumbent_energy_, ids, source, nodes_});
     char buf[160];
     std::snprintf(buf, sizeof buf,
                   "new incumbent %s (%s) after %ld nodes, %.1f s: ", format_fixed(incumbent_energy_).c_str(),
@@ -211,8 +217,9 @@ class BranchAndBoundSearch {
       Result h = run_multistart(
           instance_, mo, [&](const std::string& line) { say("multistart: " + line); }, stop_token_);
       nlp_solves_ += h.nlp_solves;
-      for (const auto& c : h.extra.value("candidates", nlohmann::json::array()))
-        if (c["energy"].is_number()) solved_[c["order"].get<std::vector<int>>()] = c["energy"].get<double>();
+      if (const auto* starts = report_as<MultistartReport>(h))
+        for (const auto& c : starts->candidates)
+          if (std::isfinite(c.energy)) solved_[c.order] = c.energy;
       const std::vector<int> ids = h.order;
       offer(std::move(h), ids, "multistart");
       if (stop_token_.stop_requested()) stop_ = SearchOutcome::Interrupted;
@@ -281,7 +288,7 @@ class BranchAndBoundSearch {
                              {"search_outcome", rr.search ? to_string(*rr.search) : "-"},
                              {"energy", has_solution(rr.status) ? nlohmann::json(rr.energy) : nlohmann::json(nullptr)},
                              {"bound", finite_or_null(restriction_->root())},
-                             {"nodes", rr.extra.value("nodes", 0L)},
+                             {"nodes", nodes_of(rr)},
                              {"wall_time_s", rr.wall_time_s}};
       if (stop_token_.stop_requested()) stop_ = SearchOutcome::Interrupted;
     }
@@ -441,7 +448,7 @@ class BranchAndBoundSearch {
   // A stop noticed while handling an outcome ends the run as the runner's own stops do.
   void stop_as(SearchOutcome why) {
     if (!stop_) stop_ = why;
-    runner_->stop(*stop_ == SearchOutcome::Interrupted ? RunEnd::Interrupt : RunEnd::Deadline);
+    runner_->stop(*stop_ == SearchOutcome::Interrupted ? SearchOutcome::Interrupted : SearchOutcome::TimeLimit);
   }
 
   // Children of an expanded node, pushed so that depth-first pops the favourite first.
@@ -714,8 +721,8 @@ class BranchAndBoundSearch {
       RunHooks hooks;
       hooks.refill = [this] { return dispatch_one(); };
       hooks.on_outcome = [&](WorkerPool::Outcome& o) { handle(std::move(o)); };
-      hooks.on_stop = [&](RunEnd why) {
-        if (!stop_) stop_ = why == RunEnd::Interrupt ? SearchOutcome::Interrupted : SearchOutcome::TimeLimit;
+      hooks.on_stop = [&](SearchOutcome why) {
+        if (!stop_) stop_ = why == SearchOutcome::Interrupted ? SearchOutcome::Interrupted : SearchOutcome::TimeLimit;
       };
       hooks.tick = [&] {
         look_at_shared();
@@ -810,13 +817,13 @@ class BranchAndBoundSearch {
       result = std::move(incumbent_);
       if (!incumbent_final_x_.empty()) sample_solution(instance_, fixed_options_, incumbent_final_x_, result);
     } else {
-      result.instance = instance_;
       // A tree exhausted without an incumbent closed every node as infeasible (joint limits).
-      result.status = exhausted                             ? Status::Infeasible
-                      : stop_ == SearchOutcome::TimeLimit   ? Status::TimeLimit
-                      : stop_ == SearchOutcome::Interrupted ? Status::Interrupted
-                      : stop_ == SearchOutcome::NodeLimit   ? Status::NotRun
-                                                            : Status::NumericalFailure;
+      result = unsolved_result(instance_, {},
+                               exhausted                             ? Status::Infeasible
+                               : stop_ == SearchOutcome::TimeLimit   ? Status::TimeLimit
+                               : stop_ == SearchOutcome::Interrupted ? Status::Interrupted
+                               : stop_ == SearchOutcome::NodeLimit   ? Status::NotRun
+                                                                     : Status::NumericalFailure);
     }
     result.instance = instance_;
     // An outside incumbent makes it another method in every table (as multistart+ls is).
@@ -824,39 +831,38 @@ class BranchAndBoundSearch {
     result.search = outcome;
     result.wall_time_s = elapsed();
     result.nlp_solves = static_cast<int>(nlp_solves_);
-    result.extra = nlohmann::json::object();  // drop a multistart incumbent's own fields
-    result.extra["nodes"] = nodes_;
-    result.extra["task_failures"] = task_failures_to_json(runner_->failures());
-    result.extra["open_nodes"] = open_.size();
-    result.extra["pruned_nodes"] = pruned_;
-    result.extra["infeasible_nodes"] = infeasible_;
-    result.extra["relaxation_failures"] = relaxation_failures_;
-    result.extra["exact_nodes"] = exact_nodes_;
-    result.extra["nodes_below_cutoff"] = below_cutoff_;
-    result.extra["orders_solved"] = solved_.size();
-    result.extra["best_bound"] = finite_or_null(best_bound);
-    if (options_.bound == Options::Bound::Subset) result.extra["root_bound"] = finite_or_null(root_bound_);
-    result.extra["gap"] = finite_or_null(gap);
-    result.extra["incumbent_history"] = history_;
-    result.extra["tree_nodes"] = created_;
+    auto report = std::make_shared<TreeSearchReport>();  // a multistart incumbent's own report goes
+    report->nodes = nodes_;
+    report->best_bound = best_bound;
+    report->gap = gap;
+    report->time_to_incumbent_s = history_.empty() ? std::nan("") : history_.back().time_s;
+    report->incumbent_history = history_;
+    report->subset_bound = options_.bound == Options::Bound::Subset;
+    BnbTreeRecord& tree = report->bnb.emplace();
+    tree.task_failures = runner_->failures();
+    tree.open_nodes = static_cast<long>(open_.size());
+    tree.pruned_nodes = pruned_;
+    tree.infeasible_nodes = infeasible_;
+    tree.relaxation_failures = relaxation_failures_;
+    tree.exact_nodes = exact_nodes_;
+    tree.nodes_below_cutoff = below_cutoff_;
+    tree.orders_solved = static_cast<long>(solved_.size());
+    tree.root_bound = root_bound_;
+    tree.tree_nodes = created_;
     if (shared_ && shared_->energy < incumbent_energy_)
-      result.extra["shared_incumbent"] = {{"energy", shared_->energy}, {"order", shared_->order}};
-    if (!restriction_record_.is_null()) result.extra["restriction"] = restriction_record_;
-    result.extra["tree_estimate"] = {
-        {"nodes", estimated_nodes ? nlohmann::json(*estimated_nodes) : nlohmann::json(nullptr)},
-        {"closed_leaves", tree_size_.leaves()},
-        {"covered", tree_size_.covered()},
-        {"projected_time_s", estimated_nodes && created_ > 0 ? nlohmann::json(*estimated_nodes / created_ * elapsed())
-                                                             : nlohmann::json(nullptr)}};
-    result.extra["time_to_incumbent_s"] = history_.empty() ? nlohmann::json(nullptr) : history_.back()["time_s"];
-    result.extra["bound_note"] =
+      tree.shared_incumbent = IncumbentRecord{0.0, shared_->energy, shared_->order, "", -1};
+    tree.restriction = restriction_record_;
+    tree.estimate = {estimated_nodes ? *estimated_nodes : std::nan(""), tree_size_.leaves(), tree_size_.covered(),
+                     estimated_nodes && created_ > 0 ? *estimated_nodes / created_ * elapsed() : std::nan("")};
+    tree.bound_note =
         options_.bound == Options::Bound::Subset
             ? "best_bound: the least subset bound of the open nodes (every order of a few remaining waypoints after "
               "the node's prefix, each a fixed-order NLP solved locally on a refined mesh): a bound as far as those "
               "NLPs reach their global optima; a complete search is optimal in that sense"
             : "best_bound and gap are values of a non-convex relaxation solved locally, not certificates: a complete "
               "search is pseudo-optimal";
-    result.extra["options"] = options_.to_json();
+    tree.options = options_.to_json();
+    result.report = std::move(report);
     return result;
   }
 
@@ -876,7 +882,7 @@ class BranchAndBoundSearch {
   std::vector<double> incumbent_final_x_;  // offer's final_x of the incumbent
   bool have_incumbent_ = false;
   double incumbent_energy_ = kInf;
-  nlohmann::json history_ = nlohmann::json::array();
+  std::vector<IncumbentRecord> history_;
   long nlp_solves_ = 0, nodes_ = 0, pruned_ = 0, infeasible_ = 0, relaxation_failures_ = 0, exact_nodes_ = 0,
        below_cutoff_ = 0;
   double root_bound_ = -kInf;  // subset bound: the root's, when it was solved whole

@@ -37,13 +37,15 @@
 #include "minlp/tree_certificate.hpp"
 #include "model/instance.hpp"
 #include "solve/result.hpp"
+#include "solve/tree_search_report.hpp"
 
 namespace multigoal {
 
 // The incumbent as a Result (method "bnb", "bnb+multistart" with the multi-start's
 // incumbent; from solve_fixed_order: its status is that
 // order's solve) with search_outcome complete (tree exhausted), time_limit, node_limit
-// or interrupted, and extra fields "nodes" (processed: a node's bound or relaxation
+// or interrupted, and a TreeSearchReport (tree_search_report.hpp), in the file's keys:
+// "nodes" (processed: a node's bound or relaxation
 // solved, or a leaf's order), "open_nodes", "pruned_nodes" (on their own bound or on
 // their parent's), "exact_nodes", "nodes_below_cutoff", "infeasible_nodes",
 // "relaxation_failures" (a node whose bound came to nothing), "orders_solved" (distinct

@@ -185,7 +185,7 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
         known.failed_past_deadline = deadline > 0 && monotonic_seconds() >= deadline;
       }
     };
-    hooks.on_stop = [&](RunEnd) { known.interrupted = true; };
+    hooks.on_stop = [&](SearchOutcome) { known.interrupted = true; };
     hooks.tick = take_notes;
     runner.run(limits, hooks);
     if (!answered && !known.interrupted) known.worker_failure = "the worker ended without an answer";
@@ -220,15 +220,13 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
     r = solve_fixed_order(instance, *best_order, resolve, stop);
     resolved = true;
   } else {
-    r.instance = instance;
-    r.status = best_order ? Status::Interrupted : status_without_order(outcome);
-    if (best_order) r.order = *best_order;
-    r.energy = std::numeric_limits<double>::quiet_NaN();
+    r = unsolved_result(instance, best_order.value_or(std::vector<int>{}),
+                        best_order ? Status::Interrupted : status_without_order(outcome));
   }
   r.method = "bonmin";
   r.search = outcome;
 
-  // --- extras
+  // --- the report
   const json reply = known.reply ? *known.reply : json::object();
   auto from_reply = [&](const char* key) -> json {
     if (reply.contains(key)) return reply[key];
@@ -255,19 +253,23 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
                  {"note", "Bonmin's objective and bound are those of a local NLP search on a non-convex "
                           "relaxation, not certificates; energy is the re-solve of its best order"}};
   if (resolved) bonmin["resolved_energy"] = has_solution(r.status) ? json(r.energy) : json(nullptr);
-  r.extra["bonmin"] = bonmin;
-  r.extra["params"] = options.to_json();
-
-  json history = json::array();
-  for (const json& e : known.history)
-    history.push_back({{"time_s", e["time_s"]}, {"energy", e["objective"]}, {"order", e["order"]}});
+  auto report = std::make_shared<TreeSearchReport>();
   const json best_bound = bonmin["best_bound"];
-  r.extra["nodes"] = bonmin["nodes"];  // null when the worker said nothing about them
-  r.extra["best_bound"] = best_bound;
-  r.extra["gap"] =
-      best_bound.is_number() ? finite_or_null(relative_gap(bonmin_objective, best_bound.get<double>())) : json(nullptr);
-  r.extra["time_to_incumbent_s"] = known.history.empty() ? json(nullptr) : known.history.back()["time_s"];
-  r.extra["incumbent_history"] = history;
+  const json nodes = bonmin["nodes"];  // null when the worker said nothing about them
+  if (nodes.is_number()) report->nodes = static_cast<long>(nodes.get<double>());
+  report->best_bound = best_bound.is_number() ? best_bound.get<double>() : kNaN;
+  report->gap = best_bound.is_number() ? relative_gap(bonmin_objective, best_bound.get<double>()) : kNaN;
+  if (!std::isfinite(report->gap)) report->gap = kNaN;
+  for (const json& e : known.history) {
+    IncumbentRecord record;
+    record.time_s = e["time_s"].is_number() ? e["time_s"].get<double>() : kNaN;
+    record.energy = e["objective"].is_number() ? e["objective"].get<double>() : kNaN;
+    if (e["order"].is_array()) record.order = e["order"].get<std::vector<int>>();
+    report->incumbent_history.push_back(std::move(record));
+  }
+  report->time_to_incumbent_s = report->incumbent_history.empty() ? kNaN : report->incumbent_history.back().time_s;
+  report->bonmin = BonminRecord{bonmin, options.to_json()};
+  r.report = std::move(report);
   r.nlp_solves = (bonmin["nlp_calls"].is_number() ? bonmin["nlp_calls"].get<int>() : 0) + (resolved ? 1 : 0);
   r.wall_time_s = monotonic_seconds() - began;
 

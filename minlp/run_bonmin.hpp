@@ -27,6 +27,7 @@
 #include "model/instance.hpp"
 #include "solve/fixed_order_solver.hpp"
 #include "solve/result.hpp"
+#include "solve/tree_search_report.hpp"
 
 namespace multigoal {
 

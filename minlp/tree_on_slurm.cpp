@@ -12,6 +12,7 @@
 #include "minlp/tree_size_estimate.hpp"
 #include "run/slurm_jobs.hpp"
 #include "run/task_runner.hpp"  // resolve_jobs
+#include "solve/tree_search_report.hpp"
 
 namespace multigoal {
 
@@ -25,6 +26,12 @@ constexpr const char* kWho = "bnb slurm";
 // How long a part may run past its time limit: the drain of its last solves and writing
 // its files.
 constexpr double kPartOverrun_s = 30.0;
+
+// The nodes a bnb result's tree created, 0 for a result without a tree.
+long tree_nodes_of(const Result& r) {
+  const auto* tree = report_as<TreeSearchReport>(r);
+  return tree && tree->bnb ? tree->bnb->tree_nodes : 0L;
+}
 
 std::string prefix_flags(const std::vector<Ids>& subtrees) {
   std::string flags;
@@ -275,7 +282,7 @@ TreeDirMerge merge_tree_dir(const std::string& dir_text) {
   if (fs::exists(dir / "ramp-up.result.json")) {
     const Result r = load_result((dir / "ramp-up.result.json").string());
     cpu_s += r.wall_time_s * jobs;
-    tree_nodes += r.extra.value("tree_nodes", 0L);
+    tree_nodes += tree_nodes_of(r);
   }
   for (std::size_t i = 0; i < certificates.size(); ++i) {
     TreeMergePart p;
@@ -291,11 +298,12 @@ TreeDirMerge merge_tree_dir(const std::string& dir_text) {
       if (fs::exists(result)) {
         const Result r = load_result(result.string());
         record["search_outcome"] = r.search ? to_string(*r.search) : "-";
-        record["nodes"] = r.extra.value("nodes", 0L);
+        const auto* tree = report_as<TreeSearchReport>(r);
+        record["nodes"] = tree && tree->nodes ? *tree->nodes : 0L;
         record["wall_time_s"] = r.wall_time_s;
         cpu_s += r.wall_time_s * jobs;
         // Its subtrees are nodes of the ramp-up's tree already.
-        tree_nodes += r.extra.value("tree_nodes", 0L) - static_cast<long>(p.subtrees.size());
+        tree_nodes += tree_nodes_of(r) - static_cast<long>(p.subtrees.size());
       }
     } else {
       record["state"] = "missing";

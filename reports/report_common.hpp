@@ -21,8 +21,7 @@ inline std::string order_text(const std::vector<int>& order) {
 // e.g. reference:paper-bonmin), so that rows of one instance stay distinguishable:
 // "fixed-order reference:paper-bonmin".
 inline std::string label_of(const Result& r) {
-  const auto it = r.extra.find("order_source");
-  return it != r.extra.end() && it->is_string() ? r.method + " " + it->get<std::string>() : r.method;
+  return r.order_source.empty() ? r.method : r.method + " " + r.order_source;
 }
 
 // One number through printf, e.g. format_number("%.6f", e).

@@ -13,6 +13,7 @@
 #include "base/file_write.hpp"
 #include "reports/report.hpp"
 #include "reports/report_common.hpp"
+#include "solve/tree_search_report.hpp"
 
 namespace multigoal {
 
@@ -196,8 +197,8 @@ ReportData build_report_data(const std::vector<std::string>& files, const Verify
       static_cast<ResultRow&>(e) = std::move(*best);
       e.present = true;
       e.files = static_cast<int>(list.size());
-      const auto nodes = e.result.extra.find("nodes");
-      if (nodes != e.result.extra.end() && nodes->is_number()) e.nodes = nodes->get<double>();
+      if (const auto* tree = report_as<TreeSearchReport>(e.result); tree && tree->nodes)
+        e.nodes = static_cast<double>(*tree->nodes);
       if (!e.solved)
         data.notes.push_back(name + " / " + label + ": " + e.verify_note + ", " + e.file);
       else if (!e.verified)
@@ -225,7 +226,7 @@ ReportData build_report_data(const std::vector<std::string>& files, const Verify
       // one handed a reference order, so that "our best order" is one we found.
       for (int i = 0; i < static_cast<int>(inst.entries.size()); ++i) {
         const auto& e = inst.entries[i];
-        if (reaches_best(e) && !e.result.extra.contains("order_source")) {
+        if (reaches_best(e) && e.result.order_source.empty()) {
           inst.best_entry = i;
           break;
         }

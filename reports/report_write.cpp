@@ -17,6 +17,7 @@
 #include "reports/report.hpp"
 #include "reports/report_common.hpp"
 #include "reports/report_figures.hpp"
+#include "solve/tree_search_report.hpp"
 
 namespace multigoal {
 
@@ -130,20 +131,17 @@ std::string opt_time(const std::optional<double>& t) { return t ? time_text(*t) 
 // A search's own gap, (incumbent - its best bound) / incumbent, and what the bound is: the
 // subset bound of bnb, or a relaxation solved locally (bnb --bound relaxation, Bonmin).
 std::string search_gap_text(const ReportEntry& e) {
-  const nlohmann::json& x = e.result.extra;
-  if (!e.present || !x.contains("gap") || !x["gap"].is_number()) return "";
-  const bool subset = x.contains("options") && x["options"].value("bound", "") == "subset";
-  std::string text = gap_text(100.0 * x["gap"].get<double>());
-  if (x.contains("best_bound") && x["best_bound"].is_number())
-    text += " against " + format_number("%.6g", x["best_bound"].get<double>());
-  text += subset ? " (subset bound)" : " (local relaxation)";
+  const auto* tree = e.present ? report_as<TreeSearchReport>(e.result) : nullptr;
+  if (tree == nullptr || !std::isfinite(tree->gap)) return "";
+  std::string text = gap_text(100.0 * tree->gap);
+  if (std::isfinite(tree->best_bound)) text += " against " + format_number("%.6g", tree->best_bound);
+  text += tree->subset_bound ? " (subset bound)" : " (local relaxation)";
   // How far the tree is from closing, where it did not.
-  if (e.result.search != SearchOutcome::Complete && x.contains("tree_estimate") && x["tree_estimate"].is_object()) {
-    const nlohmann::json& t = x["tree_estimate"];
-    if (t["nodes"].is_number() && t["projected_time_s"].is_number())
-      text += "; tree of about " + format_number("%.2g", t["nodes"].get<double>()) + " nodes (" +
-              std::to_string(x.value("tree_nodes", 0L)) + " so far), about " +
-              multigoal::format_duration(t["projected_time_s"].get<double>()) + " at this rate";
+  if (e.result.search != SearchOutcome::Complete && tree->bnb) {
+    const TreeEstimate& t = tree->bnb->estimate;
+    if (std::isfinite(t.nodes) && std::isfinite(t.projected_time_s))
+      text += "; tree of about " + format_number("%.2g", t.nodes) + " nodes (" + std::to_string(tree->bnb->tree_nodes) +
+              " so far), about " + multigoal::format_duration(t.projected_time_s) + " at this rate";
   }
   return text;
 }

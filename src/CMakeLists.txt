@@ -10,6 +10,8 @@ add_library(multigoal_base
   base/file_write.cpp
   base/known_keys.cpp
   base/gnuplot_quote.cpp
+  base/json_fields.cpp
+  base/task_failure.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp
 )
 # The commit is read at every build, not at configure time, so that it follows the tree.
@@ -46,6 +48,8 @@ target_link_libraries(multigoal_collocation PUBLIC multigoal_model multigoal_nlp
 # NLopt only here (the surrogate's durations).
 add_library(multigoal_solve
   solve/result.cpp
+  solve/solve_record.cpp
+  solve/tree_search_report.cpp
   solve/energy_surrogate.cpp
   solve/fixed_order_solver.cpp
   solve/verify.cpp

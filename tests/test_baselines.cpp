@@ -310,7 +310,7 @@ TEST(Baselines, SingleOrderMethodsSolveTheirOrder) {
     EXPECT_EQ(r.order, expected);
     const Result direct = solve_fixed_order(in, expected, FixedOrderOptions{});
     EXPECT_EQ(r.energy, direct.energy);
-    const json& b = r.extra["baseline"];
+    const json b = file_fields(r)["baseline"];
     EXPECT_EQ(b["method"], method);
     EXPECT_DOUBLE_EQ(b["path_length"].get<double>(), path_length(in, r.order));
     EXPECT_DOUBLE_EQ(b["turning_angle"].get<double>(), total_turning_angle(in, r.order));
@@ -321,10 +321,11 @@ TEST(Baselines, SingleOrderMethodsSolveTheirOrder) {
     if (o.method == "min-turn") {
       EXPECT_EQ(b["objective"], "turning_angle");
     }
-    // The contract round-trips.
+    // The contract round-trips; the report is the file's, not read back.
     const Result back = result_from_json(result_to_json(r));
     EXPECT_EQ(back.method, r.method);
-    EXPECT_EQ(back.extra["baseline"], b);
+    EXPECT_EQ(back.order, r.order);
+    EXPECT_EQ(back.energy, r.energy);
   }
   Instance with_ref = in;
   with_ref.reference_orders["paper-bonmin"] = {5, 4, 3, 2, 1};
@@ -364,13 +365,13 @@ TEST(Baselines, ExhaustiveIsTheBestOfEveryOrderSolvedOneByOne) {
   EXPECT_EQ(r.order, solved[0].second);
   EXPECT_EQ(r.energy, solved[0].first);  // exactly: the same solve in another process
   EXPECT_GE(r.trajectory.size(), 4001u);  // samples chosen from the mesh
-  EXPECT_EQ(r.extra["total"], 24);
-  EXPECT_EQ(r.extra["evaluated"], 24);
-  EXPECT_EQ(r.extra["failed"], failed);
-  EXPECT_EQ(r.extra["not_evaluated"], 0);
+  EXPECT_EQ(file_fields(r)["total"], 24);
+  EXPECT_EQ(file_fields(r)["evaluated"], 24);
+  EXPECT_EQ(file_fields(r)["failed"], failed);
+  EXPECT_EQ(file_fields(r)["not_evaluated"], 0);
   EXPECT_EQ(r.nlp_solves, solves);
   EXPECT_GE(r.nlp_solves, 24);
-  const json& best = r.extra["best_orders"];
+  const json best = file_fields(r)["best_orders"];
   ASSERT_EQ(best.size(), std::min<std::size_t>(10, solved.size()));
   for (std::size_t k = 0; k < best.size(); ++k) {
     EXPECT_EQ(best[k]["order"].get<std::vector<int>>(), solved[k].second) << k;
@@ -394,14 +395,14 @@ TEST(Baselines, RandomFloorIsReproducibleForAnyNumberOfJobs) {
   ASSERT_TRUE(has_solution(two.status)) << to_string(two.status);
   EXPECT_EQ(two.order, one.order);
   EXPECT_EQ(two.energy, one.energy);
-  const json& da = two.extra["random"]["draws"];
-  const json& db = one.extra["random"]["draws"];
+  const json da = file_fields(two)["random"]["draws"];
+  const json db = file_fields(one)["random"]["draws"];
   ASSERT_EQ(da.size(), db.size());
   for (std::size_t i = 0; i < da.size(); ++i)
     for (const char* key : {"order", "status", "energy", "iterations"}) EXPECT_EQ(da[i][key], db[i][key]) << i << key;
   EXPECT_EQ(two.method, "baseline:random");
-  EXPECT_EQ(two.extra["baseline"]["seed"], 42);
-  const json& f = two.extra["random"];
+  EXPECT_EQ(file_fields(two)["baseline"]["seed"], 42);
+  const json f = file_fields(two)["random"];
   const auto orders = random_orders(in, 42, 6);
   ASSERT_EQ(f["draws"].size(), 6u);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(f["draws"][i]["order"].get<std::vector<int>>(), orders[i]);
@@ -423,18 +424,18 @@ TEST(Baselines, TimeLimitStopsExhaustiveHonestly) {
   EXPECT_EQ(r.status, Status::TimeLimit);
   EXPECT_TRUE(std::isnan(r.energy));
   EXPECT_EQ(r.trajectory.size(), 0u);
-  EXPECT_LT(r.extra["evaluated"].get<int>(), 5040);
-  EXPECT_EQ(r.extra["total"], 5040);
+  EXPECT_LT(file_fields(r)["evaluated"].get<int>(), 5040);
+  EXPECT_EQ(file_fields(r)["total"], 5040);
   // What was found so far (on a loaded machine possibly nothing yet).
-  if (r.extra["solved"].get<int>() > 0) {
-    ASSERT_TRUE(r.extra["best_found"].is_object());
-    EXPECT_EQ(r.extra["best_found"]["order"].get<std::vector<int>>(), r.order);
-    EXPECT_EQ(r.extra["best_found"]["energy"], r.extra["best_orders"][0]["energy"]);
+  if (file_fields(r)["solved"].get<int>() > 0) {
+    ASSERT_TRUE(file_fields(r)["best_found"].is_object());
+    EXPECT_EQ(file_fields(r)["best_found"]["order"].get<std::vector<int>>(), r.order);
+    EXPECT_EQ(file_fields(r)["best_found"]["energy"], file_fields(r)["best_orders"][0]["energy"]);
   } else {
-    EXPECT_TRUE(r.extra["best_found"].is_null());
+    EXPECT_TRUE(file_fields(r)["best_found"].is_null());
   }
   EXPECT_LT(took, 1.5 + 2.5);
-  std::printf("exhaustive with a 1.5 s limit: %d of 5040 evaluated in %.2f s\n", r.extra["evaluated"].get<int>(), took);
+  std::printf("exhaustive with a 1.5 s limit: %d of 5040 evaluated in %.2f s\n", file_fields(r)["evaluated"].get<int>(), took);
 }
 
 TEST(Baselines, InterruptStopsExhaustive) {
@@ -446,8 +447,8 @@ TEST(Baselines, InterruptStopsExhaustive) {
   stop.request_stop();
   const Result r = run_baseline(in, o, {}, stop);
   EXPECT_EQ(r.status, Status::Interrupted);
-  EXPECT_EQ(r.extra["interrupted"], true);
-  EXPECT_LT(r.extra["evaluated"].get<int>(), 24);
+  EXPECT_EQ(r.search, SearchOutcome::Interrupted);
+  EXPECT_LT(file_fields(r)["evaluated"].get<int>(), 24);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -105,7 +105,7 @@ TEST(BnbCommand, InterruptWritesTheBestSoFar) {
   EXPECT_EQ(r.search, SearchOutcome::Interrupted);
   EXPECT_TRUE(has_solution(r.status));
   EXPECT_EQ(r.order.size(), 12u);
-  EXPECT_FALSE(r.extra["incumbent_history"].empty());
+  EXPECT_FALSE(file_fields(r)["incumbent_history"].empty());
 }
 
 TEST(BnbCommand, BadOptionsExitTwoNamingTheOption) {

@@ -62,7 +62,7 @@ TEST_P(BonminExhaustive, FindsTheBestOfAllOrdersOnFourWaypoints) {
   const auto t0 = std::chrono::steady_clock::now();
   const Result r = run_bonmin(in, quiet_options());
   const double seconds = seconds_since(t0);
-  const auto& b = r.extra["bonmin"];
+  const auto b = file_fields(r)["bonmin"];
   std::cout << in.name << ": best of 24 " << best->second << "; bonmin " << r.energy << " (objective "
             << b["objective"] << "), nodes " << b["nodes"] << ", " << seconds << " s wall, " << b["cpu_time_s"]
             << " s CPU in Bonmin\n";
@@ -87,7 +87,7 @@ TEST_P(BonminExhaustive, FindsTheBestOfAllOrdersOnFourWaypoints) {
   EXPECT_NEAR(b["objective"].get<double>(), r.energy, 1e-3 * r.energy);
 
   // Incumbents as Bonmin found them: improving, in time order, ending at its answer.
-  const auto& history = r.extra["incumbent_history"];
+  const auto history = file_fields(r)["incumbent_history"];
   ASSERT_FALSE(history.empty());
   for (std::size_t i = 1; i < history.size(); ++i) {
     EXPECT_LT(history[i]["energy"].get<double>(), history[i - 1]["energy"].get<double>());
@@ -106,7 +106,7 @@ TEST(Bonmin, TimeLimitEndsTheRunWithAnHonestStatus) {
   const auto t0 = std::chrono::steady_clock::now();
   const Result r = run_bonmin(in, o);
   const double seconds = seconds_since(t0);
-  const auto& b = r.extra["bonmin"];
+  const auto b = file_fields(r)["bonmin"];
   std::cout << "12 waypoints, 2 s limit: " << seconds << " s wall (margin " << seconds - o.time_limit_s
             << " s), Bonmin " << b["wall_time_s"] << " s wall, " << b["cpu_time_s"] << " s CPU, status "
             << to_string(r.status) << ", outcome " << (r.search ? to_string(*r.search) : "none") << ", nodes " << b["nodes"]
@@ -134,7 +134,7 @@ TEST(Bonmin, NodeLimitIsRespected) {
   BonminOptions o = quiet_options();
   o.node_limit = 3;
   const Result r = run_bonmin(in, o);
-  const auto& b = r.extra["bonmin"];
+  const auto b = file_fields(r)["bonmin"];
   std::cout << "node limit 3: nodes " << b["nodes"] << ", outcome " << (r.search ? to_string(*r.search) : "none") << ", status "
             << to_string(r.status) << "\n";
   ASSERT_TRUE(b["nodes"].is_number()) << b.dump();

@@ -32,13 +32,13 @@ void expect_valid(const Instance& in, const Result& r) {
   EXPECT_GT(r.energy, 0.0);
   EXPECT_EQ(r.passage_times.size(), in.waypoints.size());
   EXPECT_FALSE(r.trajectory.t.empty());
-  ASSERT_TRUE(r.extra.contains("incumbent_history"));
-  ASSERT_FALSE(r.extra["incumbent_history"].empty());
-  EXPECT_NEAR(r.extra["incumbent_history"].back()["energy"].get<double>(), r.energy, 1e-12);
-  EXPECT_EQ(r.extra["incumbent_history"].back()["order"].get<std::vector<int>>(), r.order);
+  ASSERT_TRUE(file_fields(r).contains("incumbent_history"));
+  ASSERT_FALSE(file_fields(r)["incumbent_history"].empty());
+  EXPECT_NEAR(file_fields(r)["incumbent_history"].back()["energy"].get<double>(), r.energy, 1e-12);
+  EXPECT_EQ(file_fields(r)["incumbent_history"].back()["order"].get<std::vector<int>>(), r.order);
   // History strictly improving.
   double last = std::numeric_limits<double>::infinity();
-  for (const auto& h : r.extra["incumbent_history"]) {
+  for (const auto& h : file_fields(r)["incumbent_history"]) {
     EXPECT_LT(h["energy"].get<double>(), last);
     last = h["energy"].get<double>();
   }
@@ -62,15 +62,15 @@ Result expect_best_of_all(const Instance& in, const BranchAndBoundOptions& optio
   const Result r = run_branch_and_bound(in, options, [](const std::string& line) { std::cout << line << "\n"; });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << in.name << ": " << energies.size() << " orders, best " << best->second << "; bnb " << r.energy
-            << ", nodes " << r.extra["nodes"] << ", NLP solves " << r.nlp_solves << ", orders solved "
-            << r.extra["orders_solved"] << ", " << seconds << " s\n";
+            << ", nodes " << file_fields(r)["nodes"] << ", NLP solves " << r.nlp_solves << ", orders solved "
+            << file_fields(r)["orders_solved"] << ", " << seconds << " s\n";
   expect_valid(in, r);
   EXPECT_EQ(r.search, SearchOutcome::Complete);
   EXPECT_NEAR(r.energy, best->second, 1e-3 * best->second);
   // The order is the best one, or one within 0.1% of it (a near tie).
   EXPECT_LE(energies.at(r.order), best->second * (1 + 1e-3));
-  EXPECT_NEAR(r.extra["best_bound"].get<double>(), r.energy, 1e-12);
-  EXPECT_NEAR(r.extra["gap"].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(file_fields(r)["best_bound"].get<double>(), r.energy, 1e-12);
+  EXPECT_NEAR(file_fields(r)["gap"].get<double>(), 0.0, 1e-12);
   return r;
 }
 
@@ -135,7 +135,7 @@ TEST(BranchAndBound, SixWaypointsTreePrunesBelowEnumeration) {
   options.jobs = 2;
   const Result r = expect_best_of_all(test_support::random_instance(5, 6, 2.0), options);
   EXPECT_LT(r.nlp_solves, 720);
-  EXPECT_GT(r.extra["pruned_nodes"].get<long>(), 0);
+  EXPECT_GT(file_fields(r)["pruned_nodes"].get<long>(), 0);
 }
 
 // The multi-start's incumbent is an outside one: the result is another method in tables.
@@ -146,8 +146,8 @@ TEST(BranchAndBound, MultistartIncumbentIsItsOwnMethod) {
   const Result r = run_branch_and_bound(in, options);
   EXPECT_EQ(r.method, "bnb+multistart");
   EXPECT_EQ(r.search, SearchOutcome::Complete);
-  ASSERT_FALSE(r.extra["incumbent_history"].empty());
-  EXPECT_EQ(r.extra["incumbent_history"][0]["source"], "multistart");
+  ASSERT_FALSE(file_fields(r)["incumbent_history"].empty());
+  EXPECT_EQ(file_fields(r)["incumbent_history"][0]["source"], "multistart");
 }
 
 TEST(BranchAndBound, NodeLimit) {
@@ -157,11 +157,11 @@ TEST(BranchAndBound, NodeLimit) {
   const Result r = run_branch_and_bound(in, options);
   expect_valid(in, r);
   EXPECT_EQ(r.search, SearchOutcome::NodeLimit);
-  EXPECT_EQ(r.extra["nodes"].get<long>(), 3);
-  EXPECT_GT(r.extra["open_nodes"].get<long>(), 0);
-  ASSERT_TRUE(r.extra["best_bound"].is_number());
-  EXPECT_LE(r.extra["best_bound"].get<double>(), r.energy);
-  EXPECT_GE(r.extra["gap"].get<double>(), 0.0);
+  EXPECT_EQ(file_fields(r)["nodes"].get<long>(), 3);
+  EXPECT_GT(file_fields(r)["open_nodes"].get<long>(), 0);
+  ASSERT_TRUE(file_fields(r)["best_bound"].is_number());
+  EXPECT_LE(file_fields(r)["best_bound"].get<double>(), r.energy);
+  EXPECT_GE(file_fields(r)["gap"].get<double>(), 0.0);
 }
 
 TEST(BranchAndBound, TimeLimitHoldsInsideTheSearch) {
@@ -172,7 +172,7 @@ TEST(BranchAndBound, TimeLimitHoldsInsideTheSearch) {
   EXPECT_EQ(r.search, SearchOutcome::TimeLimit);
   std::cout << "0.3 s limit: returned after " << r.wall_time_s << " s\n";
   EXPECT_LT(r.wall_time_s, 0.3 + 5.0);  // a generous bound: the margin is measured, not asserted
-  EXPECT_GT(r.extra["open_nodes"].get<long>(), 0);
+  EXPECT_GT(file_fields(r)["open_nodes"].get<long>(), 0);
 }
 
 TEST(BranchAndBound, InterruptStopsCleanly) {
@@ -184,8 +184,8 @@ TEST(BranchAndBound, InterruptStopsCleanly) {
   EXPECT_EQ(r.search, SearchOutcome::Interrupted);
   EXPECT_EQ(r.status, Status::Interrupted);
   EXPECT_TRUE(r.order.empty());
-  EXPECT_EQ(r.extra["nodes"].get<long>(), 0);
-  EXPECT_TRUE(r.extra["best_bound"].is_null());
+  EXPECT_EQ(file_fields(r)["nodes"].get<long>(), 0);
+  EXPECT_TRUE(file_fields(r)["best_bound"].is_null());
 }
 
 TEST(BranchAndBound, OptionsValidated) {

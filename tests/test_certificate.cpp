@@ -154,7 +154,7 @@ TEST(Certificate, StoppedSearchHoldsItsBoundAndAFakedClosureFails) {
   EXPECT_FALSE(partial.complete);
   EXPECT_GT(partial.open_nodes, 0);
   EXPECT_EQ(partial.completions, 720.0L);
-  EXPECT_NEAR(partial.lower_bound, r.extra["best_bound"].get<double>(), 1e-4 * r.energy);
+  EXPECT_NEAR(partial.lower_bound, file_fields(r)["best_bound"].get<double>(), 1e-4 * r.energy);
   EXPECT_LE(partial.lower_bound, partial.incumbent_energy);
 
   int open = -1;
@@ -197,10 +197,10 @@ TEST(Certificate, StoppedSearchHoldsItsBoundAndAFakedClosureFails) {
 
 TEST(TreeSizeEstimate, ExhaustedSearchEstimatesItsOwnCount) {
   const Result& r = exhausted().result;
-  ASSERT_TRUE(r.extra["tree_estimate"]["nodes"].is_number());
-  const double nodes = r.extra["tree_nodes"].get<double>();
-  EXPECT_NEAR(r.extra["tree_estimate"]["nodes"].get<double>(), nodes, 1e-9 * nodes);
-  EXPECT_NEAR(r.extra["tree_estimate"]["covered"].get<double>(), 1.0, 1e-12);
+  ASSERT_TRUE(file_fields(r)["tree_estimate"]["nodes"].is_number());
+  const double nodes = file_fields(r)["tree_nodes"].get<double>();
+  EXPECT_NEAR(file_fields(r)["tree_estimate"]["nodes"].get<double>(), nodes, 1e-9 * nodes);
+  EXPECT_NEAR(file_fields(r)["tree_estimate"]["covered"].get<double>(), 1.0, 1e-12);
 }
 
 // A tree of 7 nodes: the root has two children, one a leaf, the other with four leaf

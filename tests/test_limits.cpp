@@ -293,7 +293,7 @@ TEST(Limits, BranchChoiceUnderPositionLimitsKeepsTheBetterGuess) {
   EXPECT_EQ(best.nlp_solves, instance_branch.nlp_solves + nearest.nlp_solves);
   for (std::size_t i = 0; i < best.trajectory.size(); ++i) EXPECT_GE(best.trajectory.q1[i], -1e-3);
   std::cout << "branches: instance " << instance_branch.energy << ", nearest " << nearest.energy << ", kept "
-            << best.solver["branches"]["chosen"] << '\n';
+            << (best.solver.branches && best.solver.branches->nearest_chosen ? "nearest" : "instance") << '\n';
 }
 
 }  // namespace

@@ -75,8 +75,14 @@ LocalSearchOptions search_options(int jobs) {
 Result start_at(const Instance& in, const std::vector<int>& order, const FixedOrderOptions& solve = quick_solve()) {
   Result r = solve_fixed_order(in, order, solve);
   r.method = "multistart";
-  r.extra["candidates"] = json::array(
-      {{{"rank", 1}, {"order", order}, {"status", to_string(r.status)}, {"energy", r.energy}}});
+  auto report = std::make_shared<MultistartReport>();
+  CandidateRecord c;
+  c.rank = 1;
+  c.order = order;
+  c.status = r.status;
+  c.energy = r.energy;
+  report->candidates.push_back(c);
+  r.report = std::move(report);
   return r;
 }
 
@@ -155,7 +161,7 @@ TEST(LocalSearch, ReachesTheBestOfAll720OrdersOnSixWaypoints) {
   std::printf("[ measured ] %s: all 720 orders %.6f (%s, %d solved, %.1f s); multistart (4 NLPs) %.6f; "
               "+ local search %.6f (%s), gap %.3f%%, %d NLP solves, %d surrogate, %.1f s\n",
               in.name.c_str(), e.best, format_order(e.best_order).c_str(), e.solved, e.seconds, ms.energy, r.energy,
-              format_order(r.order).c_str(), 100 * gap, r.nlp_solves, r.extra["surrogate_evaluations"].get<int>(),
+              format_order(r.order).c_str(), 100 * gap, r.nlp_solves, file_fields(r)["surrogate_evaluations"].get<int>(),
               seconds_since(began));
   EXPECT_LE(gap, 5e-3);
   EXPECT_LE(r.energy, ms.energy);
@@ -174,7 +180,7 @@ TEST(LocalSearch, FromAPoorStartItImprovesAndRecordsRealImprovements) {
   ASSERT_TRUE(has_solution(r.status));
   EXPECT_EQ(r.method, "multistart+ls");
   EXPECT_LT(r.energy, start.energy * 0.999) << "no improvement from a zig-zag order";
-  const json& imp = r.extra["improvements"];
+  const json imp = file_fields(r)["improvements"];
   ASSERT_FALSE(imp.empty());
   double previous = start.energy, previous_time = 0.0;
   for (const json& i : imp) {
@@ -194,12 +200,12 @@ TEST(LocalSearch, FromAPoorStartItImprovesAndRecordsRealImprovements) {
   // The trajectory is the improved order's: the independent replay passes.
   const VerifyReport v = verify_result(r, VerifyOptions{});
   EXPECT_TRUE(v.passed) << (v.failures.empty() ? "" : v.failures[0]);
-  EXPECT_EQ(r.extra["paper_faithful"]["energy"].get<double>(), start.energy);
-  EXPECT_EQ(r.extra["paper_faithful"]["order"].get<std::vector<int>>(), order);
-  EXPECT_EQ(r.nlp_solves, start.nlp_solves + r.extra["local_search"]["nlp_solves"].get<int>());
+  EXPECT_EQ(file_fields(r)["paper_faithful"]["energy"].get<double>(), start.energy);
+  EXPECT_EQ(file_fields(r)["paper_faithful"]["order"].get<std::vector<int>>(), order);
+  EXPECT_EQ(r.nlp_solves, start.nlp_solves + file_fields(r)["local_search"]["nlp_solves"].get<int>());
   std::printf("[ measured ] %s from 1..7: %.6f -> %.6f in %zu improvements, %d NLP solves, %d surrogate\n",
               in.name.c_str(), start.energy, r.energy, imp.size(), r.nlp_solves,
-              r.extra["surrogate_evaluations"].get<int>());
+              file_fields(r)["surrogate_evaluations"].get<int>());
 }
 
 // Every initial guess drives the same kind of search; from the zig-zag start each finds
@@ -221,7 +227,7 @@ TEST(LocalSearch, EveryInitialGuessImproves) {
     ASSERT_TRUE(has_solution(results.back().status)) << to_string(guess);
     EXPECT_LT(results.back().energy, 0.1 * start.energy) << to_string(guess);
     std::printf("[ measured ] guess %s: %.6f, %d NLP solves\n", to_string(guess), results.back().energy,
-                results.back().extra["local_search"]["nlp_solves"].get<int>());
+                file_fields(results.back())["local_search"]["nlp_solves"].get<int>());
   }
   for (const Result& r : results) {
     if (r.order == results[0].order) {
@@ -262,15 +268,15 @@ TEST(LocalSearch, SameSeedSameSearchForOneAndTwoWorkers) {
   const Result two = improve_multistart(in, start, o);
   EXPECT_EQ(one.order, two.order);
   EXPECT_EQ(one.energy, two.energy);
-  const json &a = one.extra["improvements"], &b = two.extra["improvements"];
+  const json a = file_fields(one)["improvements"], b = file_fields(two)["improvements"];
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i]["order"], b[i]["order"]);
     EXPECT_EQ(a[i]["energy"], b[i]["energy"]);
     EXPECT_EQ(a[i]["move"], b[i]["move"]);
   }
-  EXPECT_EQ(one.extra["local_search"]["orders_solved"], two.extra["local_search"]["orders_solved"]);
-  EXPECT_EQ(one.extra["local_search"]["steps"], two.extra["local_search"]["steps"]);
+  EXPECT_EQ(file_fields(one)["local_search"]["orders_solved"], file_fields(two)["local_search"]["orders_solved"]);
+  EXPECT_EQ(file_fields(one)["local_search"]["steps"], file_fields(two)["local_search"]["steps"]);
 }
 
 TEST(LocalSearch, ATimeLimitEndsTheSearchWithAValidResult) {
@@ -286,7 +292,7 @@ TEST(LocalSearch, ATimeLimitEndsTheSearchWithAValidResult) {
   const Result r = improve_multistart(in, start, o);
   const double took = seconds_since(began);
   std::printf("[ measured ] improve-time 1 s took %.2f s\n", took);
-  EXPECT_EQ(r.extra["local_search"]["stop_reason"], "time_limit");
+  EXPECT_EQ(file_fields(r)["local_search"]["stop_reason"], "time_limit");
   EXPECT_EQ(r.search, SearchOutcome::TimeLimit);
   ASSERT_TRUE(has_solution(r.status));
   EXPECT_LE(r.energy, start.energy);
@@ -427,13 +433,13 @@ TEST_F(LocalSearchCli, InterruptWritesTheBestSoFar) {
   ASSERT_TRUE(WIFEXITED(status)) << log;
   EXPECT_EQ(WEXITSTATUS(status), 0) << log;
   const Result r = load_result(out.string());
+  const json file = read_json_file(out.string(), "result file");
   EXPECT_EQ(r.method, "multistart+ls");
-  EXPECT_EQ(r.extra["interrupted"], true);
-  EXPECT_EQ(r.extra["local_search"]["stop_reason"], "interrupted");
+  EXPECT_EQ(file["local_search"]["stop_reason"], "interrupted");
   EXPECT_EQ(r.search, SearchOutcome::Interrupted);
   ASSERT_TRUE(has_solution(r.status));
-  ASSERT_FALSE(r.extra["improvements"].empty()) << log;
-  EXPECT_LT(r.energy, r.extra["paper_faithful"]["energy"].get<double>());
+  ASSERT_FALSE(file["improvements"].empty()) << log;
+  EXPECT_LT(r.energy, file["paper_faithful"]["energy"].get<double>());
   EXPECT_TRUE(verify_result(r, VerifyOptions{}).passed);
 }
 

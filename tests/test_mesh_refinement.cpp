@@ -55,9 +55,9 @@ void expect_refinement_repairs(const Instance& in, const std::vector<int>& order
   const Result reference = solve_uniform(in, order, reference_segments);
   const Result refined = solve_fixed_order(in, order, spline_guess());
   ASSERT_TRUE(has_solution(coarse.status) && has_solution(reference.status));
-  ASSERT_EQ(refined.status, Status::Optimal) << refined.solver["mesh"].dump();
+  ASSERT_EQ(refined.status, Status::Optimal) << solve_record_to_json(refined.solver).dump();
   std::printf("[ measured ] %s: S=3 %.6f, refined %.6f (%s, %d solves), S=%d %.6f\n", in.name.c_str(), coarse.energy,
-              refined.energy, describe_mesh(refined.solver["mesh"]).c_str(), refined.nlp_solves,
+              refined.energy, describe_mesh(*refined.solver.mesh).c_str(), refined.nlp_solves,
               reference_segments, reference.energy);
   if (coarse_error_at_least > 0)
     EXPECT_GT(relative(coarse.energy, reference.energy), coarse_error_at_least) << "the coarse mesh is no longer wrong here";
@@ -172,15 +172,17 @@ TEST(MeshRefinement, PassCapSaysInaccurate) {
   o.mesh.max_passes = 1;
   const Result r = solve_fixed_order(in, {3, 2, 1, 4, 5}, o);
   EXPECT_EQ(r.status, Status::Inaccurate);
-  EXPECT_EQ(r.solver["mesh"]["outcome"], "pass_cap");
-  EXPECT_GT(r.solver["mesh"]["worst_ratio"].get<double>(), 1.0);
+  ASSERT_TRUE(r.solver.mesh);
+  EXPECT_EQ(r.solver.mesh->outcome, MeshOutcome::PassCap);
+  EXPECT_GT(r.solver.mesh->worst_ratio, 1.0);
   EXPECT_EQ(r.nlp_solves, 1);
   EXPECT_FALSE(r.trajectory.t.empty());  // a trajectory, with its (untrusted) energy
   // Refinement off: Ipopt's word only, and the result says that no check was made.
   o.mesh.refine = false;
   const Result u = solve_fixed_order(in, {3, 2, 1, 4, 5}, o);
   EXPECT_EQ(u.status, Status::Optimal);
-  EXPECT_EQ(u.solver["mesh"]["outcome"], "off");
+  ASSERT_TRUE(u.solver.mesh);
+  EXPECT_EQ(u.solver.mesh->outcome, MeshOutcome::Off);
 }
 
 TEST(MeshRefinement, PaperOrdersNeedAtMostOneExtraSolve) {
@@ -190,7 +192,7 @@ TEST(MeshRefinement, PaperOrdersNeedAtMostOneExtraSolve) {
     const Instance in = load_instance(std::string(MULTIGOAL_INSTANCES_DIR) + "/" + name + ".json");
     const Result r = solve_fixed_order(in, in.reference_orders.at("paper-multistart"), FixedOrderOptions{});
     EXPECT_EQ(r.status, Status::Optimal) << name;
-    EXPECT_LE(r.nlp_solves, 2) << name << ": " << r.solver["mesh"].dump();
+    EXPECT_LE(r.nlp_solves, 2) << name << ": " << solve_record_to_json(r.solver).dump();
   }
 }
 

@@ -101,10 +101,10 @@ TEST(Multistart, SameSeedSameResultForAnyNumberOfJobs) {
   EXPECT_EQ(one.order, two.order);
   EXPECT_EQ(one.energy, two.energy);  // exactly: the same solves, only in other processes
   EXPECT_EQ(one.passage_times, two.passage_times);
-  EXPECT_EQ(one.extra["best_rank"], two.extra["best_rank"]);
-  EXPECT_EQ(one.extra["candidate_summary"], two.extra["candidate_summary"]);
-  const json& a = one.extra["candidates"];
-  const json& b = two.extra["candidates"];
+  EXPECT_EQ(file_fields(one)["best_rank"], file_fields(two)["best_rank"]);
+  EXPECT_EQ(file_fields(one)["candidate_summary"], file_fields(two)["candidate_summary"]);
+  const json a = file_fields(one)["candidates"];
+  const json b = file_fields(two)["candidates"];
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     SCOPED_TRACE("candidate " + std::to_string(i));
@@ -115,14 +115,14 @@ TEST(Multistart, SameSeedSameResultForAnyNumberOfJobs) {
     EXPECT_EQ(a[i]["energy"], b[i]["energy"]);
     EXPECT_EQ(a[i]["iterations"], b[i]["iterations"]);
   }
-  EXPECT_EQ(one.extra["params"]["jobs"], 1);
-  EXPECT_EQ(two.extra["params"]["jobs"], 2);
+  EXPECT_EQ(file_fields(one)["params"]["jobs"], 1);
+  EXPECT_EQ(file_fields(two)["params"]["jobs"], 2);
   // Progress: a summary line, then one line per solve.
   ASSERT_FALSE(progress.empty());
   EXPECT_NE(progress[0].find("candidates:"), std::string::npos) << progress[0];
   EXPECT_EQ(progress.size(), a.size() + 1);
   std::printf("6 waypoints: order %s, energy %.6f, rank %d; %.2f s for the test\n", format_order(one.order).c_str(),
-              one.energy, one.extra["best_rank"].get<int>(), seconds_since(began));
+              one.energy, file_fields(one)["best_rank"].get<int>(), seconds_since(began));
   std::fflush(stdout);
 }
 
@@ -201,7 +201,7 @@ Comparison compare(const Instance& in, const MultistartOptions& options, double*
 
   // Same solver, same options, same order: the heuristic's energies are the exhaustive
   // ones, to the last bit, and its answer is the minimum over what it solved.
-  for (const auto& cand : h.extra["candidates"]) {
+  for (const auto& cand : file_fields(h)["candidates"]) {
     if (!cand["energy"].is_number()) continue;
     const auto order = cand["order"].get<std::vector<int>>();
     if (!e.energy_of.count(order)) {
@@ -217,7 +217,7 @@ Comparison compare(const Instance& in, const MultistartOptions& options, double*
       "%-16s exhaustive: best %.6f (order %s), 2nd %.6f, %.2f s | heuristic: %.6f (order %s, rank %d), gap %.3f%%, "
       "place %d of %zu, %.2f s | optimum's candidate rank %d of %d (nlp_top %d)\n",
       in.name.c_str(), c.best_energy, format_order(c.best_order).c_str(), e.solved.size() > 1 ? e.solved[1].first : NAN,
-      exhaustive_s, h.energy, format_order(h.order).c_str(), h.extra["best_rank"].get<int>(), 100 * c.gap,
+      exhaustive_s, h.energy, format_order(h.order).c_str(), file_fields(h)["best_rank"].get<int>(), 100 * c.gap,
       c.heuristic_place, e.solved.size(), heuristic_s, c.optimum_rank, c.distinct, options.nlp_top);
   std::fflush(stdout);  // before the next fork: see the BUG note in test_worker_pool.cpp
   return c;
@@ -255,7 +255,7 @@ TEST(MultistartVsExhaustive, FivePointsOnALineDefaultOptions) {
   EXPECT_GE(gap, -1e-6) << "below the exhaustive optimum: the recorded figure is stale";
   EXPECT_EQ(h.order, (std::vector<int>{1, 2, 3, 4, 5}));
   std::printf("line-5: heuristic %.6f (order %s, rank %d), gap %.3f%% to the recorded optimum, %.2f s\n", h.energy,
-              format_order(h.order).c_str(), h.extra["best_rank"].get<int>(), 100 * gap, seconds_since(began));
+              format_order(h.order).c_str(), file_fields(h)["best_rank"].get<int>(), 100 * gap, seconds_since(began));
   std::fflush(stdout);
 }
 
@@ -284,7 +284,7 @@ TEST(MultistartVsExhaustive, DiceIsALimitationOfWholeSegments) {
   for (const auto& c : generate_candidate_orders(in, options.candidates))
     EXPECT_NE(c.order, optimum) << "the centre-first order is now generated: update this test and docs/heuristic.md";
   std::printf("dice-5: optimum 5 4 3 1 2 %.6f, heuristic %.6f (order %s, rank %d), gap %.3f%%, %.2f s\n", best.energy,
-              h.energy, format_order(h.order).c_str(), h.extra["best_rank"].get<int>(), 100 * gap,
+              h.energy, format_order(h.order).c_str(), file_fields(h)["best_rank"].get<int>(), 100 * gap,
               seconds_since(began));
   std::fflush(stdout);
 }
@@ -367,13 +367,11 @@ TEST(Multistart, ResultJsonFollowsTheContract) {
   EXPECT_GE(j["trajectory"]["t"].size(), 4001u);  // samples chosen from the mesh
   EXPECT_EQ(j["instance"]["name"], six_waypoints().name);
 
-  // It reads back as a Result with the extra fields intact.
+  // It reads back as a Result (the report is the file's, not read back).
   const Result back = result_from_json(j);
   EXPECT_EQ(back.method, "multistart");
   EXPECT_EQ(back.energy, r.energy);
   EXPECT_EQ(back.order, r.order);
-  EXPECT_EQ(back.extra["candidates"], j["candidates"]);
-  EXPECT_EQ(back.extra["candidate_summary"], j["candidate_summary"]);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -390,7 +388,7 @@ TEST(Multistart, TinyTimeLimitEndsTheRunHonestly) {
   EXPECT_LT(wall, 3.0) << "a 0.05 s limit";
   EXPECT_EQ(r.method, "multistart");
 
-  const json& cands = r.extra["candidates"];
+  const json cands = file_fields(r)["candidates"];
   ASSERT_EQ(cands.size(), static_cast<std::size_t>(options.nlp_top));
   int solved = 0, ran = 0, stopped = 0, passes = 0;
   double lowest = std::numeric_limits<double>::infinity();
@@ -426,7 +424,7 @@ TEST(Multistart, TinyTimeLimitEndsTheRunHonestly) {
     EXPECT_EQ(r.status, Status::TimeLimit) << to_string(r.status);
     EXPECT_TRUE(std::isnan(r.energy));
     EXPECT_TRUE(r.trajectory.t.empty());
-    EXPECT_EQ(r.extra["best_rank"], -1);
+    EXPECT_EQ(file_fields(r)["best_rank"], -1);
   } else {
     EXPECT_TRUE(has_solution(r.status));
     EXPECT_EQ(r.energy, lowest);

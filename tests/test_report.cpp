@@ -28,6 +28,7 @@
 #include "reports/results_table.hpp"
 #include "solve/fixed_order_solver.hpp"
 #include "solve/result.hpp"
+#include "solve/tree_search_report.hpp"
 
 namespace multigoal {
 namespace {
@@ -122,7 +123,7 @@ class Report : public ::testing::Test {
     Result r = solve_fixed_order(inst, order, FixedOrderOptions{});
     EXPECT_TRUE(has_solution(r.status)) << name;
     r.method = method;
-    if (!source.empty()) r.extra["order_source"] = source;
+    r.order_source = source;
     const std::string file = (dir_ / "results" / name).string();
     write_json_file(file, result_to_json(r));
     return {file, r.energy};
@@ -429,11 +430,15 @@ TEST_F(Report, ASearchStoppedByALimitIsNeverLabelledOptimal) {
   Result cut = load_result(tiny_heur_a_.file);
   cut.method = "bnb";
   cut.search = SearchOutcome::TimeLimit;
-  cut.extra["options"] = {{"bound", "subset"}};
-  cut.extra["gap"] = 0.25;
-  cut.extra["best_bound"] = 0.75 * cut.energy;
-  cut.extra["tree_nodes"] = 1200;
-  cut.extra["tree_estimate"] = {{"nodes", 3.4e9}, {"closed_leaves", 600}, {"covered", 1e-6}, {"projected_time_s", 4e8}};
+  auto tree = std::make_shared<TreeSearchReport>();
+  tree->subset_bound = true;
+  tree->gap = 0.25;
+  tree->best_bound = 0.75 * cut.energy;
+  BnbTreeRecord& bnb = tree->bnb.emplace();
+  bnb.options = {{"bound", "subset"}};
+  bnb.tree_nodes = 1200;
+  bnb.estimate = {3.4e9, 600, 1e-6, 4e8};
+  cut.report = std::move(tree);
   Result done = cut;
   done.method = "bnb-exhausted";
   done.search = SearchOutcome::Complete;

@@ -90,8 +90,8 @@ TEST(RestrictionBound, FlooredTreeStillFindsTheBestOrder) {
   options.jobs = 2;
   const Result r = run_branch_and_bound(instance(), options);
   ASSERT_EQ(r.search, SearchOutcome::Complete);
-  ASSERT_TRUE(r.extra.contains("restriction"));
-  EXPECT_EQ(r.extra["restriction"]["waypoints"].size(), 4u);
+  ASSERT_TRUE(file_fields(r).contains("restriction"));
+  EXPECT_EQ(file_fields(r)["restriction"]["waypoints"].size(), 4u);
   EXPECT_LE(energies().at(r.order), energies().at(best_order()) * (1 + 1e-3));
   EXPECT_NEAR(r.energy, energies().at(best_order()), 1e-3 * r.energy);
 }

@@ -56,12 +56,13 @@ TEST_P(PaperInstance, SolvesVerifiesAndMatchesTheReferenceEnergy) {
   // to better than 1e-5 relative (docs/numerics.md, Mesh refinement), far inside the 1e-3 below.
   FixedOrderOptions options;
   const Result r = solve_fixed_order(instance, order, options);
-  ASSERT_TRUE(has_solution(r.status)) << to_string(r.status) << " (" << r.solver.dump() << ")";
+  ASSERT_TRUE(has_solution(r.status)) << to_string(r.status) << " (" << solve_record_to_json(r.solver).dump() << ")";
   EXPECT_EQ(r.order, order);
   EXPECT_EQ(r.passage_times.size(), order.size());
   // Samples chosen from the mesh: at least 4001, at least 16 per shortest segment.
   EXPECT_GE(r.trajectory.size(), 4001u);
-  EXPECT_EQ(r.solver["mesh"]["outcome"], "met") << r.solver["mesh"].dump();
+  ASSERT_TRUE(r.solver.mesh);
+  EXPECT_EQ(r.solver.mesh->outcome, MeshOutcome::Met) << solve_record_to_json(r.solver).dump();
 
   const VerifyReport rep = verify_result(r, VerifyOptions{});
   for (const auto& f : rep.failures) ADD_FAILURE() << "verify: " << f;
@@ -73,7 +74,7 @@ TEST_P(PaperInstance, SolvesVerifiesAndMatchesTheReferenceEnergy) {
   const double relative = (r.energy - c.energy) / c.energy;
   EXPECT_LT(std::abs(relative), 1e-3) << "energy " << r.energy << " vs reference " << c.energy;
   std::printf("%-8s %-17s energy %.6f (reference %.6f, %+.2e), %d iterations, %.2f s, miss %.1e m\n",
-              c.instance, c.order, r.energy, c.energy, relative, r.solver.value("iterations", -1), r.wall_time_s,
+              c.instance, c.order, r.energy, c.energy, relative, r.solver.iterations, r.wall_time_s,
               rep.max_waypoint_miss);
 }
 
@@ -130,7 +131,7 @@ TEST(FixedOrderSolve, OneWaypointConvergesOnFinerUniformMeshes) {
     energy.push_back(r.energy);
     miss.push_back(std::max(rep.max_waypoint_miss, rep.goal_miss));
     std::printf("S = %2d: energy %.10f, passage %.6f s, replay miss %.2e m, %d iterations\n", S, r.energy,
-                r.passage_times[0], miss.back(), r.solver.value("iterations", -1));
+                r.passage_times[0], miss.back(), r.solver.iterations);
   }
   std::vector<double> diff;
   for (std::size_t i = 0; i + 1 < energy.size(); ++i) diff.push_back(std::abs(energy[i + 1] - energy[i]));
@@ -252,16 +253,16 @@ TEST(FixedOrderSolve, SurrogateGuessReachesTheSplineGuessEnergyInFewerIterations
       const Result a = solve_fixed_order(in, order, spline);
       const Result b = solve_fixed_order(in, order, surrogate);
       ASSERT_TRUE(has_solution(a.status) && has_solution(b.status)) << "reversal " << i << ".." << j;
-      EXPECT_EQ(a.solver["initial_guess"], "spline");
-      EXPECT_EQ(b.solver["initial_guess"], "surrogate");
+      EXPECT_EQ(a.solver.initial_guess, "spline");
+      EXPECT_EQ(b.solver.initial_guess, "surrogate");
       ++total;
       if (std::abs(b.energy - a.energy) > 1e-4 * a.energy) {
         EXPECT_LT(b.energy, a.energy) << "reversal " << i << ".." << j << ": only a lower optimum may differ";
         continue;
       }
       ++agree;
-      spline_iterations += a.solver["iterations"].get<int>();
-      surrogate_iterations += b.solver["iterations"].get<int>();
+      spline_iterations += a.solver.iterations;
+      surrogate_iterations += b.solver.iterations;
     }
   EXPECT_GE(agree, total * 9 / 10);
   EXPECT_LT(surrogate_iterations, spline_iterations);
@@ -279,7 +280,7 @@ TEST(FixedOrderSolve, IterationLimitIsReportedWithoutATrajectory) {
   EXPECT_TRUE(std::isnan(r.energy));
   EXPECT_EQ(r.trajectory.size(), 0u);
   EXPECT_TRUE(r.passage_times.empty());
-  EXPECT_EQ(r.solver.value("iterations", -1), 1);
+  EXPECT_EQ(r.solver.iterations, 1);
   EXPECT_THROW(verify_result(r, VerifyOptions{}), InputError);
 }
 

@@ -25,6 +25,11 @@
 #include "model/instance.hpp"
 #include "solve/fixed_order_solver.hpp"
 
+namespace multigoal {
+// A result as its file has it: the tests of a method's report read the keys it writes.
+inline nlohmann::json file_fields(const Result& r) { return result_to_json(r); }
+}  // namespace multigoal
+
 namespace multigoal::test_support {
 
 // The paper's start and goal, default robot (l1 = l2 = 1: reachable for 0 < |p| <= 2).

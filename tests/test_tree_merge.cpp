@@ -106,7 +106,7 @@ TEST(TreeInParts, ARampUpAndItsPartsProveTheWholeTreesOptimumWithACheckedCertifi
   long open = 0;
   for (const CertificateNode& leaf : p.ramp_up.nodes) open += !leaf.closed;
   EXPECT_GE(open, 6);
-  EXPECT_EQ(p.ramp_up_result.extra.value("open_nodes", 0L), open);
+  EXPECT_EQ(file_fields(p.ramp_up_result).value("open_nodes", 0L), open);
   for (const auto& s : p.subtrees) EXPECT_FALSE(s.empty());
   // Its incumbent went to the shared file.
   ASSERT_TRUE(p.shared.has_value());
@@ -122,7 +122,7 @@ TEST(TreeInParts, ARampUpAndItsPartsProveTheWholeTreesOptimumWithACheckedCertifi
       EXPECT_TRUE(inside) << "part " << i << ": leaf " << format_order(leaf.prefix);
     }
     // Its first incumbent is the shared file's order.
-    const auto& history = p.part_results[i].extra.at("incumbent_history");
+    const auto history = file_fields(p.part_results[i]).at("incumbent_history");
     ASSERT_FALSE(history.empty()) << "part " << i;
     EXPECT_EQ(history[0].at("source"), "incumbent file");
   }
@@ -225,7 +225,7 @@ TEST(TreeInParts, ASubtreeSearchFindsTheLeastOrderOfItsSubtree) {
     const double least = test_support::least_completion(energies, {first});
     EXPECT_NEAR(r.energy, least, 1e-4 * least) << "subtree " << first;
     // The tree-weight share is of the part's own orders: all of them when it is done.
-    EXPECT_NEAR(r.extra.at("tree_estimate").at("covered").get<double>(), 1.0, 1e-12);
+    EXPECT_NEAR(file_fields(r).at("tree_estimate").at("covered").get<double>(), 1.0, 1e-12);
   }
 }
 

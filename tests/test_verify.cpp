@@ -1050,7 +1050,8 @@ TEST(Verify, EnergyToleranceFollowsTheMeshAccuracy) {
   const VerifyReport own = verify_result(solved, VerifyOptions{});
   EXPECT_TRUE(own.passed) << failures_text(own);
   EXPECT_EQ(own.energy_tolerance_source, "automatic");
-  const double mesh_tol = solved.solver["mesh"]["tolerance"].get<double>();
+  ASSERT_TRUE(solved.solver.mesh);
+  const double mesh_tol = solved.solver.mesh->tolerance;
   EXPECT_GE(own.energy_mesh_part, 2.0 * mesh_tol);
   EXPECT_GT(own.energy_quadrature_part, 0.0);
   EXPECT_LT(own.energy_tolerance, 1e-3);
@@ -1066,7 +1067,7 @@ TEST(Verify, EnergyToleranceFollowsTheMeshAccuracy) {
   }
   // A uniform mesh was held to no tolerance: the 1% of old.
   Result uniform = solved;
-  uniform.solver["mesh"]["outcome"] = "off";
+  uniform.solver.mesh->outcome = MeshOutcome::Off;
   const VerifyReport u = verify_result(uniform, VerifyOptions{});
   EXPECT_EQ(u.energy_tolerance, 1e-2);
   EXPECT_NE(u.energy_tolerance_source.find("uniform"), std::string::npos) << u.energy_tolerance_source;

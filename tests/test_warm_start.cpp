@@ -35,7 +35,7 @@ std::vector<int> ids_in_order(const Instance& in) {
   return order;
 }
 
-int iterations(const Result& r) { return r.solver.value("iterations", -1); }
+int iterations(const Result& r) { return r.solver.iterations; }
 
 TEST(WarmStart, PhaseSourcesOfATwoOptReversal) {
   // start 1 2 3 4 5 goal -> start 1 4 3 2 5 goal: phases s-1 copied, 1-4 fresh,

@@ -488,7 +488,7 @@ TEST(TaskRunner, EveryOutcomeReachesTheCallbackOnce) {
   };
   hooks.tick = [&] { ++ticks; };
   const RunReport report = runner.run(RunLimits{}, hooks);
-  EXPECT_EQ(report.end, RunEnd::Finished);
+  EXPECT_EQ(report.end, SearchOutcome::Complete);
   EXPECT_EQ(report.cancelled, 0);
   EXPECT_TRUE(report.killed.empty());
   EXPECT_EQ(seen, std::multiset<int>(tickets.begin(), tickets.end()));
@@ -519,7 +519,7 @@ TEST(TaskRunner, RefillKeepsAtMostMaxInFlightAndCallbacksMaySubmit) {
       ++follow_ups;
     }
   };
-  EXPECT_EQ(runner.run(limits, hooks).end, RunEnd::Finished);
+  EXPECT_EQ(runner.run(limits, hooks).end, SearchOutcome::Complete);
   EXPECT_EQ(handed_out, 10);
   EXPECT_EQ(follow_ups, 5);
   EXPECT_EQ(done, 15);
@@ -543,14 +543,14 @@ TEST(TaskRunner, DeadlineStopsHandingOutAndKillsWhatOverrunsTheGrace) {
     return true;
   };
   hooks.on_outcome = [&](WorkerPool::Outcome& o) { ok += o.ok; };
-  hooks.on_stop = [&](RunEnd why) {
+  hooks.on_stop = [&](SearchOutcome why) {
     ++stops;
-    EXPECT_EQ(why, RunEnd::Deadline);
+    EXPECT_EQ(why, SearchOutcome::TimeLimit);
   };
   const auto began = std::chrono::steady_clock::now();
   const RunReport report = runner.run(limits, hooks);
   EXPECT_LT(seconds_since(began), 20.0);
-  EXPECT_EQ(report.end, RunEnd::Deadline);
+  EXPECT_EQ(report.end, SearchOutcome::TimeLimit);
   EXPECT_EQ(stops, 1);
   EXPECT_LT(handed_out, 100);  // one worker does about 5 tasks before the deadline
   EXPECT_GT(report.cancelled, 0);
@@ -572,17 +572,17 @@ TEST(TaskRunner, StopFromACallbackDropsTheQueueAndOutcomesOfAbandonedTasks) {
   RunHooks hooks;
   hooks.on_outcome = [&](WorkerPool::Outcome&) {
     ++seen;
-    runner.stop(RunEnd::Interrupt);
+    runner.stop(SearchOutcome::Interrupted);
   };
   const RunReport report = runner.run(limits, hooks);
-  EXPECT_EQ(report.end, RunEnd::Interrupt);
+  EXPECT_EQ(report.end, SearchOutcome::Interrupted);
   EXPECT_EQ(seen, 1);
   EXPECT_EQ(report.cancelled + static_cast<int>(report.killed.size()), 4);
   // A later run on the same pool sees only its own tasks.
   const int ticket = runner.submit({{"x", 9}}, 0.0);
   std::vector<int> later;
   hooks.on_outcome = [&](WorkerPool::Outcome& o) { later.push_back(o.ticket); };
-  EXPECT_EQ(runner.run(limits, hooks).end, RunEnd::Finished);
+  EXPECT_EQ(runner.run(limits, hooks).end, SearchOutcome::Complete);
   EXPECT_EQ(later, std::vector<int>{ticket});
 }
 
@@ -594,7 +594,7 @@ TEST(TaskRunner, OverBudgetTaskIsAFailedOutcomeNotACrash) {
   std::vector<WorkerPool::Outcome> outcomes;
   RunHooks hooks;
   hooks.on_outcome = [&](WorkerPool::Outcome& o) { outcomes.push_back(std::move(o)); };
-  EXPECT_EQ(runner.run(RunLimits{}, hooks).end, RunEnd::Finished);
+  EXPECT_EQ(runner.run(RunLimits{}, hooks).end, SearchOutcome::Complete);
   ASSERT_EQ(outcomes.size(), 2u);
   EXPECT_FALSE(outcomes[0].ok);
   EXPECT_NE(outcomes[0].failure.find("budget"), std::string::npos) << outcomes[0].failure;
@@ -615,7 +615,7 @@ TEST(TaskRunner, LostTasksAreCountedAndNamed) {
   std::vector<WorkerPool::Outcome> outcomes;
   RunHooks hooks;
   hooks.on_outcome = [&](WorkerPool::Outcome& o) { outcomes.push_back(std::move(o)); };
-  EXPECT_EQ(runner.run(RunLimits{}, hooks).end, RunEnd::Finished);
+  EXPECT_EQ(runner.run(RunLimits{}, hooks).end, SearchOutcome::Complete);
   ASSERT_EQ(outcomes.size(), 4u);
   std::map<int, std::string> failed;
   for (const auto& f : runner.failures()) failed[f.ticket] = f.failure;

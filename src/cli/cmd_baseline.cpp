@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 
 #include "base/file_write.hpp"
 #include "baselines/order_baselines.hpp"
@@ -17,27 +18,26 @@ struct BaselineArgs {
 };
 
 void print_summary(const Result& r) {
-  const auto& b = r.extra["baseline"];
+  const auto* b = report_as<BaselineReport>(r);
+  if (b == nullptr) throw std::logic_error("baseline: a result without its report");
   std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
-  std::printf("method:        %s (ordering step %.3f s)\n", r.method.c_str(), b.value("ordering_time_s", 0.0));
+  std::printf("method:        %s (ordering step %.3f s)\n", r.method.c_str(), b->ordering_time_s);
   std::printf("order:         %s\n", format_order(r.order).c_str());
-  std::printf("geometry:      path length %.6f m, turning angle %.6f rad\n", b.value("path_length", 0.0),
-              b.value("turning_angle", 0.0));
+  std::printf("geometry:      path length %.6f m, turning angle %.6f rad\n", b->path_length, b->turning_angle);
   std::printf("status:        %s\n", to_string(r.status));
   if (has_solution(r.status)) std::printf("energy:        %.6f N^2 m^2 s\n", r.energy);
   else std::printf("energy:        none (no solution)\n");
-  if (r.extra.contains("best_found") && r.extra["best_found"].is_object())
-    std::printf("best found:    %.6f N^2 m^2 s (not every order was solved)\n",
-                r.extra["best_found"].value("energy", 0.0));
-  if (r.extra.contains("total"))
-    std::printf("orders:        %d evaluated of %d (%d solved, %d failed)\n", r.extra.value("evaluated", 0),
-                r.extra.value("total", 0), r.extra.value("solved", 0), r.extra.value("failed", 0));
-  if (r.extra.contains("random")) {
-    const auto& f = r.extra["random"];
-    auto num = [&](const char* key) { return f[key].is_number() ? f[key].get<double>() : NAN; };
-    std::printf("random floor:  best %.6f, median %.6f, worst %.6f over %d solved draws (seed %llu)\n", num("best"),
-                num("median"), num("worst"), f.value("solved", 0),
-                static_cast<unsigned long long>(f.value("seed", std::uint64_t{0})));
+  if (b->batch) {
+    const OrderBatchRecord& batch = *b->batch;
+    if (batch.best_found)
+      std::printf("best found:    %.6f N^2 m^2 s (not every order was solved)\n", batch.best_found->energy);
+    std::printf("orders:        %d evaluated of %d (%d solved, %d failed)\n", batch.evaluated, batch.total,
+                batch.solved, batch.failed);
+    if (batch.random) {
+      const RandomFloor& f = *batch.random;
+      std::printf("random floor:  best %.6f, median %.6f, worst %.6f over %d solved draws (seed %llu)\n", f.best,
+                  f.median, f.worst, f.solved, static_cast<unsigned long long>(f.seed));
+    }
   }
   std::printf("NLP solves:    %d\n", r.nlp_solves);
   std::printf("wall time:     %.3f s\n", r.wall_time_s);

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include "base/file_write.hpp"
 #include "base/number_format.hpp"
@@ -88,10 +89,11 @@ int run_slurm(BnbArgs& a) {
 }
 
 void print_summary(const Result& r) {
-  const auto& e = r.extra;
-  auto number = [&](const char* key) { return e[key].is_number() ? e[key].get<double>() : NAN; };
+  const auto* report = report_as<TreeSearchReport>(r);
+  if (report == nullptr || !report->bnb) throw std::logic_error("bnb: a result without its tree's report");
+  const BnbTreeRecord& tree = *report->bnb;
   std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
-  const bool subset = e["options"].value("bound", "") == "subset";
+  const bool subset = report->subset_bound;
   std::printf("search:        %s%s\n", r.search ? to_string(*r.search) : "-",
               r.search != SearchOutcome::Complete ? ""
               : subset ? " (tree exhausted: optimal as far as each fixed-order NLP reached its global optimum)"
@@ -99,34 +101,33 @@ void print_summary(const Result& r) {
   std::printf("status:        %s (the solve of its order)\n", to_string(r.status));
   if (has_solution(r.status)) {
     std::printf("order:         %s\n", format_order(r.order).c_str());
-    std::printf("energy:        %.6f N^2 m^2 s (found at %.1f s)\n", r.energy, number("time_to_incumbent_s"));
+    std::printf("energy:        %.6f N^2 m^2 s (found at %.1f s)\n", r.energy, report->time_to_incumbent_s);
   } else {
     std::printf("energy:        none (no incumbent)\n");
   }
-  if (e.contains("shared_incumbent"))
+  if (tree.shared_incumbent)
     std::printf("shared:        %.6f from the incumbent file (another search's order, lower than this one's own: "
                 "the bound and gap are against it)\n",
-                e["shared_incumbent"].value("energy", 0.0));
-  if (e["options"].contains("subtrees"))
-    std::printf("subtrees:      %zu (only the orders beginning with one of them)\n", e["options"]["subtrees"].size());
+                tree.shared_incumbent->energy);
+  if (tree.options.contains("subtrees"))
+    std::printf("subtrees:      %zu (only the orders beginning with one of them)\n", tree.options["subtrees"].size());
   if (subset)
-    std::printf("best bound:    %s (subset bound; root %s); gap %s\n", format_value(number("best_bound")).c_str(),
-                format_value(number("root_bound")).c_str(), format_gap(number("gap")).c_str());
+    std::printf("best bound:    %s (subset bound; root %s); gap %s\n", format_value(report->best_bound).c_str(),
+                format_value(tree.root_bound).c_str(), format_gap(report->gap).c_str());
   else
     std::printf("best bound:    %s (relaxation value, not a certificate); gap %s\n",
-                format_value(number("best_bound")).c_str(), format_gap(number("gap")).c_str());
-  std::printf("nodes:         %ld processed, %ld open, %ld pruned, %ld relaxation failures\n", e.value("nodes", 0L),
-              e.value("open_nodes", 0L), e.value("pruned_nodes", 0L), e.value("relaxation_failures", 0L));
-  std::printf("NLP solves:    %d (%ld distinct orders)\n", r.nlp_solves, e.value("orders_solved", 0L));
-  if (r.search != SearchOutcome::Complete && e.contains("tree_estimate")) {
-    const auto& t = e["tree_estimate"];
-    if (t["nodes"].is_number())
+                format_value(report->best_bound).c_str(), format_gap(report->gap).c_str());
+  std::printf("nodes:         %ld processed, %ld open, %ld pruned, %ld relaxation failures\n",
+              report->nodes.value_or(0L), tree.open_nodes, tree.pruned_nodes, tree.relaxation_failures);
+  std::printf("NLP solves:    %d (%ld distinct orders)\n", r.nlp_solves, tree.orders_solved);
+  if (r.search != SearchOutcome::Complete) {
+    const TreeEstimate& t = tree.estimate;
+    if (std::isfinite(t.nodes))
       std::printf("tree size:     %ld nodes so far, about %.3g in all (estimated from %ld closed leaves); at this "
                   "rate about %s\n",
-                  e.value("tree_nodes", 0L), t["nodes"].get<double>(), t.value("closed_leaves", 0L),
-                  format_duration(t["projected_time_s"].get<double>()).c_str());
+                  tree.tree_nodes, t.nodes, t.closed_leaves, format_duration(t.projected_time_s).c_str());
     else
-      std::printf("tree size:     %ld nodes so far; no leaf closed yet, no estimate\n", e.value("tree_nodes", 0L));
+      std::printf("tree size:     %ld nodes so far; no leaf closed yet, no estimate\n", tree.tree_nodes);
   }
   std::printf("wall time:     %.3f s\n", r.wall_time_s);
 }

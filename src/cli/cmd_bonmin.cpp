@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 
 #include "base/file_write.hpp"
 #include "cli/commands.hpp"
@@ -18,7 +19,9 @@ struct BonminArgs {
 };
 
 void print_summary(const Result& r) {
-  const auto& b = r.extra["bonmin"];
+  const auto* tree = report_as<TreeSearchReport>(r);
+  if (tree == nullptr || !tree->bonmin) throw std::logic_error("bonmin: a result without Bonmin's report");
+  const nlohmann::json& b = tree->bonmin->reply;
   auto number = [](const nlohmann::json& j, const char* key) { return j[key].is_number() ? j[key].get<double>() : NAN; };
   std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
   std::printf("algorithm:     Bonmin %s (%s, heuristics %s)\n", b.value("algorithm", "").c_str(),
@@ -29,15 +32,16 @@ void print_summary(const Result& r) {
   if (!r.order.empty()) std::printf("order:         %s\n", format_order(r.order).c_str());
   if (has_solution(r.status))
     std::printf("energy:        %.6f N^2 m^2 s (re-solved; Bonmin's objective %.6f, found at %.1f s)\n", r.energy,
-                number(b, "objective"), number(r.extra, "time_to_incumbent_s"));
+                number(b, "objective"), tree->time_to_incumbent_s);
   else if (b["objective"].is_number())
     std::printf("energy:        none (not re-solved; Bonmin's objective %.6f)\n", number(b, "objective"));
   else
     std::printf("energy:        none (no order found)\n");
   std::printf("best bound:    %s (relaxation value, not a certificate); gap %s; root relaxation %s\n",
-              format_value(number(r.extra, "best_bound")).c_str(), format_gap(number(r.extra, "gap")).c_str(),
+              format_value(tree->best_bound).c_str(), format_gap(tree->gap).c_str(),
               format_value(number(b, "root_relaxation")).c_str());
-  std::printf("nodes:         %.0f (%.0f NLP calls)\n", number(b, "nodes"), number(b, "nlp_calls"));
+  std::printf("nodes:         %.0f (%.0f NLP calls)\n", tree->nodes ? static_cast<double>(*tree->nodes) : NAN,
+              number(b, "nlp_calls"));
   if (b["error"].is_string()) std::printf("Bonmin error:  %s\n", b["error"].get<std::string>().c_str());
   if (b["worker_failure"].is_string()) std::printf("worker:        %s\n", b["worker_failure"].get<std::string>().c_str());
   std::printf("wall time:     %.3f s (Bonmin %.3f s wall, %.3f s CPU)\n", r.wall_time_s, number(b, "wall_time_s"),

@@ -20,15 +20,15 @@ void print_summary(const Result& r) {
   std::printf("instance:      %s (%zu waypoints, t_final %.3g s)\n", r.instance.name.c_str(),
               r.instance.waypoints.size(), r.instance.t_final);
   std::printf("order:         %s\n", format_order(r.order).c_str());
-  std::printf("status:        %s (ipopt: %s)\n", to_string(r.status), r.solver.value("ipopt_status", "").c_str());
+  std::printf("status:        %s (ipopt: %s)\n", to_string(r.status), r.solver.ipopt_status.c_str());
   if (has_solution(r.status)) std::printf("energy:        %.6f N^2 m^2 s\n", r.energy);
   else std::printf("energy:        none (no solution)\n");
   std::printf("passage times:");
   for (double t : r.passage_times) std::printf(" %.4f", t);
   std::printf("%s\n", r.passage_times.empty() ? " none" : "");
-  std::printf("iterations:    %d (%d NLP solve%s)\n", r.solver.value("iterations", 0), r.nlp_solves,
+  std::printf("iterations:    %d (%d NLP solve%s)\n", r.solver.iterations, r.nlp_solves,
               r.nlp_solves == 1 ? "" : "s");
-  if (r.solver.contains("mesh")) std::printf("mesh:          %s\n", describe_mesh(r.solver["mesh"]).c_str());
+  if (r.solver.mesh) std::printf("mesh:          %s\n", describe_mesh(*r.solver.mesh).c_str());
   std::printf("wall time:     %.3f s\n", r.wall_time_s);
 }
 }  // namespace
@@ -49,14 +49,14 @@ Action register_solve(CLI::App& root) {
     args->options.validate(instance);
     if (!args->out.empty()) check_output_file(args->out);
     Result r = solve_fixed_order(instance, order, args->options);
-    if (args->order.rfind("reference:", 0) == 0) r.extra["order_source"] = args->order;
+    if (args->order.rfind("reference:", 0) == 0) r.order_source = args->order;
     if (!args->out.empty()) write_json_file_or_rescue(args->out, result_to_json(r));
     if (!args->quiet) print_summary(r);
     if (!has_solution(r.status))
       std::cerr << "multigoal solve: no solution: " << to_string(r.status) << '\n';
     else if (r.status == Status::Inaccurate)
       std::cerr << "multigoal solve: inaccurate: the energy is not to be trusted, mesh "
-                << describe_mesh(r.solver["mesh"]) << '\n';
+                << describe_mesh(*r.solver.mesh) << '\n';
     return exit_code(r.status);
   };
 }

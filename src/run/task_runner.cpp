@@ -8,20 +8,14 @@
 
 namespace multigoal {
 
-nlohmann::json task_failures_to_json(const std::vector<TaskFailure>& failures) {
-  nlohmann::json tasks = nlohmann::json::array();
-  for (const auto& f : failures) tasks.push_back({{"task", f.ticket}, {"failure", f.failure}});
-  return {{"count", failures.size()}, {"tasks", tasks}};
-}
-
 int TaskRunner::submit(nlohmann::json task, double budget_s) {
   const int ticket = pool_.submit(std::move(task), budget_s);
   outstanding_.insert(ticket);
   return ticket;
 }
 
-void TaskRunner::stop(RunEnd why) {
-  if (stop_ == RunEnd::Finished) stop_ = why;
+void TaskRunner::stop(SearchOutcome why) {
+  if (stop_ == SearchOutcome::Complete) stop_ = why;
 }
 
 RunReport TaskRunner::run(const RunLimits& limits, const RunHooks& hooks) {
@@ -29,9 +23,9 @@ RunReport TaskRunner::run(const RunLimits& limits, const RunHooks& hooks) {
   bool draining = false;
   double drain_until = 0.0;  // monotonic_seconds; negative: no limit
   while (true) {
-    if (draining && stop_ == RunEnd::Deadline && limits.stop && limits.stop->stop_requested()) {
+    if (draining && stop_ == SearchOutcome::TimeLimit && limits.stop && limits.stop->stop_requested()) {
       // An interrupt while draining after the deadline: its (shorter) grace applies.
-      stop_ = RunEnd::Interrupt;
+      stop_ = SearchOutcome::Interrupted;
       if (limits.interrupt_grace_s >= 0) {
         const double until = monotonic_seconds() + limits.interrupt_grace_s;
         drain_until = drain_until < 0 ? until : std::min(drain_until, until);
@@ -39,15 +33,15 @@ RunReport TaskRunner::run(const RunLimits& limits, const RunHooks& hooks) {
       if (hooks.on_stop) hooks.on_stop(stop_);
     }
     if (!draining) {
-      if (stop_ == RunEnd::Finished) {
-        if (limits.stop && limits.stop->stop_requested()) stop_ = RunEnd::Interrupt;
-        else if (limits.deadline > 0 && monotonic_seconds() >= limits.deadline) stop_ = RunEnd::Deadline;
+      if (stop_ == SearchOutcome::Complete) {
+        if (limits.stop && limits.stop->stop_requested()) stop_ = SearchOutcome::Interrupted;
+        else if (limits.deadline > 0 && monotonic_seconds() >= limits.deadline) stop_ = SearchOutcome::TimeLimit;
       }
-      if (stop_ != RunEnd::Finished) {
+      if (stop_ != SearchOutcome::Complete) {
         draining = true;
         for (int ticket : pool_.queued_tickets()) outstanding_.erase(ticket);
         report.cancelled = pool_.cancel_queued();
-        const double grace = stop_ == RunEnd::Interrupt ? limits.interrupt_grace_s : limits.grace_s;
+        const double grace = stop_ == SearchOutcome::Interrupted ? limits.interrupt_grace_s : limits.grace_s;
         drain_until = grace < 0 ? -1.0 : monotonic_seconds() + grace;
         if (hooks.on_stop) hooks.on_stop(stop_);
       } else if (hooks.refill) {
@@ -65,7 +59,7 @@ RunReport TaskRunner::run(const RunLimits& limits, const RunHooks& hooks) {
     std::optional<WorkerPool::Outcome> o = pool_.wait_any(wait);
     if (o && outstanding_.erase(o->ticket) > 0) {
       if (!o->ok) {
-        failures_.push_back({o->ticket, o->failure});
+        failures_.push_back({o->ticket, o->failure, {}});
         std::fprintf(stderr, "multigoal: task %d failed: %s; the search goes on without it\n", o->ticket,
                      o->failure.c_str());
       }
@@ -84,7 +78,7 @@ RunReport TaskRunner::run(const RunLimits& limits, const RunHooks& hooks) {
     outstanding_.clear();
   }
   report.end = stop_;
-  stop_ = RunEnd::Finished;  // the next run starts afresh
+  stop_ = SearchOutcome::Complete;  // the next run starts afresh
   return report;
 }
 

@@ -14,16 +14,15 @@
 #include <nlohmann/json.hpp>
 
 #include "base/run_control.hpp"
+#include "base/search_outcome.hpp"
+#include "base/task_failure.hpp"
 #include "run/worker_pool.hpp"
 
 namespace multigoal {
 
-// Why a run ended.
-enum class RunEnd {
-  Finished,   // nothing left to run
-  Interrupt,  // the stop token (or the caller's stop as an interrupt)
-  Deadline,   // the deadline passed (or the caller's stop as a time limit)
-};
+// A run ends in the searches' vocabulary (search_outcome.hpp): complete (nothing left to
+// run), interrupted (the stop token, or the caller's stop as an interrupt) or time_limit
+// (the deadline passed, or the caller's stop as a time limit).
 
 struct RunLimits {
   static constexpr double kNoLimit = -1.0;
@@ -43,14 +42,14 @@ struct RunHooks {
   // Every finished task of this runner, once; may submit more.
   std::function<void(WorkerPool::Outcome&)> on_outcome;
   // When the run stops handing out tasks (not when it simply finishes), and once more
-  // with Interrupt if an interrupt comes while it drains after the deadline.
-  std::function<void(RunEnd)> on_stop;
+  // with Interrupted if an interrupt comes while it drains after the deadline.
+  std::function<void(SearchOutcome)> on_stop;
   // After every wait, with or without an outcome: progress lines and the like.
   std::function<void()> tick;
 };
 
 struct RunReport {
-  RunEnd end = RunEnd::Finished;
+  SearchOutcome end = SearchOutcome::Complete;
   int cancelled = 0;                           // queued tasks dropped on stopping
   std::vector<WorkerPool::Outcome> killed;     // outstanding when the grace time ran out (killed: failed)
 };
@@ -64,11 +63,6 @@ double task_budget_s(double solve_time_limit_s, double deadline);
 
 // A task whose worker died, overran its budget or sent a reply that could not be read:
 // the search goes on without it, and says so (on stderr at once, and in its result).
-struct TaskFailure {
-  int ticket = -1;
-  std::string failure;  // the pool's words: "worker process killed by signal 9 (Killed)", ...
-};
-nlohmann::json task_failures_to_json(const std::vector<TaskFailure>& failures);
 
 class TaskRunner {
  public:
@@ -76,8 +70,9 @@ class TaskRunner {
 
   // Queues a task (also from a hook) and returns its ticket.
   int submit(nlohmann::json task, double budget_s);
-  // From a hook: stop as `why` says (its grace applies) once the hook returns.
-  void stop(RunEnd why);
+  // From a hook: stop as `why` (Interrupted or TimeLimit) says, its grace applying, once
+  // the hook returns.
+  void stop(SearchOutcome why);
   // Runs until nothing this runner submitted is outstanding, or a stop has been drained.
   // Outcomes of tasks abandoned by an earlier run are dropped.
   RunReport run(const RunLimits& limits, const RunHooks& hooks);
@@ -91,7 +86,7 @@ class TaskRunner {
  private:
   WorkerPool& pool_;
   std::set<int> outstanding_;  // submitted, not yet handed to on_outcome
-  RunEnd stop_ = RunEnd::Finished;
+  SearchOutcome stop_ = SearchOutcome::Complete;
   std::vector<TaskFailure> failures_;
 };
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -15,15 +14,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "base/run_control.hpp"
 #include "run/worker_message.hpp"
 
 namespace multigoal {
 
 namespace {
-
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 bool write_all(int fd, const void* data, std::size_t size) {
   const char* p = static_cast<const char*>(data);
@@ -148,7 +144,7 @@ void WorkerPool::retire(Worker& w, const std::string& why, std::vector<Outcome>&
     o.ticket = w.ticket;
     o.ok = false;
     o.failure = why.empty() ? "worker process " + describe_exit(status) : why;
-    o.wall_time_s = now_s() - w.started;
+    o.wall_time_s = monotonic_seconds() - w.started;
     done.push_back(std::move(o));
   }
   w.pid = -1;
@@ -190,14 +186,14 @@ void WorkerPool::dispatch() {
     Pending p = std::move(queue_.front());
     queue_.pop_front();
     w.ticket = p.ticket;
-    w.started = now_s();
+    w.started = monotonic_seconds();
     w.budget = p.budget;
     if (!send_message(w.to_child, p.task)) retire(w, "", finished_);
   }
 }
 
 std::optional<WorkerPool::Outcome> WorkerPool::wait_any(double timeout_s) {
-  const double until = timeout_s < 0 ? -1.0 : now_s() + timeout_s;
+  const double until = timeout_s < 0 ? -1.0 : monotonic_seconds() + timeout_s;
   while (true) {
     dispatch();
     if (!finished_.empty()) {
@@ -217,12 +213,12 @@ std::optional<WorkerPool::Outcome> WorkerPool::wait_any(double timeout_s) {
       owners.push_back(&w);
       if (w.budget > 0) wake = wake < 0 ? w.started + w.budget : std::min(wake, w.started + w.budget);
     }
-    const double wait = wake < 0 ? -1.0 : std::max(0.0, wake - now_s());
+    const double wait = wake < 0 ? -1.0 : std::max(0.0, wake - monotonic_seconds());
     const int ms = wait < 0 ? -1 : static_cast<int>(std::ceil(wait * 1000.0));
     const int ready = ::poll(fds.data(), fds.size(), ms);
     if (ready < 0 && errno != EINTR) throw std::runtime_error("WorkerPool: poll failed");
 
-    const double t = now_s();
+    const double t = monotonic_seconds();
     for (std::size_t i = 0; i < fds.size(); ++i) {
       Worker& w = *owners[i];
       if (ready > 0 && (fds[i].revents & (POLLIN | POLLHUP | POLLERR))) {
@@ -246,7 +242,7 @@ std::optional<WorkerPool::Outcome> WorkerPool::wait_any(double timeout_s) {
         retire(w, "overran its budget of " + std::to_string(w.budget) + " s and was killed", finished_);
       }
     }
-    if (finished_.empty() && until >= 0 && now_s() >= until) return std::nullopt;
+    if (finished_.empty() && until >= 0 && monotonic_seconds() >= until) return std::nullopt;
   }
 }
 

@@ -123,24 +123,10 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   return solve_fixed_order(instance, order, options, nullptr, nullptr, nullptr, stop);
 }
 
-std::string describe_mesh(const nlohmann::json& mesh) {
-  const std::string outcome = mesh.value("outcome", "");
-  if (outcome == "off") return "uniform (refinement off), no accuracy check";
-  const int passes = static_cast<int>(mesh.value("passes", nlohmann::json::array()).size());
-  char line[256];
-  const double ratio = mesh.contains("worst_ratio") && mesh["worst_ratio"].is_number() ? mesh["worst_ratio"].get<double>()
-                                                                                       : std::nan("");
-  std::snprintf(line, sizeof line, "tolerance %.3g %s after %d pass%s, segments %s per phase (worst phase at %.2g of tolerance)",
-                mesh.value("tolerance", 0.0), outcome == "met" ? "met" : ("NOT met: " + outcome).c_str(), passes,
-                passes == 1 ? "" : "es", mesh.value("segments_range", std::string("?")).c_str(), ratio);
-  return line;
-}
-
 void sample_solution(const Instance& instance, const FixedOrderOptions& options, const std::vector<double>& final_x,
                      Result& r) {
   TranscriptionSetup setup = fixed_order_setup(instance, r.order, options);
-  const nlohmann::json mesh = r.solver.value("mesh", nlohmann::json::object());
-  if (mesh.contains("segments")) setup.phase_segments = mesh["segments"].get<std::vector<int>>();
+  if (r.solver.mesh && !r.solver.mesh->segments.empty()) setup.phase_segments = r.solver.mesh->segments;
   const FixedOrderTranscription problem(setup);
   if (static_cast<int>(final_x.size()) != problem.num_variables())
     throw std::invalid_argument("sample_solution: the point does not fit the result's mesh");
@@ -163,11 +149,6 @@ namespace {
 // An estimate this far over tolerance (for the default 1e-5: a drift of 2 cm, or an energy
 // gap of 1% of a phase's share) marks a coarse solution that is no start for a finer mesh.
 constexpr double kColdRestartRatio = 1000.0;
-
-std::string mesh_summary(const std::vector<int>& segments) {
-  const auto [lo, hi] = std::minmax_element(segments.begin(), segments.end());
-  return *lo == *hi ? std::to_string(*lo) : std::to_string(*lo) + "-" + std::to_string(*hi);
-}
 
 }  // namespace
 
@@ -192,10 +173,8 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
     if (final_x != nullptr) *final_x = second ? second_x : first_x;
     kept.nlp_solves = a.nlp_solves + b.nlp_solves;
     kept.wall_time_s = a.wall_time_s + b.wall_time_s;
-    kept.solver["branches"] = {{"chosen", second ? "nearest" : "instance"},
-                               {"instance", {{"status", to_string(a.status)}, {"energy", has_solution(a.status) ? nlohmann::json(a.energy) : nlohmann::json(nullptr)}}},
-                               {"nearest", {{"status", to_string(b.status)}, {"energy", has_solution(b.status) ? nlohmann::json(b.energy) : nlohmann::json(nullptr)}}}};
-    kept.solver["options"] = options.to_json();
+    kept.solver.branches = BranchChoice{second, a.status, b.status, a.energy, b.energy};
+    kept.solver.options = options.to_json();
     return kept;
   }
   const auto began = std::chrono::steady_clock::now();
@@ -222,8 +201,9 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   double solve_time = summary.wall_time_s;
 
   // Refinement passes: each records the mesh it solved on and that solution's estimate.
-  nlohmann::json passes = nlohmann::json::array();
-  std::string mesh_outcome = options.mesh.refine ? "not_solved" : "off";
+  MeshRecord mesh;
+  mesh.outcome = options.mesh.refine ? MeshOutcome::NotSolved : MeshOutcome::Off;
+  mesh.tolerance = options.mesh.tolerance;
   double worst_ratio = std::numeric_limits<double>::quiet_NaN();
   const double reach = instance.robot.l1 + instance.robot.l2;
   while (options.mesh.refine && has_solution(summary.status)) {
@@ -239,16 +219,12 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
     }
     worst_ratio = *std::max_element(ratios.begin(), ratios.end(), [](double a, double b) { return !(a >= b); });
     const std::vector<int> segments = problem->setup().phase_segments;  // the mesh x lives on
-    passes.push_back({{"segments", segments},
-                      {"energy", summary.objective},
-                      {"iterations", summary.iterations},
-                      {"max_drift_m", max_drift},
-                      {"energy_gap_relative", energy > 0 ? gap / energy : gap},
-                      {"worst_ratio", worst_ratio},
-                      {"limit_violation_relative", violation},
-                      {"phases_over", std::count_if(ratios.begin(), ratios.end(), [](double r) { return !(r <= 1.0); })}});
+    mesh.passes.push_back(MeshPass{segments, summary.objective, summary.iterations, max_drift,
+                                   energy > 0 ? gap / energy : gap, worst_ratio, violation,
+                                   static_cast<int>(std::count_if(ratios.begin(), ratios.end(),
+                                                                  [](double r) { return !(r <= 1.0); }))});
     if (worst_ratio <= 1.0) {
-      mesh_outcome = "met";
+      mesh.outcome = MeshOutcome::Met;
       break;
     }
     const int max_segments = std::max(options.mesh.max_segments, options.segments);
@@ -261,20 +237,20 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
       for (std::size_t p = 0; p < next.size(); ++p) next[p] = std::max(next[p], for_limits[p]);
     }
     if (next == segments) {
-      mesh_outcome = "segment_cap";
+      mesh.outcome = MeshOutcome::SegmentCap;
       break;
     }
     if (solves >= options.mesh.max_passes) {
-      mesh_outcome = "pass_cap";
+      mesh.outcome = MeshOutcome::PassCap;
       break;
     }
     FixedOrderOptions pass_options = options;
     if (!limit_to_deadline(pass_options, deadline)) {
-      mesh_outcome = "time_limit";
+      mesh.outcome = MeshOutcome::TimeLimit;
       break;
     }
     if (stop.stop_requested()) {
-      mesh_outcome = "interrupted";
+      mesh.outcome = MeshOutcome::Interrupted;
       break;
     }
     setup.phase_segments = next;
@@ -301,14 +277,15 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
     }
     if (!has_solution(next_summary.status)) {
       // Keep the last converged pass; its estimate is over tolerance.
-      mesh_outcome = std::string("refined_solve_") + to_string(next_summary.status);
+      mesh.outcome = MeshOutcome::RefinedSolveFailed;
+      mesh.refined_status = next_summary.status;
       break;
     }
     problem = std::move(refined);
     summary = std::move(next_summary);
   }
   Status status = summary.status;
-  if (options.mesh.refine && has_solution(status) && mesh_outcome != "met") status = Status::Inaccurate;
+  if (options.mesh.refine && has_solution(status) && mesh.outcome != MeshOutcome::Met) status = Status::Inaccurate;
 
   Result r;
   r.instance = instance;
@@ -316,25 +293,21 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   r.status = status;
   r.order = order;
   r.nlp_solves = solves;
-  r.solver = {{"name", "ipopt"},
-              {"ipopt_status", summary.ipopt_status},
-              {"iterations", iterations},
-              {"initial_guess", start != nullptr ? "given" : to_string(options.guess)},
-              {"objective", summary.objective},
-              {"constraint_violation", summary.constraint_violation},
-              {"variables", problem->num_variables()},
-              {"constraints", problem->num_constraints()},
-              {"solve_time_s", solve_time},
-              {"options", options.to_json()},
-              {"mesh",
-               {{"outcome", mesh_outcome},
-                {"tolerance", options.mesh.tolerance},
-                {"worst_ratio", worst_ratio},
-                // The mesh of the returned solution (not of a refined solve that failed).
-                {"segments", problem->setup().phase_segments},
-                {"segments_range", mesh_summary(problem->setup().phase_segments)},
-                {"cold_restarts", cold_restarts},
-                {"passes", passes}}}};
+  r.solver.name = "ipopt";
+  r.solver.ipopt_status = summary.ipopt_status;
+  r.solver.iterations = iterations;
+  r.solver.initial_guess = start != nullptr ? "given" : to_string(options.guess);
+  r.solver.objective = summary.objective;
+  r.solver.constraint_violation = summary.constraint_violation;
+  r.solver.variables = problem->num_variables();
+  r.solver.constraints = problem->num_constraints();
+  r.solver.solve_time_s = solve_time;
+  r.solver.options = options.to_json();
+  mesh.worst_ratio = worst_ratio;
+  // The mesh of the returned solution (not of a refined solve that failed).
+  mesh.segments = problem->setup().phase_segments;
+  mesh.cold_restarts = cold_restarts;
+  r.solver.mesh = std::move(mesh);
   if (has_solution(summary.status)) {
     const double* x = summary.solution.x.data();
     if (final_x != nullptr) *final_x = summary.solution.x;

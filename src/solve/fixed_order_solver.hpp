@@ -99,10 +99,6 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
 void sample_solution(const Instance& instance, const FixedOrderOptions& options, const std::vector<double>& final_x,
                      Result& r);
 
-// One line for people about a result's solver.mesh record, e.g. "tolerance 1e-05 met after
-// 2 passes, segments 3-6 per phase (worst phase at 0.41 of tolerance)".
-std::string describe_mesh(const nlohmann::json& mesh);
-
 // The number of trajectory samples for options.samples = 0 on a solved mesh.
 int automatic_sample_count(const FixedOrderTranscription& problem, const double* x);
 

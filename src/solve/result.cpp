@@ -18,10 +18,20 @@
 #include "base/build_info.hpp"
 #include "base/file_write.hpp"
 #include "base/known_keys.hpp"
+#include "solve/tree_search_report.hpp"
 
 namespace multigoal {
 
 using nlohmann::json;
+
+Result unsolved_result(const Instance& instance, std::vector<int> order, Status status) {
+  Result r;
+  r.instance = instance;
+  r.status = status;
+  r.order = std::move(order);
+  r.energy = std::nan("");
+  return r;
+}
 
 std::string status_label(const Result& r) {
   // Without a solution the status already says why (time_limit, interrupted, ...).
@@ -47,11 +57,12 @@ json result_to_json(const Result& r) {
   }
   j["wall_time_s"] = r.wall_time_s;
   j["nlp_solves"] = r.nlp_solves;
-  j["solver"] = r.solver;
+  j["solver"] = solve_record_to_json(r.solver);
+  if (!r.order_source.empty()) j["order_source"] = r.order_source;
   const auto& tr = r.trajectory;
   j["trajectory"] = {{"t", tr.t},       {"q1", tr.q1},     {"q2", tr.q2},    {"dq1", tr.dq1},
                      {"dq2", tr.dq2},   {"tau1", tr.tau1}, {"tau2", tr.tau2}};
-  for (const auto& [key, value] : r.extra.items()) j[key] = value;
+  if (r.report) r.report->write_json(j);
   return j;
 }
 
@@ -126,7 +137,8 @@ Result result_fields_from_json(const json& j, Result r) {
   }
   if (j.contains("wall_time_s")) r.wall_time_s = get_as<double>(j, "wall_time_s");
   if (j.contains("nlp_solves")) r.nlp_solves = int_of(j["nlp_solves"], "nlp_solves");
-  if (j.contains("solver")) r.solver = j["solver"];
+  if (j.contains("solver")) r.solver = solve_record_from_json(j["solver"]);
+  if (j.contains("order_source")) r.order_source = get_as<std::string>(j, "order_source");
   const json& tj = field(j, "trajectory");
   if (!tj.is_object()) throw InputError("result: trajectory must be an object");
   reject_unknown_keys(tj, {"t", "q1", "q2", "dq1", "dq2", "tau1", "tau2"}, "result: trajectory.");
@@ -139,18 +151,19 @@ Result result_fields_from_json(const json& j, Result r) {
   tr.tau1 = get_as<std::vector<double>>(tj, "tau1");
   tr.tau2 = get_as<std::vector<double>>(tj, "tau2");
   // Methods add their own top-level keys (docs/formats.md, Result), so an unknown key is
-  // kept; one a letter or two away from a contract key is a typo of it and refused.
+  // let be; one a letter or two away from a contract key is a typo of it and refused.
   static const std::initializer_list<const char*> kKnown = {
-      "instance", "instance_fingerprint", "provenance", "method",       "status",      "search_outcome", "order",
-      "energy",   "passage_times",        "visit_elbows", "wall_time_s", "nlp_solves", "solver",         "trajectory"};
+      "instance",    "instance_fingerprint", "provenance", "method",     "status", "search_outcome",
+      "order",       "energy",               "passage_times", "visit_elbows", "wall_time_s", "nlp_solves",
+      "solver",      "trajectory",           "order_source"};
   for (const auto& [key, value] : j.items()) {
     if (std::any_of(kKnown.begin(), kKnown.end(), [&key = key](const char* k) { return key == k; })) continue;
     // The one method key near a contract key: the baseline's count of orders solved.
     const char* typo_of = key == "solved" ? nullptr : nearest_key(key, kKnown);
     if (typo_of)
       throw InputError("result: " + key + ": unknown key (did you mean \"" + typo_of + "\"?)");
-    r.extra[key] = value;
   }
+  if (is_tree_search_method(r.method)) r.report = std::make_shared<TreeSearchReport>(tree_search_report_from_json(j));
   return r;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // One result type for every method, written as the JSON contract of
-// docs/formats.md, Result. Methods add their own fields under `extra`.
+// docs/formats.md, Result. A method's own fields are its typed report (method_report.hpp).
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,8 @@
 #include "base/status.hpp"
 #include "collocation/sampled_trajectory.hpp"
 #include "model/instance.hpp"
+#include "solve/method_report.hpp"
+#include "solve/solve_record.hpp"
 
 namespace multigoal {
 
@@ -29,10 +32,20 @@ struct Result {
   std::vector<Elbow> visit_elbows;
   double wall_time_s = 0.0;
   int nlp_solves = 0;
-  nlohmann::json solver = nlohmann::json::object();  // what the NLP solver said and did
+  SolveRecord solver;                  // what the NLP solve of `order` asked for and did
   SampledTrajectory trajectory;        // empty when there is no solution
-  nlohmann::json extra = nlohmann::json::object();   // method-specific fields, merged at top level
+  // Where a fixed-order solve's order came from when it was named ("reference:NAME"), so
+  // that tables tell a handed-in order from one a method found; empty otherwise.
+  std::string order_source;
+  // The method's own report (multi-start, local search, tree search, baseline), read
+  // through report_as<T>; none for a single fixed-order solve. Read back from a file: a
+  // tree search's only (the report and the tree merge use it).
+  std::shared_ptr<const MethodReport> report;
 };
+
+// A result without a solution: no energy (NaN, written null), no trajectory; `order` is
+// what it would have solved (empty when there was none).
+Result unsolved_result(const Instance& instance, std::vector<int> order, Status status);
 
 // A result's status as tables and progress lines show it: the status of its order's NLP
 // solve, and for a search cut short (search_outcome other than complete) the outcome
@@ -41,7 +54,8 @@ struct Result {
 std::string status_label(const Result& result);
 
 nlohmann::json result_to_json(const Result& result);
-// Throws InputError naming the field when the file does not follow the contract.
+// Throws InputError naming the field when the file does not follow the contract. The
+// keys of a method's report are not read back, but a tree search's (tree_search_report.hpp).
 Result result_from_json(const nlohmann::json& j);
 // The same for a result written without its instance (a worker's reply, solve_task.hpp):
 // `instance` is the one it was solved on, checked against its fingerprint when it has one.

@@ -270,17 +270,13 @@ double trapezoid_energy_every_other(const SampledTrajectory& traj) {
 // refinement's tolerance, or the last pass's energy change when that is larger (a result
 // the refinement could not bring to tolerance). Nothing without a refined mesh record.
 std::optional<double> mesh_energy_accuracy(const Result& result) {
-  if (!result.solver.is_object()) return std::nullopt;
-  const nlohmann::json mesh = result.solver.value("mesh", nlohmann::json::object());
-  if (!mesh.is_object() || !mesh.contains("tolerance") || !mesh["tolerance"].is_number()) return std::nullopt;
   // A uniform mesh (--uniform-mesh) carries the tolerance it was not held to.
-  if (mesh.value("outcome", nlohmann::json()) == "off") return std::nullopt;
-  double accuracy = mesh["tolerance"].get<double>();
-  const nlohmann::json passes = mesh.value("passes", nlohmann::json::array());
-  if (passes.is_array() && !passes.empty() && passes.back().is_object()) {
-    const nlohmann::json& gap = passes.back().value("energy_gap_relative", nlohmann::json());
-    if (gap.is_number()) accuracy = std::max(accuracy, std::abs(gap.get<double>()));
-  }
+  if (!result.solver.mesh || result.solver.mesh->outcome == MeshOutcome::Off) return std::nullopt;
+  const MeshRecord& mesh = *result.solver.mesh;
+  if (!std::isfinite(mesh.tolerance)) return std::nullopt;
+  double accuracy = mesh.tolerance;
+  if (!mesh.passes.empty() && std::isfinite(mesh.passes.back().energy_gap_relative))
+    accuracy = std::max(accuracy, std::abs(mesh.passes.back().energy_gap_relative));
   return accuracy;
 }
 

@@ -129,7 +129,7 @@ void BM_FixedOrderSolveLat18(benchmark::State& state) {
   for (auto _ : state) {
     const Result r = solve_fixed_order(lat18(), paper_order(), options);
     if (!has_solution(r.status)) state.SkipWithError("LAT-18 paper order did not solve");
-    iterations = r.solver.value("iterations", 0);
+    iterations = r.solver.iterations;
   }
   state.counters["ipopt_iterations"] = iterations;
 }
