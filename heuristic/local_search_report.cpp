@@ -18,6 +18,23 @@ json summary_to_json(const StageSummary& s) {
 
 }  // namespace
 
+std::optional<RecentGain> LocalSearchReport::recent_gain() const {
+  const double total = stats.wall_time_s;
+  double then = has_solution(paper_faithful.status) ? paper_faithful.energy : std::nan("");
+  if (!(total > 0.0) || !std::isfinite(then)) return std::nullopt;
+  RecentGain g;
+  g.window_s = 0.5 * total;
+  double end = then;
+  for (const Improvement& i : improvements) {
+    if (i.time_s <= total - g.window_s) then = i.energy;
+    end = i.energy;
+  }
+  end = std::min(end, then);
+  g.relative_gain = then > 0.0 ? (then - end) / then : 0.0;
+  g.per_minute = g.relative_gain * 60.0 / g.window_s;
+  return g;
+}
+
 void LocalSearchReport::write_json(json& j) const {
   starts.write_fields(j);
   j["paper_faithful"] = summary_to_json(paper_faithful);
@@ -50,6 +67,9 @@ void LocalSearchReport::write_json(json& j) const {
                        {"wall_time_s", s.wall_time_s},
                        {"options", s.options},
                        {"task_failures", task_failures_to_json(s.task_failures)}};
+  if (const std::optional<RecentGain> g = recent_gain())
+    j["local_search"]["recent_gain"] = {
+        {"window_s", g->window_s}, {"relative_gain", g->relative_gain}, {"per_minute", g->per_minute}};
   j["surrogate_evaluations"] = surrogate_evaluations;
   std::vector<TaskFailure> all = starts.task_failures;
   for (TaskFailure f : s.task_failures) {

@@ -55,6 +55,15 @@ struct LimitedSearchRecord {
   int starts_solved = 0, starts_feasible = 0, starts_infeasible = 0;
 };
 
+// What the second half of a search gained: the trend a search stopped by its clock was on,
+// so that a user sees whether a longer limit would pay. A rate, not a promise: the gains of
+// an iterated local search come ever more slowly.
+struct RecentGain {
+  double window_s = 0.0;       // the last half of the search's time
+  double relative_gain = 0.0;  // (best energy then - best energy at the end) / best then
+  double per_minute = 0.0;     // relative_gain at 60 s / window_s
+};
+
 struct LocalSearchReport : MethodReport {
   MultistartReport starts;      // the first stage's, its keys at the top level as its own
   StageSummary paper_faithful;  // the multi-start's answer, before the local search
@@ -65,6 +74,8 @@ struct LocalSearchReport : MethodReport {
 
   // Both stages' lost tasks under "task_failures", the local search's marked with its stage.
   void write_json(nlohmann::json& result) const override;
+  // From the improvements; none without a start energy or a search time.
+  std::optional<RecentGain> recent_gain() const;
 };
 
 }  // namespace multigoal

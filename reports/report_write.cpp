@@ -417,7 +417,8 @@ std::string definitions(const ReportOptions& o) {
          std::string(kGapRule) +
          " The own bound gap is a search's (incumbent - its best bound) / incumbent, with that bound and "
          "which it is; for a bnb tree a limit stopped, also the tree's size as estimated from the leaves it "
-         "closed (weighted backtrack estimator) and how long the whole tree would take at the rate so far." +
+         "closed (the tree-weight estimate: nodes so far over the share of the tree the closed leaves hold) "
+         "and how long the whole tree would take at the rate so far." +
          " A method wins an instance when its accurate verified energy is within 1e-6 (relative) of the best "
          "known. The virtual best takes, per instance, the winning result of any method. Wall times "
          "are summarised by the shifted geometric mean exp(mean(ln(t + 1 s))) - 1 s over the instances where "

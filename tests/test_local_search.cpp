@@ -443,5 +443,29 @@ TEST_F(LocalSearchCli, InterruptWritesTheBestSoFar) {
   EXPECT_TRUE(verify_result(r, VerifyOptions{}).passed);
 }
 
+// The trend of a search's second half, by hand: a start at 10, improvements to 9 at 10 s
+// and to 8 at 30 s of a 40-s search. The second half (from 20 s) began at 9 and ended at 8.
+TEST(LocalSearchReport, RecentGainIsTheSecondHalfsGain) {
+  LocalSearchReport report;
+  report.paper_faithful.status = Status::Optimal;
+  report.paper_faithful.energy = 10.0;
+  report.stats.wall_time_s = 40.0;
+  Improvement a, b;
+  a.time_s = 10.0, a.energy = 9.0;
+  b.time_s = 30.0, b.energy = 8.0;
+  report.improvements = {a, b};
+  const std::optional<RecentGain> g = report.recent_gain();
+  ASSERT_TRUE(g);
+  EXPECT_DOUBLE_EQ(g->window_s, 20.0);
+  EXPECT_DOUBLE_EQ(g->relative_gain, 1.0 / 9.0);
+  EXPECT_DOUBLE_EQ(g->per_minute, 3.0 / 9.0);
+  // Nothing gained in the second half.
+  report.improvements = {a};
+  EXPECT_DOUBLE_EQ(report.recent_gain()->relative_gain, 0.0);
+  // No start energy: no trend to give.
+  report.paper_faithful.status = Status::NumericalFailure;
+  EXPECT_FALSE(report.recent_gain());
+}
+
 }  // namespace
 }  // namespace multigoal

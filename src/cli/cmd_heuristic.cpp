@@ -51,6 +51,14 @@ void print_summary(const Result& r) {
     }
     std::printf("local search:  %d NLP solves, %zu improvements, stopped: %s\n", local->stats.nlp_solves,
                 local->improvements.size(), local->stats.stop_reason.c_str());
+    const std::optional<RecentGain> g = local->recent_gain();
+    if (r.search == SearchOutcome::Complete)
+      std::printf("outlook:       ended by its own rule: more time would not change this answer (another --seed "
+                  "might)\n");
+    else if (g)
+      std::printf("outlook:       stopped short; its last %.0f s gained %.2f%%: at that rate another minute would give "
+                  "about %.1f%% more (gains come ever more slowly: a trend, not a promise)\n",
+                  g->window_s, 100.0 * g->relative_gain, 100.0 * g->per_minute);
   } else if (starts) {
     std::printf("best rank:     %d by turning angle\n", starts->best_rank);
   }
