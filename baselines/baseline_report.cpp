@@ -2,13 +2,11 @@
 
 #include <cmath>
 
+#include "solve/result.hpp"  // finite_or_null
+
 namespace multigoal {
 
 using nlohmann::json;
-
-namespace {
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-}  // namespace
 
 void BaselineReport::write_json(json& j) const {
   json info = {{"method", method}, {"path_length", path_length}, {"turning_angle", turning_angle}};
@@ -35,7 +33,7 @@ void BaselineReport::write_json(json& j) const {
   j["best_orders"] = std::move(best);
   if (b.cut_short)
     j["best_found"] = b.best_found ? json{{"order", b.best_found->order},
-                                          {"energy", number_or_null(b.best_found->energy)},
+                                          {"energy", finite_or_null(b.best_found->energy)},
                                           {"status", to_string(b.best_found->status)}}
                                    : json(nullptr);
   if (b.random) {
@@ -43,7 +41,7 @@ void BaselineReport::write_json(json& j) const {
     json draws = json::array();
     for (const RandomDraw& d : f.draws) {
       json dj = {{"draw", d.draw},           {"order", d.order},
-                 {"status", to_string(d.status)}, {"energy", number_or_null(d.energy)},
+                 {"status", to_string(d.status)}, {"energy", finite_or_null(d.energy)},
                  {"iterations", d.iterations}, {"solve_time_s", d.solve_time_s}};
       if (!d.failure.empty()) dj["failure"] = d.failure;
       draws.push_back(std::move(dj));
@@ -52,9 +50,9 @@ void BaselineReport::write_json(json& j) const {
                    {"count", f.count},
                    {"solved", f.solved},
                    {"failed", f.failed},
-                   {"best", number_or_null(f.best)},
-                   {"median", number_or_null(f.median)},
-                   {"worst", number_or_null(f.worst)},
+                   {"best", finite_or_null(f.best)},
+                   {"median", finite_or_null(f.median)},
+                   {"worst", finite_or_null(f.worst)},
                    {"draws", std::move(draws)}};
   }
 }

@@ -2,27 +2,25 @@
 
 #include <cmath>
 
+#include "solve/result.hpp"  // finite_or_null
+
 namespace multigoal {
 
 using nlohmann::json;
-
-namespace {
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-}  // namespace
 
 json candidate_to_json(const CandidateRecord& c) {
   json j = {{"rank", c.rank},
             {"order", c.order},
             {"status", to_string(c.status)},
-            {"energy", has_solution(c.status) ? number_or_null(c.energy) : json(nullptr)},
-            {"solve_time_s", number_or_null(c.solve_time_s)}};
+            {"energy", has_solution(c.status) ? finite_or_null(c.energy) : json(nullptr)},
+            {"solve_time_s", finite_or_null(c.solve_time_s)}};
   if (c.rank > 0) j["turning_angle"] = c.turning_angle;
   if (!c.origin.empty()) j["origin"] = c.origin;
   if (!c.failure.empty()) j["failure"] = c.failure;
   if (c.iterations >= 0) j["iterations"] = c.iterations;
   if (c.nlp_solves >= 0) j["nlp_solves"] = c.nlp_solves;
   if (c.mesh_passes > 0) {
-    j["first_pass_energy"] = number_or_null(c.first_pass_energy);
+    j["first_pass_energy"] = finite_or_null(c.first_pass_energy);
     j["mesh_passes"] = c.mesh_passes;
   }
   return j;

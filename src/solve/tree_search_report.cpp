@@ -4,6 +4,7 @@
 
 #include "base/input_error.hpp"
 #include "base/json_fields.hpp"
+#include "solve/result.hpp"  // finite_or_null
 
 namespace multigoal {
 
@@ -11,10 +12,8 @@ using nlohmann::json;
 
 namespace {
 
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
 json incumbent_to_json(const IncumbentRecord& r) {
-  json j = {{"time_s", r.time_s}, {"energy", number_or_null(r.energy)}, {"order", r.order}};
+  json j = {{"time_s", r.time_s}, {"energy", finite_or_null(r.energy)}, {"order", r.order}};
   if (!r.source.empty()) j["source"] = r.source;
   if (r.nodes >= 0) j["nodes"] = r.nodes;
   return j;
@@ -40,9 +39,9 @@ bool is_tree_search_method(const std::string& method) {
 void TreeSearchReport::write_json(json& j) const {
   if (nodes) j["nodes"] = *nodes;
   else j["nodes"] = nullptr;
-  j["best_bound"] = number_or_null(best_bound);
-  j["gap"] = number_or_null(gap);
-  j["time_to_incumbent_s"] = number_or_null(time_to_incumbent_s);
+  j["best_bound"] = finite_or_null(best_bound);
+  j["gap"] = finite_or_null(gap);
+  j["time_to_incumbent_s"] = finite_or_null(time_to_incumbent_s);
   json history = json::array();
   for (const auto& r : incumbent_history) history.push_back(incumbent_to_json(r));
   j["incumbent_history"] = history;
@@ -56,14 +55,14 @@ void TreeSearchReport::write_json(json& j) const {
     j["exact_nodes"] = t.exact_nodes;
     j["nodes_below_cutoff"] = t.nodes_below_cutoff;
     j["orders_solved"] = t.orders_solved;
-    if (subset_bound) j["root_bound"] = number_or_null(t.root_bound);
+    if (subset_bound) j["root_bound"] = finite_or_null(t.root_bound);
     j["tree_nodes"] = t.tree_nodes;
     if (t.shared_incumbent) j["shared_incumbent"] = {{"energy", t.shared_incumbent->energy}, {"order", t.shared_incumbent->order}};
     if (!t.restriction.is_null()) j["restriction"] = t.restriction;
-    j["tree_estimate"] = {{"nodes", number_or_null(t.estimate.nodes)},
+    j["tree_estimate"] = {{"nodes", finite_or_null(t.estimate.nodes)},
                           {"closed_leaves", t.estimate.closed_leaves},
                           {"covered", t.estimate.covered},
-                          {"projected_time_s", number_or_null(t.estimate.projected_time_s)}};
+                          {"projected_time_s", finite_or_null(t.estimate.projected_time_s)}};
     j["bound_note"] = t.bound_note;
     j["options"] = t.options;
   }
