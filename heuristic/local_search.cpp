@@ -145,10 +145,13 @@ class Search {
   Solution from_surrogate_searches(Solution best) {
     stage_ = "surrogate search";
     const int budget = options_.resolved_surrogate_budget(static_cast<int>(best.order.size()));
+    // At most half the time left, so that the NLP's descents from what they find have the other.
+    const double now = monotonic_seconds();
+    const double surrogate_deadline = deadline_ > 0 ? now + 0.5 * std::max(0.0, deadline_ - now) : 0.0;
     std::map<int, int> search_of_ticket;
     for (int k = 0; k < options_.surrogate_searches; ++k) {
       const json task = {{"surrogate_search", {{"start", best.order}, {"budget", budget}, {"seed", rng_.next()}}},
-                         {"deadline", deadline_}};
+                         {"deadline", surrogate_deadline}};
       search_of_ticket[runner_.submit(task, budget_s())] = k;
     }
     const double began = monotonic_seconds();

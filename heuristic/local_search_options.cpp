@@ -44,7 +44,9 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
           .number("surrogate_searches", "--ls-surrogate-searches", &O::surrogate_searches, closed(0, 64),
                   "Surrogate-only iterated local searches before the NLP perturbations (0: none)")
           .number("surrogate_budget", "--ls-surrogate-budget", &O::surrogate_budget, closed(1, 100000000),
-                  "Surrogate evaluations per such search", "360000 / N^2 within [100, 2000]")
+                  "Most surrogate evaluations per such search (each ends first after --ls-restarts kicks in a row "
+                  "without a gain, or at half the time left)",
+                  "max(360000 / N^2, 60 N) within [100, 20000]")
           .number("starts", "--ls-starts", &O::starts, closed(1, 1000), "Distinct multi-start orders improved, best first")
           .number("restarts", "--ls-restarts", &O::restarts, closed(0, 1000000),
                   "Perturbations in a row without a new best before stopping")
@@ -86,11 +88,12 @@ void LocalSearchOptions::validate(const Instance& instance) const {
 
 int LocalSearchOptions::resolved_surrogate_budget(int waypoints) const {
   if (surrogate_budget > 0) return surrogate_budget;
-  // Sized when an estimate cost about N^2 (3 ms at N = 18, SLSQP): about 3 s per search at
-  // any size. With L-BFGS an estimate grows about linearly (0.26 ms at 18, 2.8 ms at 100);
-  // the budget was kept, so the searches are the same, only faster.
+  // A cap: the search ends by its own rule first (restarts kicks without a gain) on the
+  // instances measured. 360000 / N^2 was sized when an estimate cost about N^2 (SLSQP) and
+  // still rules up to 18 waypoints; past them 60 N, since the searches at 60-100 waypoints
+  // found far better orders than the NLP's own descents when let run to their rule.
   const int n = std::max(waypoints, 1);
-  return std::clamp(360000 / (n * n), 100, 2000);
+  return std::clamp(std::max(360000 / (n * n), 60 * n), 100, 20000);
 }
 
 double LocalSearchOptions::resolved_time_limit(int waypoints) const {

@@ -40,9 +40,10 @@ struct LocalSearchOptions {
   // within [20, 60], since an estimate costs more with more waypoints (docs/heuristic.md).
   int surrogate_pool = 0;
   // Surrogate-only iterated local searches run from the starts' best order (Surrogate
-  // ranking; 0: none), each with this many surrogate evaluations (0: 360000 / N^2 within
-  // [100, 2000]: about 3 s each with the SLSQP surrogate this was sized for, about 0.3 s
-  // at 18 waypoints with today's); the orders they end at are solved and improved by NLP.
+  // ranking; 0: none), each until `restarts` kicks in a row bring no gain, half the time
+  // left has passed, or this many surrogate evaluations are spent (0: max(360000 / N^2,
+  // 60 N) within [100, 20000]: 1111 at 18 waypoints, 6000 at 100); the orders they end
+  // at are solved and improved by NLP.
   int surrogate_searches = 2;
   int surrogate_budget = 0;
   int starts = 1;            // distinct multi-start orders improved, best first

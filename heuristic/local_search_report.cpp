@@ -31,7 +31,7 @@ std::optional<RecentGain> LocalSearchReport::recent_gain() const {
   }
   end = std::min(end, then);
   g.relative_gain = then > 0.0 ? (then - end) / then : 0.0;
-  g.per_minute = g.relative_gain * 60.0 / g.window_s;
+  g.per_minute = 1.0 - std::pow(1.0 - g.relative_gain, 60.0 / g.window_s);
   return g;
 }
 

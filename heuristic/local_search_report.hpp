@@ -61,7 +61,8 @@ struct LimitedSearchRecord {
 struct RecentGain {
   double window_s = 0.0;       // the last half of the search's time
   double relative_gain = 0.0;  // (best energy then - best energy at the end) / best then
-  double per_minute = 0.0;     // relative_gain at 60 s / window_s
+  // The same ratio kept for a minute: 1 - (1 - relative_gain)^(60 / window_s).
+  double per_minute = 0.0;
 };
 
 struct LocalSearchReport : MethodReport {

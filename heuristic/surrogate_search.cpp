@@ -59,16 +59,24 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
   // On few waypoints every kick soon lands on known orders: stop when kicks stop
   // costing evaluations, as they then teach nothing.
   constexpr int kStaleKicks = 20;
-  for (int stale = 0; n >= 3 && stale < kStaleKicks && result.evaluations < budget;) {
+  int without_gain = 0;
+  for (int stale = 0; n >= 3 && stale < kStaleKicks && result.evaluations < budget && without_gain < options.restarts;) {
     if (deadline > 0 && monotonic_seconds() >= deadline) break;
     const int spent = result.evaluations;
     const std::vector<int> kicked = apply_move(result.order, random_double_bridge(n, rng));
     const std::optional<double> ek = estimate(kicked);
     if (!ek) break;
     const auto [local, e] = descend(kicked, *ek);
-    if (e < result.estimate) {
+    if (e < result.estimate * (1.0 - options.min_improvement)) {
       result.order = local;
       result.estimate = e;
+      without_gain = 0;
+    } else {
+      ++without_gain;
+      if (e < result.estimate) {
+        result.order = local;
+        result.estimate = e;
+      }
     }
     stale = result.evaluations == spent ? stale + 1 : 0;
   }

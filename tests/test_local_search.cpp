@@ -29,6 +29,7 @@
 #include "heuristic/local_search.hpp"
 #include "heuristic/multistart.hpp"
 #include "heuristic/order_moves.hpp"
+#include "heuristic/surrogate_search.hpp"
 #include "run/worker_pool.hpp"
 #include "solve/fixed_order_solver.hpp"
 #include "solve/result.hpp"
@@ -458,13 +459,39 @@ TEST(LocalSearchReport, RecentGainIsTheSecondHalfsGain) {
   ASSERT_TRUE(g);
   EXPECT_DOUBLE_EQ(g->window_s, 20.0);
   EXPECT_DOUBLE_EQ(g->relative_gain, 1.0 / 9.0);
-  EXPECT_DOUBLE_EQ(g->per_minute, 3.0 / 9.0);
+  EXPECT_NEAR(g->per_minute, 1.0 - std::pow(8.0 / 9.0, 3.0), 1e-15);  // three windows a minute
   // Nothing gained in the second half.
   report.improvements = {a};
   EXPECT_DOUBLE_EQ(report.recent_gain()->relative_gain, 0.0);
   // No start energy: no trend to give.
   report.paper_faithful.status = Status::NumericalFailure;
   EXPECT_FALSE(report.recent_gain());
+}
+
+// The surrogate-only search ends by its own rule, `restarts` kicks in a row without a gain,
+// long before a budget it cannot spend; with more patience it follows the same draws
+// further, so it spends more and ends no worse; the same seed gives the same search.
+TEST(SurrogateSearch, EndsByItsOwnRuleBeforeTheBudget) {
+  const Instance in = random_instance(5, 24, 8.0);
+  std::vector<int> start;
+  for (const auto& w : in.waypoints) start.push_back(w.id);
+  constexpr int kBudget = 1000000;
+  LocalSearchOptions o;
+  o.restarts = 4;
+  const SurrogateSearchResult few = surrogate_search(in, start, o, kBudget, 11, 0.0);
+  const SurrogateSearchResult again = surrogate_search(in, start, o, kBudget, 11, 0.0);
+  o.restarts = 16;
+  const SurrogateSearchResult more = surrogate_search(in, start, o, kBudget, 11, 0.0);
+  std::printf("[ measured ] 24 points: %d evaluations to %.6f with 4 kicks of patience, %d to %.6f with 16\n",
+              few.evaluations, few.estimate, more.evaluations, more.estimate);
+  EXPECT_LT(more.evaluations, kBudget);
+  EXPECT_LT(few.evaluations, more.evaluations);
+  EXPECT_LE(more.estimate, few.estimate);
+  EXPECT_EQ(again.order, few.order);
+  EXPECT_EQ(again.evaluations, few.evaluations);
+  SurrogateOptions so = o.surrogate_options();
+  EXPECT_LT(few.estimate, estimate_energy(in, start, so).energy) << "the search improved on its start";
+  EXPECT_DOUBLE_EQ(few.estimate, estimate_energy(in, few.order, so).energy) << "its estimate is its order's";
 }
 
 }  // namespace

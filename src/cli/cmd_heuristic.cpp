@@ -56,9 +56,10 @@ void print_summary(const Result& r) {
       std::printf("outlook:       ended by its own rule: more time would not change this answer (another --seed "
                   "might)\n");
     else if (g)
-      std::printf("outlook:       stopped short; its last %.0f s gained %.2f%%: at that rate another minute would give "
-                  "about %.1f%% more (gains come ever more slowly: a trend, not a promise)\n",
-                  g->window_s, 100.0 * g->relative_gain, 100.0 * g->per_minute);
+      std::printf("outlook:       stopped short; its last %.0f s gained %.2f%%: %s\n", g->window_s,
+                  100.0 * g->relative_gain,
+                  g->relative_gain > 1e-3 ? "still improving, a longer --improve-time would likely pay"
+                                          : "nearly settled, more time would likely change little");
   } else if (starts) {
     std::printf("best rank:     %d by turning angle\n", starts->best_rank);
   }
