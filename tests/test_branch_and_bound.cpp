@@ -16,6 +16,7 @@
 #include "minlp/branch_and_bound.hpp"
 #include "model/instance.hpp"
 #include "nlp/nlp_solve.hpp"
+#include "solve/tree_search_report.hpp"
 #include "solve/fixed_order_solver.hpp"
 #include "test_support.hpp"
 
@@ -162,6 +163,34 @@ TEST(BranchAndBound, NodeLimit) {
   ASSERT_TRUE(file_fields(r)["best_bound"].is_number());
   EXPECT_LE(file_fields(r)["best_bound"].get<double>(), r.energy);
   EXPECT_GE(file_fields(r)["gap"].get<double>(), 0.0);
+}
+
+// The tree's report survives its file: what report and bnb merge read back is what the
+// search wrote, field by field, and a second trip changes nothing.
+TEST(BranchAndBound, TheReportReadsBackFromItsFile) {
+  const Instance in = test_support::random_instance(7, 5);
+  BranchAndBoundOptions options = tree_only(2);
+  options.node_limit = 3;
+  const Result r = run_branch_and_bound(in, options);
+  const auto* wrote = report_as<TreeSearchReport>(r);
+  ASSERT_TRUE(wrote && wrote->bnb);
+  const Result back = result_from_json(result_to_json(r));
+  const auto* read = report_as<TreeSearchReport>(back);
+  ASSERT_TRUE(read && read->bnb);
+  EXPECT_EQ(read->nodes, wrote->nodes);
+  EXPECT_EQ(read->best_bound, wrote->best_bound);
+  EXPECT_EQ(read->gap, wrote->gap);
+  EXPECT_EQ(read->subset_bound, wrote->subset_bound);
+  EXPECT_EQ(read->incumbent_history.size(), wrote->incumbent_history.size());
+  EXPECT_EQ(read->bnb->open_nodes, wrote->bnb->open_nodes);
+  EXPECT_EQ(read->bnb->tree_nodes, wrote->bnb->tree_nodes);
+  EXPECT_EQ(read->bnb->estimate.closed_leaves, wrote->bnb->estimate.closed_leaves);
+  EXPECT_EQ(read->bnb->options, wrote->bnb->options);
+  EXPECT_EQ(result_to_json(back).dump(), result_to_json(r).dump());
+  EXPECT_EQ(back.solver.iterations, r.solver.iterations);
+  ASSERT_TRUE(back.solver.mesh && r.solver.mesh);
+  EXPECT_EQ(back.solver.mesh->outcome, r.solver.mesh->outcome);
+  EXPECT_EQ(back.solver.mesh->passes.size(), r.solver.mesh->passes.size());
 }
 
 TEST(BranchAndBound, TimeLimitHoldsInsideTheSearch) {

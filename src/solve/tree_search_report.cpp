@@ -77,8 +77,11 @@ TreeSearchReport tree_search_report_from_json(const json& j) {
   const JsonFields f(j, "result: ");
   TreeSearchReport r;
   if (f.has("nodes") && !j.at("nodes").is_null()) {
-    if (!j.at("nodes").is_number()) f.wrong("nodes", "a number or null");
-    r.nodes = static_cast<long>(j.at("nodes").get<double>());
+    // A count, also where Bonmin wrote it as a double; converting one out of range is
+    // undefined behaviour.
+    const json& v = j.at("nodes");
+    if (!v.is_number() || !(v.get<double>() >= 0.0 && v.get<double>() <= 9e18)) f.wrong("nodes", "a count or null");
+    r.nodes = static_cast<long>(v.get<double>());
   }
   r.best_bound = r.gap = r.time_to_incumbent_s = std::nan("");
   f.get("best_bound", r.best_bound);
@@ -127,7 +130,8 @@ TreeSearchReport tree_search_report_from_json(const json& j) {
   }
   f.get("bound_note", t.bound_note);
   if (f.has("options")) t.options = f.object("options");
-  r.subset_bound = t.options.is_object() && t.options.value("bound", std::string()) == "subset";
+  const auto bound = t.options.find("bound");
+  r.subset_bound = bound != t.options.end() && bound->is_string() && bound->get<std::string>() == "subset";
   r.bnb = std::move(t);
   return r;
 }

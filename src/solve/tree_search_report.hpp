@@ -40,7 +40,7 @@ struct BnbTreeRecord {
   nlohmann::json restriction;  // the restricted tree's record; null without one
   TreeEstimate estimate;
   std::string bound_note;
-  nlohmann::json options;    // as asked, as data
+  nlohmann::json options = nlohmann::json::object();  // as asked, as data
   std::vector<TaskFailure> task_failures;
 };
 
