@@ -39,7 +39,8 @@ void expect_valid(const Instance& in, const Result& r) {
   EXPECT_EQ(file_fields(r)["incumbent_history"].back()["order"].get<std::vector<int>>(), r.order);
   // History strictly improving.
   double last = std::numeric_limits<double>::infinity();
-  for (const auto& h : file_fields(r)["incumbent_history"]) {
+  const nlohmann::json history = file_fields(r)["incumbent_history"];
+  for (const auto& h : history) {
     EXPECT_LT(h["energy"].get<double>(), last);
     last = h["energy"].get<double>();
   }

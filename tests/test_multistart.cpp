@@ -201,7 +201,8 @@ Comparison compare(const Instance& in, const MultistartOptions& options, double*
 
   // Same solver, same options, same order: the heuristic's energies are the exhaustive
   // ones, to the last bit, and its answer is the minimum over what it solved.
-  for (const auto& cand : file_fields(h)["candidates"]) {
+  const json evaluated = file_fields(h)["candidates"];
+  for (const auto& cand : evaluated) {
     if (!cand["energy"].is_number()) continue;
     const auto order = cand["order"].get<std::vector<int>>();
     if (!e.energy_of.count(order)) {
@@ -392,6 +393,7 @@ TEST(Multistart, TinyTimeLimitEndsTheRunHonestly) {
   ASSERT_EQ(cands.size(), static_cast<std::size_t>(options.nlp_top));
   int solved = 0, ran = 0, stopped = 0, passes = 0;
   double lowest = std::numeric_limits<double>::infinity();
+  double lowest_accurate = lowest;
   std::map<std::string, int> statuses;
   for (const auto& c : cands) {
     ASSERT_TRUE(c.contains("rank") && c.contains("order") && c.contains("status")) << c.dump();
@@ -406,6 +408,7 @@ TEST(Multistart, TinyTimeLimitEndsTheRunHonestly) {
     if (has_solution(st)) {
       ++solved;
       lowest = std::min(lowest, c["energy"].get<double>());
+      if (is_accurate(st)) lowest_accurate = std::min(lowest_accurate, c["energy"].get<double>());
     } else {
       EXPECT_TRUE(!c.contains("energy") || c["energy"].is_null()) << c.dump();
       EXPECT_TRUE(st == Status::TimeLimit || st == Status::NotRun || st == Status::NumericalFailure ||
@@ -427,7 +430,9 @@ TEST(Multistart, TinyTimeLimitEndsTheRunHonestly) {
     EXPECT_EQ(file_fields(r)["best_rank"], -1);
   } else {
     EXPECT_TRUE(has_solution(r.status));
-    EXPECT_EQ(r.energy, lowest);
+    // ranks_before: the lowest accurate energy when there is one (a cut-short mesh may
+    // leave a lower inaccurate one behind it), else the lowest of all.
+    EXPECT_EQ(r.energy, std::isfinite(lowest_accurate) ? lowest_accurate : lowest);
   }
   EXPECT_NO_THROW(check_visit_order(in, r.order));  // an order is reported even so
   // The file can be written and read back.
