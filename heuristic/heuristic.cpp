@@ -155,7 +155,9 @@ Result run_heuristic(const Instance& instance, const HeuristicOptions& options, 
     const std::optional<Result> best =
         add_seed_candidates(instance, tries, options.multistart.solve, "unlimited-search", starts, progress.multistart,
                             stop);
-    const auto& tried = report_as<MultistartReport>(starts)->candidates;
+    // Held here: `starts` is replaced below by the best order's own solve.
+    const std::shared_ptr<const MethodReport> tried_report = starts.report;
+    const auto& tried = dynamic_cast<const MultistartReport&>(*tried_report).candidates;
     int feasible = 0, infeasible = 0;
     for (const auto& c : tried) {
       if (has_solution(c.status)) ++feasible;
@@ -164,12 +166,11 @@ Result run_heuristic(const Instance& instance, const HeuristicOptions& options, 
     if (best) {
       // improve_multistart keeps this result when it finds nothing better: the best
       // order's own solve, trajectory included.
-      const std::shared_ptr<const MethodReport> report = starts.report;
       const int solves = starts.nlp_solves;
       starts = *best;
       starts.method = "multistart";
       starts.search = SearchOutcome::Complete;
-      starts.report = report;
+      starts.report = tried_report;
       starts.nlp_solves = solves;
     } else if (!tried.empty()) {
       starts.status = tried[0].status;

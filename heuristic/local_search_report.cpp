@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "solve/result.hpp"  // finite_or_null
+
 namespace multigoal {
 
 using nlohmann::json;
@@ -10,7 +12,7 @@ namespace {
 
 json summary_to_json(const StageSummary& s) {
   return {{"status", to_string(s.status)},
-          {"energy", has_solution(s.status) && std::isfinite(s.energy) ? json(s.energy) : json(nullptr)},
+          {"energy", has_solution(s.status) ? finite_or_null(s.energy) : json(nullptr)},
           {"order", s.order},
           {"nlp_solves", s.nlp_solves},
           {"wall_time_s", s.wall_time_s}};

@@ -1,7 +1,5 @@
 #include "heuristic/multistart_report.hpp"
 
-#include <cmath>
-
 #include "solve/result.hpp"  // finite_or_null
 
 namespace multigoal {
@@ -12,7 +10,7 @@ json candidate_to_json(const CandidateRecord& c) {
   json j = {{"rank", c.rank},
             {"order", c.order},
             {"status", to_string(c.status)},
-            {"energy", has_solution(c.status) ? finite_or_null(c.energy) : json(nullptr)},
+            {"energy", finite_or_null(c.energy)},  // NaN without a solution
             {"solve_time_s", finite_or_null(c.solve_time_s)}};
   if (c.rank > 0) j["turning_angle"] = c.turning_angle;
   if (!c.origin.empty()) j["origin"] = c.origin;
