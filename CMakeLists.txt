@@ -10,6 +10,16 @@ add_compile_options(-Wall -Wextra)
 
 option(MULTIGOAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 
+# Most sources instantiate nlohmann/json's templates, and the commands CLI11's: compiled
+# a few files to a unit, each instantiation is compiled once per unit rather than once per
+# file, which halves a clean build. A helper in an anonymous namespace must therefore have a
+# name no other file of its target uses. CI's sanitizer build turns this off, which
+# checks that every file compiles on its own includes.
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+endif()
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8 CACHE STRING "Source files per unity-build unit")
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

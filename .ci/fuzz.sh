@@ -13,9 +13,11 @@ seconds=${FUZZ_SECONDS:-30}
 names=(instance result suite worker_message)
 
 # The same configuration as sanitize.sh, so that one tree serves both.
-cmake -S . -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+generator=()
+[ -f "$build/CMakeCache.txt" ] || generator=(-G Ninja)
+cmake -S . -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DMULTIGOAL_SANITIZE=ON -DMULTIGOAL_FUZZ=ON \
-  -DMULTIGOAL_BUILD_BENCHMARKS=OFF >/dev/null
+  -DMULTIGOAL_BUILD_BENCHMARKS=OFF -DCMAKE_UNITY_BUILD=OFF >/dev/null
 cmake --build "$build" -j"$jobs" --target multigoal_fuzzers
 
 work=$(mktemp -d)

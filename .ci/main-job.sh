@@ -10,6 +10,12 @@ out=${1:-out/paper}
 jobs=${JOBS:-0}
 
 bash .ci/install-deps.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+# Ninja for a new tree: it compiles a target's files while the libraries below it still
+# link, which keeps both cores busy (an existing tree keeps its generator).
+generator=()
+[ -f build/CMakeCache.txt ] || generator=(-G Ninja)
+# Neither the tests nor the micro-benchmarks: their packages are not installed here.
+cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=Release -DMULTIGOAL_BUILD_TESTS=OFF \
+  -DMULTIGOAL_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build -j"$(nproc)" --target multigoal
 ./build/multigoal paper --instances instances --out "$out" --jobs "$jobs"

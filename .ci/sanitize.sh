@@ -10,9 +10,11 @@ build=build-sanitize
 jobs=$(nproc)
 
 # Debug at -O1: faster to build than -O2, and assertions (the project's and Eigen's) stay on.
-cmake -S . -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+generator=()
+[ -f "$build/CMakeCache.txt" ] || generator=(-G Ninja)
+cmake -S . -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DMULTIGOAL_SANITIZE=ON -DMULTIGOAL_FUZZ=ON \
-  -DMULTIGOAL_BUILD_BENCHMARKS=OFF >/dev/null
+  -DMULTIGOAL_BUILD_BENCHMARKS=OFF -DCMAKE_UNITY_BUILD=OFF >/dev/null
 # Not the multigoal binary nor the tests that run it: with the command line's libraries the
 # tree takes about twice as long to build.
 cmake --build "$build" -j"$jobs" --target test_instance test_worker_pool test_collocation test_multistart \

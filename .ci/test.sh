@@ -4,7 +4,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/install-deps.sh --tests
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+# Ninja for a new tree (see main-job.sh); the tests and benchmarks on, also in a tree the
+# main job configured without them.
+generator=()
+[ -f build/CMakeCache.txt ] || generator=(-G Ninja)
+cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=Release -DMULTIGOAL_BUILD_TESTS=ON \
+  -DMULTIGOAL_BUILD_BENCHMARKS=ON
 cmake --build build -j"$(nproc)"
 # The Slurm test (tests/test_slurm.cpp) starts its own private Slurm, and the browser test
 # (tests/test_browser.cpp) opens the reports in Chromium; here neither may skip.

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "base/infinity.hpp"
 #include "base/number_format.hpp"
 #include "base/relative_gap.hpp"
 #include "collocation/transcription.hpp"
@@ -41,7 +42,6 @@ long nodes_of(const Result& r) {
   return tree && tree->nodes ? *tree->nodes : 0L;
 }
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // How long in-flight solves may finish after the search stopped: on a time limit every
 // NLP has the deadline itself, so this is only the last iteration's overrun.
 constexpr double kDrainAfterTimeLimit_s = 2.0;

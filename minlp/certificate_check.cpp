@@ -8,6 +8,7 @@
 #include <optional>
 #include <set>
 
+#include "base/infinity.hpp"
 #include "base/number_format.hpp"
 #include "run/worker_pool.hpp"
 #include "solve/fixed_order_solver.hpp"
@@ -16,7 +17,6 @@ namespace multigoal {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // Bounds and energies copied from the same double must agree to rounding.
 constexpr double kSameValue = 1e-12;
 
@@ -24,7 +24,7 @@ using Ids = std::vector<int>;
 
 std::string ids_text(const Ids& ids) { return ids.empty() ? "(root)" : "[" + format_order(ids) + "]"; }
 
-bool starts_with(const Ids& longer, const Ids& prefix) {
+bool has_prefix(const Ids& longer, const Ids& prefix) {
   return prefix.size() <= longer.size() && std::equal(prefix.begin(), prefix.end(), longer.begin());
 }
 
@@ -114,7 +114,7 @@ bool Checker::structure() {
   }
   // Sorted, every prefix extending a leaf follows it at once.
   for (auto it = leaf_of.begin(); std::next(it) != leaf_of.end(); ++it)
-    if (starts_with(std::next(it)->first, it->first))
+    if (has_prefix(std::next(it)->first, it->first))
       return fail(std::next(it)->second, "extends node " + std::to_string(it->second) + " " + ids_text(it->first) +
                                               ": the two cover the same orders");
   // Below every inner prefix (a proper prefix of a leaf), each waypoint not in it must
@@ -164,7 +164,7 @@ bool Checker::evidence() {
     used.insert(node.enumeration);
     const CertificateEnumeration& e = c_.enumerations[node.enumeration];
     const std::string which = "enumeration " + std::to_string(node.enumeration);
-    if (!starts_with(node.prefix, e.prefix))
+    if (!has_prefix(node.prefix, e.prefix))
       return fail(i, which + " is of prefix " + ids_text(e.prefix) + ", not a prefix of this node's");
     if (e.subset.empty()) return fail(i, which + " has no subset");
     for (int id : e.subset) {

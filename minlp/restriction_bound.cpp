@@ -4,11 +4,9 @@
 #include <cmath>
 #include <limits>
 
-namespace multigoal {
+#include "base/infinity.hpp"
 
-namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
-}
+namespace multigoal {
 
 std::vector<int> choose_restriction(const Instance& instance, const std::vector<int>& order, int size,
                                     const SurrogateOptions& surrogate) {

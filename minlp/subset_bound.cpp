@@ -4,11 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "base/infinity.hpp"
+
 namespace multigoal {
 
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Shortest path from `from` through every point of `points` to `to`, over all orders
 // (at most a handful of points: choose_subset's k).

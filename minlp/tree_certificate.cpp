@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "base/infinity.hpp"
 #include "base/known_keys.hpp"
 #include "solve/result.hpp"
 
@@ -10,7 +11,6 @@ namespace multigoal {
 namespace {
 
 using json = nlohmann::json;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 double number_at(const json& j, const char* key, double if_null, const std::string& where) {
   if (!j.contains(key)) throw InputError(where + key + ": missing");

@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "base/infinity.hpp"
 #include "base/relative_gap.hpp"
 #include "model/instance.hpp"
 
@@ -14,7 +15,6 @@ namespace multigoal {
 namespace {
 
 using Ids = std::vector<int>;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool starts_with(const Ids& longer, const Ids& prefix) {
   return prefix.size() <= longer.size() && std::equal(prefix.begin(), prefix.end(), longer.begin());

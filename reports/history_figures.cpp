@@ -17,7 +17,7 @@ const char* kLineColors[] = {"#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564
                              "#e377c2", "#17becf", "#7f7f7f", "#bcbd22", "#1a55a0"};
 const char* kFlagColor = "#d62728";
 
-std::string num(double v) { return format_number("%.9g", v); }
+std::string precise_number(double v) { return format_number("%.9g", v); }
 
 // The x axis: one tic per run (thinned to about 15 labels), "id commit date"; unlabelled
 // for the upper panel (explicit tic labels ignore `set format`).
@@ -25,7 +25,7 @@ std::string run_axis(const HistoryData& d, bool labelled) {
   std::ostringstream s;
   const std::size_t n = d.runs.size();
   const std::size_t stride = std::max<std::size_t>(1, (n + 14) / 15);
-  s << "set xrange [-0.5:" << num(static_cast<double>(n) - 0.5) << "]\nset xtics rotate by -40 font \",9\" (";
+  s << "set xrange [-0.5:" << precise_number(static_cast<double>(n) - 0.5) << "]\nset xtics rotate by -40 font \",9\" (";
   bool first = true;
   for (std::size_t k = 0; k < n; ++k) {
     if (k % stride != 0 && k + 1 != n) continue;
@@ -42,7 +42,7 @@ std::string run_axis(const HistoryData& d, bool labelled) {
 // A datablock of (x, y) rows; `points` skips absent values.
 std::string datablock(const std::string& name, const std::vector<std::pair<double, double>>& points) {
   std::string s = "$" + name + " << EOD\n";
-  for (const auto& [x, y] : points) s += num(x) + " " + num(y) + "\n";
+  for (const auto& [x, y] : points) s += precise_number(x) + " " + precise_number(y) + "\n";
   return s + "EOD\n";
 }
 

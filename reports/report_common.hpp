@@ -1,8 +1,9 @@
 #pragma once
 // Small pieces shared by the summary table and the report: a result's method label, an
-// order as text, printf-style number formatting.
+// order as text, printf-style number formatting, optional numbers as cells.
 
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,16 @@ inline std::string format_number(const char* fmt, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, fmt, v);
   return buf;
+}
+
+// A share as a percentage ("42.0%"), empty when there is none.
+inline std::string share_text(const std::optional<double>& share) {
+  return share ? format_number("%.1f%%", 100.0 * *share) : "";
+}
+
+// An optional number for a CSV cell: empty when there is none.
+inline std::string optional_csv(const char* fmt, const std::optional<double>& v) {
+  return v ? format_number(fmt, *v) : "";
 }
 
 }  // namespace multigoal

@@ -208,8 +208,6 @@ Table virtual_best_table(const ReportData& d) {
 }
 
 std::string peak_text(const std::optional<double>& v) { return v ? format_number("%.3f", *v) : ""; }
-std::string share_text(const std::optional<double>& v) { return v ? format_number("%.1f%%", 100.0 * *v) : ""; }
-std::string optional_csv(const char* fmt, const std::optional<double>& v) { return v ? format_number(fmt, *v) : ""; }
 
 bool any_limits(const ReportData& d) {
   return std::any_of(d.instances.begin(), d.instances.end(),

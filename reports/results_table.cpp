@@ -93,14 +93,6 @@ void apply_gap_rule(ResultsTable& table) {
   }
 }
 
-std::string share_text(const std::optional<double>& share) {
-  return share ? format_number("%.1f%%", 100.0 * *share) : "";
-}
-
-std::string optional_csv(const char* fmt, const std::optional<double>& v) {
-  return v ? format_number(fmt, *v) : "";
-}
-
 std::string verify_text(const ResultRow& row) {
   if (row.verified) return "pass";
   if (!row.solved) return "no solution";

@@ -17,7 +17,7 @@ struct BaselineArgs {
   bool quiet = false;
 };
 
-void print_summary(const Result& r) {
+void print_baseline_summary(const Result& r) {
   const auto* b = report_as<BaselineReport>(r);
   if (b == nullptr) throw std::logic_error("baseline: a result without its report");
   std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
@@ -61,7 +61,7 @@ Action register_baseline(CLI::App& root) {
     if (!args->quiet) progress = [](const std::string& line) { std::cerr << "[baseline] " << line << std::endl; };
     const Result r = run_baseline(instance, args->options, progress);
     if (!args->out.empty()) write_json_file_or_rescue(args->out, result_to_json(r));
-    if (!args->quiet) print_summary(r);
+    if (!args->quiet) print_baseline_summary(r);
     if (!has_solution(r.status))
       std::cerr << "multigoal baseline: no solution: " << to_string(r.status) << '\n';
     return exit_code(r.status);

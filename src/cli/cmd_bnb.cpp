@@ -88,7 +88,7 @@ int run_slurm(BnbArgs& a) {
   return kExitSolved;
 }
 
-void print_summary(const Result& r) {
+void print_bnb_summary(const Result& r) {
   const auto* report = report_as<TreeSearchReport>(r);
   if (report == nullptr || !report->bnb) throw std::logic_error("bnb: a result without its tree's report");
   const BnbTreeRecord& tree = *report->bnb;
@@ -205,7 +205,7 @@ Action register_bnb(CLI::App& root) {
                                           args->certificate.empty() ? nullptr : &certificate);
     if (!args->out.empty()) write_json_file_or_rescue(args->out, result_to_json(r));
     if (!args->certificate.empty()) write_json_file_or_rescue(args->certificate, certificate_to_json(certificate));
-    if (!args->quiet) print_summary(r);
+    if (!args->quiet) print_bnb_summary(r);
     return exit_code(r.status);
   };
 }

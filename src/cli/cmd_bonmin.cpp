@@ -18,7 +18,7 @@ struct BonminArgs {
   bool quiet = false;
 };
 
-void print_summary(const Result& r) {
+void print_bonmin_summary(const Result& r) {
   const auto* tree = report_as<TreeSearchReport>(r);
   if (tree == nullptr || !tree->bonmin) throw std::logic_error("bonmin: a result without Bonmin's report");
   const nlohmann::json& b = tree->bonmin->reply;
@@ -78,7 +78,7 @@ Action register_bonmin(CLI::App& root) {
     if (!args->quiet) log = [](const std::string& line) { std::cerr << "[bonmin] " << line << std::endl; };
     const Result r = run_bonmin(instance, o, log);
     if (!args->out.empty()) write_json_file_or_rescue(args->out, result_to_json(r));
-    if (!args->quiet) print_summary(r);
+    if (!args->quiet) print_bonmin_summary(r);
     if (!has_solution(r.status)) std::cerr << "multigoal bonmin: no solution: " << to_string(r.status) << '\n';
     return exit_code(r.status);
   };

@@ -17,7 +17,7 @@ struct HeuristicArgs {
   bool quiet = false;
 };
 
-void print_summary(const Result& r) {
+void print_heuristic_summary(const Result& r) {
   const auto* local = report_as<LocalSearchReport>(r);
   const MultistartReport* starts = local ? &local->starts : report_as<MultistartReport>(r);
   std::printf("instance:      %s (%zu waypoints)\n", r.instance.name.c_str(), r.instance.waypoints.size());
@@ -95,7 +95,7 @@ Action register_heuristic(CLI::App& root) {
     }
     const Result r = run_heuristic(instance, args->options, progress);
     if (!args->out.empty()) write_json_file_or_rescue(args->out, result_to_json(r));
-    if (!args->quiet) print_summary(r);
+    if (!args->quiet) print_heuristic_summary(r);
     return exit_code(r.status);
   };
 }
