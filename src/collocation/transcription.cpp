@@ -14,7 +14,6 @@ namespace multigoal {
 
 namespace {
 constexpr double kInfinity = 2e19;  // Ipopt treats |bound| >= 1e19 as none
-using PairList = std::vector<std::pair<int, int>>;
 
 std::pair<int, int> lower(int a, int b) { return a >= b ? std::make_pair(a, b) : std::make_pair(b, a); }
 }  // namespace
@@ -300,43 +299,56 @@ void FixedOrderTranscription::build_patterns() {
     J.cols.push_back(duration_index(p));
   }
 
-  // Hessian: collect every lower-triangle pair, then index into the sorted unique list.
-  PairList pairs;
+  // Hessian: collect every lower-triangle pair as a column of its row, then number them
+  // in (row, column) order. Rows are short (a few dozen entries), so sorting each row and
+  // searching within it is far cheaper than sorting and searching one list of all pairs.
+  std::vector<std::vector<int>> columns(num_variables_);
+  auto add = [&columns](int a, int b) {
+    const auto [r, c] = lower(a, b);
+    columns[r].push_back(c);
+  };
   for (const auto& d : defects_) {
     const int h = duration_index(d.phase);
     for (const auto& t : d.terms) {
-      if (t.c1 != 0.0 || t.c2 != 0.0) pairs.push_back(lower(h, t.var));
-      if (t.c2 != 0.0) pairs.push_back({h, h});
+      if (t.c1 != 0.0 || t.c2 != 0.0) add(h, t.var);
+      if (t.c2 != 0.0) add(h, h);
     }
   }
-  // A point's h and local variables, every pair among them.
-  auto point_globals = [this](const PointMap& m) {
-    std::vector<int> g = {duration_index(m.phase)};
+  // A point's h and local variables, every pair among them (into one buffer reused by
+  // the thousands of points).
+  std::vector<int> g;
+  auto point_globals = [this, &g](const PointMap& m) {
+    g.assign(1, duration_index(m.phase));
     g.insert(g.end(), m.vars.begin(), m.vars.end());
-    return g;
   };
   auto add_point_pairs = [&](const PointMap& m) {
-    const std::vector<int> g = point_globals(m);
+    point_globals(m);
     for (std::size_t a = 0; a < g.size(); ++a)
-      for (std::size_t b = 0; b <= a; ++b) pairs.push_back(lower(g[a], g[b]));
+      for (std::size_t b = 0; b <= a; ++b) add(g[a], g[b]);
   };
   for (const auto& cp : cost_points_) add_point_pairs(cp);
   for (const auto& lp : limit_points_) add_point_pairs(lp);
   for (const auto& pc : point_constraints_) {
     const int i1 = state_index(pc.node, 0), i2 = state_index(pc.node, 1);
-    pairs.push_back({i1, i1});
-    pairs.push_back({i2, i1});
-    pairs.push_back({i2, i2});
+    add(i1, i1);
+    add(i2, i1);
+    add(i2, i2);
   }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  for (const auto& [r, c] : pairs) {
-    hessian_pattern_.rows.push_back(r);
-    hessian_pattern_.cols.push_back(c);
+  std::vector<int> row_start(num_variables_ + 1, 0);
+  for (int r = 0; r < num_variables_; ++r) {
+    std::vector<int>& row = columns[r];
+    std::sort(row.begin(), row.end());
+    row.erase(std::unique(row.begin(), row.end()), row.end());
+    row_start[r + 1] = row_start[r] + static_cast<int>(row.size());
+    for (int c : row) {
+      hessian_pattern_.rows.push_back(r);
+      hessian_pattern_.cols.push_back(c);
+    }
   }
-  auto index = [&pairs](int a, int b) {
-    const auto key = lower(a, b);
-    return static_cast<int>(std::lower_bound(pairs.begin(), pairs.end(), key) - pairs.begin());
+  auto index = [&columns, &row_start](int a, int b) {
+    const auto [r, c] = lower(a, b);
+    const std::vector<int>& row = columns[r];
+    return row_start[r] + static_cast<int>(std::lower_bound(row.begin(), row.end(), c) - row.begin());
   };
   for (auto& d : defects_) {
     const int h = duration_index(d.phase);
@@ -345,7 +357,7 @@ void FixedOrderTranscription::build_patterns() {
       if (t.c2 != 0.0) d.hessian_hh = index(h, h);
   }
   auto index_point = [&](PointMap& m) {
-    const std::vector<int> g = point_globals(m);
+    point_globals(m);
     const int n = static_cast<int>(g.size());
     m.hessian_index.resize(n, n);
     for (int a = 0; a < n; ++a)

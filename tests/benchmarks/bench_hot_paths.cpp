@@ -1,6 +1,6 @@
 // Micro-benchmarks of the hot paths, on LAT-18 and its paper order (the timing case of
 // docs/numerics.md, Speed): the robot's dynamics and the effort derivatives, the NLP's function, Jacobian
-// and Hessian evaluations at the initial guess, one whole fixed-order solve, and the
+// and Hessian evaluations at the initial guess, building the NLP, one whole fixed-order solve, and the
 // heuristic's candidate generation. Not part of the test suite:
 //   build/tests/benchmarks/multigoal_benchmarks [--benchmark_filter=REGEX]
 
@@ -121,6 +121,19 @@ void BM_NlpHessian(benchmark::State& state) {
   state.counters["nonzeros"] = nlp.hessian_pattern().nonzeros();
 }
 BENCHMARK(BM_NlpHessian);
+
+// Building the NLP of one fixed order: the defects, quadrature points, sparsity patterns
+// and initial guess (once per mesh pass of every solve).
+void BM_TranscriptionBuildLat18(benchmark::State& state) {
+  const TranscriptionSetup setup = fixed_order_setup(lat18(), paper_order(), FixedOrderOptions{});
+  int nonzeros = 0;
+  for (auto _ : state) {
+    const FixedOrderTranscription problem(setup);
+    nonzeros = problem.hessian_pattern().nonzeros();
+  }
+  state.counters["hessian_nonzeros"] = nonzeros;
+}
+BENCHMARK(BM_TranscriptionBuildLat18)->Unit(benchmark::kMicrosecond);
 
 // Transcription, spline guess, Ipopt (about 37 iterations) and sampling of the result.
 void BM_FixedOrderSolveLat18(benchmark::State& state) {
