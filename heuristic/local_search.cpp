@@ -99,9 +99,10 @@ class Search {
         ++in_a_row;
       }
     }
-    outcome_ = stop_.stop_requested()         ? SearchOutcome::Interrupted
-               : out_of_time()                ? SearchOutcome::TimeLimit
-                                              : SearchOutcome::Complete;
+    outcome_ = stop_.stop_requested() ? SearchOutcome::Interrupted
+               : out_of_time()        ? SearchOutcome::TimeLimit
+               : out_of_solves()      ? SearchOutcome::SolveLimit
+                                      : SearchOutcome::Complete;
     if (outcome_ != SearchOutcome::Complete) stop_reason_ = to_string(outcome_);
     else stop_reason_ = best ? "local optimum and " + std::to_string(options_.restarts) + " perturbations without improvement"
                              : "no start solved";
@@ -135,9 +136,10 @@ class Search {
 
  private:
   bool out_of_time() const { return deadline_ > 0 && monotonic_seconds() >= deadline_; }
+  bool out_of_solves() const { return options_.max_solves > 0 && started_solves_ >= options_.max_solves; }
   // With the surrogate guess every NLP solve starts from one surrogate estimate.
   int surrogate_guesses() const { return options_.guess == InitialGuess::Surrogate ? nlp_solves_ : 0; }
-  bool should_stop() const { return out_of_time() || stop_.stop_requested(); }
+  bool should_stop() const { return out_of_time() || out_of_solves() || stop_.stop_requested(); }
 
   // surrogate_searches surrogate-only searches from best's order, in the workers (a fixed
   // number, with seeds from the run's stream, so the outcome does not depend on --jobs);
@@ -145,9 +147,13 @@ class Search {
   Solution from_surrogate_searches(Solution best) {
     stage_ = "surrogate search";
     const int budget = options_.resolved_surrogate_budget(static_cast<int>(best.order.size()));
-    // At most half the time left, so that the NLP's descents from what they find have the other.
+    // At most half the time left, so that the NLP's descents from what they find have the
+    // other; under a budget of NLP solves only the search's own limit, as a deadline of
+    // their own would make the answer depend on the machine's load.
     const double now = monotonic_seconds();
-    const double surrogate_deadline = deadline_ > 0 ? now + 0.5 * std::max(0.0, deadline_ - now) : 0.0;
+    const double surrogate_deadline = options_.max_solves > 0 ? deadline_
+                                      : deadline_ > 0       ? now + 0.5 * std::max(0.0, deadline_ - now)
+                                                            : 0.0;
     std::map<int, int> search_of_ticket;
     for (int k = 0; k < options_.surrogate_searches; ++k) {
       const json task = {{"surrogate_search", {{"start", best.order}, {"budget", budget}, {"seed", rng_.next()}}},
@@ -388,11 +394,14 @@ class Search {
     const int n = static_cast<int>(orders.size());
     int size = options_.batch;
     for (int begin = 0; begin < n && !should_stop(); begin += size, size = std::min(2 * size, 8 * options_.batch)) {
-      const int end = std::min(n, begin + size);
+      int end = std::min(n, begin + size);
+      // The last batch under a budget of solves is cut to what is left of it.
+      if (options_.max_solves > 0) end = std::min(end, begin + (options_.max_solves - started_solves_));
       std::map<int, int> index_of_ticket;
       for (int i = begin; i < end; ++i) {
         task.order = orders[i];
         index_of_ticket[runner_.submit(solve_task_to_json(task), budget_s())] = i;
+        ++started_solves_;
       }
       std::vector<std::optional<WorkerPool::Outcome>> outcomes(end - begin);
       RunHooks hooks;
@@ -492,6 +501,7 @@ class Search {
   std::string stage_, last_move_, stop_reason_;
   SearchOutcome outcome_ = SearchOutcome::Complete;
   int nlp_solves_ = 0, steps_ = 0, local_optima_ = 0, perturbations_ = 0, last_rank_ = 0;
+  int started_solves_ = 0;           // NLP solves submitted, counted against max_solves
   int surrogate_search_orders_ = 0;  // distinct new orders the surrogate searches ended at
   int screened_out_ = 0;             // ranked neighbours not solved because of the screen
   double last_report_;

@@ -50,6 +50,10 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
           .number("starts", "--ls-starts", &O::starts, closed(1, 1000), "Distinct multi-start orders improved, best first")
           .number("restarts", "--ls-restarts", &O::restarts, closed(0, 1000000),
                   "Perturbations in a row without a new best before stopping")
+          .number("max_solves", "--ls-max-solves", &O::max_solves, closed(0, 100000000),
+                  "NLP solves the search may start; then it ends with the outcome solve_limit. Unlike the "
+                  "clock, the same on a loaded machine: with it the surrogate-only searches have no deadline "
+                  "of their own either (0: no such budget)")
           .number("max_neighbours", "--ls-max-neighbours", &O::max_neighbours, closed(1, 100000000),
                   "Neighbours tried per step, best ranked first", "all")
           .flag("screen", "--ls-screen,!--ls-no-screen", &O::screen,

@@ -48,6 +48,7 @@ struct LocalSearchOptions {
   int surrogate_budget = 0;
   int starts = 1;            // distinct multi-start orders improved, best first
   int restarts = 20;         // perturbations in a row without a new best before stopping
+  int max_solves = 0;        // NLP solves the search may start; 0 = no such budget
   int max_neighbours = 6;    // neighbours tried per step, best ranked first; 0 = all
   // With the surrogate ranking, a neighbour is solved only when its estimate is below
   // (1 + screen_margin) times the current order's: a step at a local optimum then solves

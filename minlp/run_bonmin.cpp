@@ -121,6 +121,7 @@ Status status_without_order(SearchOutcome outcome) {
     case SearchOutcome::Interrupted: return Status::Interrupted;
     case SearchOutcome::TimeLimit: return Status::TimeLimit;
     case SearchOutcome::NodeLimit:
+    case SearchOutcome::SolveLimit:
     case SearchOutcome::SolverLimit: return Status::IterationLimit;
     case SearchOutcome::Complete: return Status::Infeasible;
     case SearchOutcome::Failed: return Status::NumericalFailure;

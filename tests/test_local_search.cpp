@@ -280,6 +280,44 @@ TEST(LocalSearch, SameSeedSameSearchForOneAndTwoWorkers) {
   EXPECT_EQ(file_fields(one)["local_search"]["steps"], file_fields(two)["local_search"]["steps"]);
 }
 
+// A budget of NLP solves ends the search at the same point whatever the number of
+// workers (and the load): the batches are cut to what is left of it.
+TEST(LocalSearch, ABudgetOfSolvesEndsTheSearchTheSameForOneAndTwoWorkers) {
+  const Instance in = random_instance(31, 6);
+  const Result start = start_at(in, {6, 5, 4, 3, 2, 1});
+  ASSERT_TRUE(has_solution(start.status));
+  LocalSearchOptions o = search_options(1);
+  o.restarts = 1000;  // far more than the budget allows: the budget must end it
+  o.max_neighbours = 12;
+  o.max_solves = 25;
+  const Result one = improve_multistart(in, start, o);
+  o.jobs = 2;
+  const Result two = improve_multistart(in, start, o);
+  for (const Result* r : {&one, &two}) {
+    EXPECT_EQ(r->search, SearchOutcome::SolveLimit);
+    EXPECT_EQ(file_fields(*r)["local_search"]["stop_reason"], "solve_limit");
+    EXPECT_LE(file_fields(*r)["local_search"]["nlp_solves"].get<int>(), 25);
+    EXPECT_GE(file_fields(*r)["local_search"]["nlp_solves"].get<int>(), 20);  // only failed solves are missing
+    ASSERT_TRUE(has_solution(r->status));
+    EXPECT_LE(r->energy, start.energy);
+  }
+  EXPECT_EQ(one.order, two.order);
+  EXPECT_EQ(one.energy, two.energy);
+  EXPECT_EQ(file_fields(one)["local_search"]["orders_solved"], file_fields(two)["local_search"]["orders_solved"]);
+
+  // A budget the search does not reach changes nothing: it ends by its own rule.
+  o.restarts = 1;
+  o.max_solves = 0;
+  const Result free = improve_multistart(in, start, o);
+  o.max_solves = 100000;
+  const Result roomy = improve_multistart(in, start, o);
+  EXPECT_EQ(free.search, SearchOutcome::Complete);
+  EXPECT_EQ(roomy.search, SearchOutcome::Complete);
+  EXPECT_EQ(free.order, roomy.order);
+  EXPECT_EQ(free.energy, roomy.energy);
+  EXPECT_EQ(file_fields(free)["local_search"]["nlp_solves"], file_fields(roomy)["local_search"]["nlp_solves"]);
+}
+
 TEST(LocalSearch, ATimeLimitEndsTheSearchWithAValidResult) {
   const Instance in = random_instance(5, 9, 3.0);
   std::vector<int> order(9);
@@ -315,6 +353,9 @@ TEST(LocalSearch, OptionsAreValidated) {
   o = {};
   o.restarts = -1;
   rejects(o, "ls-restarts");
+  o = {};
+  o.max_solves = -1;
+  rejects(o, "ls-max-solves");
   o = {};
   o.max_neighbours = -2;
   rejects(o, "ls-max-neighbours");

@@ -59,8 +59,9 @@ void expect_refinement_repairs(const Instance& in, const std::vector<int>& order
   std::printf("[ measured ] %s: S=3 %.6f, refined %.6f (%s, %d solves), S=%d %.6f\n", in.name.c_str(), coarse.energy,
               refined.energy, describe_mesh(*refined.solver.mesh).c_str(), refined.nlp_solves,
               reference_segments, reference.energy);
-  if (coarse_error_at_least > 0)
+  if (coarse_error_at_least > 0) {
     EXPECT_GT(relative(coarse.energy, reference.energy), coarse_error_at_least) << "the coarse mesh is no longer wrong here";
+  }
   EXPECT_LT(relative(refined.energy, reference.energy), 1e-4);
 
   VerifyOptions vo;  // per-phase replay, 1 mm

@@ -5,8 +5,9 @@
 namespace multigoal {
 
 namespace {
-constexpr SearchOutcome kAll[] = {SearchOutcome::Complete,    SearchOutcome::TimeLimit,   SearchOutcome::NodeLimit,
-                                  SearchOutcome::SolverLimit, SearchOutcome::Interrupted, SearchOutcome::Failed};
+constexpr SearchOutcome kAll[] = {SearchOutcome::Complete,   SearchOutcome::TimeLimit,   SearchOutcome::NodeLimit,
+                                  SearchOutcome::SolveLimit, SearchOutcome::SolverLimit, SearchOutcome::Interrupted,
+                                  SearchOutcome::Failed};
 }  // namespace
 
 const char* to_string(SearchOutcome outcome) {
@@ -14,6 +15,7 @@ const char* to_string(SearchOutcome outcome) {
     case SearchOutcome::Complete: return "complete";
     case SearchOutcome::TimeLimit: return "time_limit";
     case SearchOutcome::NodeLimit: return "node_limit";
+    case SearchOutcome::SolveLimit: return "solve_limit";
     case SearchOutcome::SolverLimit: return "solver_limit";
     case SearchOutcome::Interrupted: return "interrupted";
     case SearchOutcome::Failed: return "failed";

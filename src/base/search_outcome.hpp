@@ -15,6 +15,7 @@ enum class SearchOutcome {
                 // multi-start solved, the local search's stopping rule, every order drawn
   TimeLimit,    // stopped by its wall-clock limit
   NodeLimit,    // stopped by its node limit
+  SolveLimit,   // stopped by its budget of NLP solves (the local search's --ls-max-solves)
   SolverLimit,  // stopped by a limit of the outside solver's own (Bonmin)
   Interrupted,  // SIGINT/SIGTERM
   Failed,       // the search itself failed (Bonmin's error, its worker died)

@@ -58,8 +58,9 @@ void print_heuristic_summary(const Result& r) {
     else if (g)
       std::printf("outlook:       stopped short; its last %.0f s gained %.2f%%: %s\n", g->window_s,
                   100.0 * g->relative_gain,
-                  g->relative_gain > 1e-3 ? "still improving, a longer --improve-time would likely pay"
-                                          : "nearly settled, more time would likely change little");
+                  g->relative_gain <= 1e-3                ? "nearly settled, more time would likely change little"
+                  : r.search == SearchOutcome::SolveLimit ? "still improving, a larger --ls-max-solves would likely pay"
+                                                          : "still improving, a longer --improve-time would likely pay");
   } else if (starts) {
     std::printf("best rank:     %d by turning angle\n", starts->best_rank);
   }
