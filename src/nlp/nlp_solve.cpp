@@ -220,6 +220,9 @@ std::vector<IpoptOption> ipopt_options(const NlpOptions& options) {
       // MUMPS's own row/column scaling cost 13% of the instructions of a LAT-18 solve and
       // changed no iteration count on the paper instances and random orders.
       {"mumps_scaling", 0},
+      // Nor its maximum-transversal permutation, which with no scaling to feed was 7% of
+      // the CPU of a heuristic run and changed no iteration count and no energy beyond 4e-15.
+      {"mumps_permuting_scaling", 0},
       // No second-order corrections and no minimum of iterative-refinement steps: over 22
       // orders of the paper's and a 40-waypoint instance, 23% fewer instructions and 12%
       // fewer iterations, the same energies to 3e-15 (docs/numerics.md, Solver settings). Most
