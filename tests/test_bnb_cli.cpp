@@ -35,6 +35,7 @@ fs::path scratch_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("multigoal-test-bnb-cli-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
+  test_support::remove_at_exit(dir);
   return dir;
 }
 

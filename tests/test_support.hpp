@@ -17,6 +17,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -109,9 +110,28 @@ struct CommandRun {
 
 // A new empty folder multigoal-NAME-XXXXXX in the temporary directory; throws when none
 // can be made.
+// Scratch folders go when the test process that made them exits, so that repeated runs
+// do not fill the temporary folder; MULTIGOAL_KEEP_SCRATCH=1 keeps them for a look. Only
+// the process that made a folder removes it (a forked child that exits normally must not).
+struct ScratchFolders {
+  std::vector<std::pair<std::filesystem::path, pid_t>> made;
+  ~ScratchFolders() {
+    if (std::getenv("MULTIGOAL_KEEP_SCRATCH")) return;
+    for (const auto& [dir, owner] : made) {
+      std::error_code ec;
+      if (owner == ::getpid()) std::filesystem::remove_all(dir, ec);
+    }
+  }
+};
+inline void remove_at_exit(const std::filesystem::path& dir) {
+  static ScratchFolders folders;
+  folders.made.emplace_back(dir, ::getpid());
+}
+
 inline std::filesystem::path make_scratch(const std::string& name) {
   std::string pattern = (std::filesystem::temp_directory_path() / ("multigoal-" + name + "-XXXXXX")).string();
   if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed for " + pattern);
+  remove_at_exit(pattern);
   return pattern;
 }
 
