@@ -47,6 +47,7 @@ std::filesystem::path scratch_dir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("multigoal-test-bonmin-" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  test_support::remove_at_exit(dir);
   return dir;
 }
 
