@@ -45,7 +45,7 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
                   "Surrogate-only iterated local searches before the NLP perturbations (0: none)")
           .number("surrogate_budget", "--ls-surrogate-budget", &O::surrogate_budget, closed(1, 100000000),
                   "Most surrogate evaluations per such search (each ends first after --ls-restarts kicks in a row "
-                  "without a gain, or at half the time left)",
+                  "without a gain, or at half the time left unless --ls-max-solves is given)",
                   "max(360000 / N^2, 60 N) within [100, 20000]")
           .number("starts", "--ls-starts", &O::starts, closed(1, 1000), "Distinct multi-start orders improved, best first")
           .number("restarts", "--ls-restarts", &O::restarts, closed(0, 1000000),

@@ -41,9 +41,9 @@ struct LocalSearchOptions {
   int surrogate_pool = 0;
   // Surrogate-only iterated local searches run from the starts' best order (Surrogate
   // ranking; 0: none), each until `restarts` kicks in a row bring no gain, half the time
-  // left has passed, or this many surrogate evaluations are spent (0: max(360000 / N^2,
-  // 60 N) within [100, 20000]: 1111 at 18 waypoints, 6000 at 100); the orders they end
-  // at are solved and improved by NLP.
+  // left has passed (not under max_solves), or this many surrogate evaluations are spent
+  // (0: max(360000 / N^2, 60 N) within [100, 20000]: 1111 at 18 waypoints, 6000 at 100);
+  // the orders they end at are solved and improved by NLP.
   int surrogate_searches = 2;
   int surrogate_budget = 0;
   int starts = 1;            // distinct multi-start orders improved, best first

@@ -17,6 +17,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "base/json_fields.hpp"
 #include "base/number_format.hpp"
 #include "base/relative_gap.hpp"
 #include "minlp/bonmin_worker.hpp"
@@ -257,8 +258,7 @@ Result run_bonmin(const Instance& instance, const BonminOptions& options,
   auto report = std::make_shared<TreeSearchReport>();
   const json best_bound = bonmin["best_bound"];
   const json nodes = bonmin["nodes"];  // null when the worker said nothing about them
-  if (nodes.is_number() && nodes.get<double>() >= 0.0 && nodes.get<double>() <= 9e18)
-    report->nodes = static_cast<long>(nodes.get<double>());
+  if (const std::optional<long> count = json_count(nodes)) report->nodes = *count;
   report->best_bound = best_bound.is_number() ? best_bound.get<double>() : kNaN;
   report->gap = best_bound.is_number() ? relative_gap(bonmin_objective, best_bound.get<double>()) : kNaN;
   if (!std::isfinite(report->gap)) report->gap = kNaN;

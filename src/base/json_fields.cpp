@@ -45,6 +45,13 @@ void JsonFields::get(const char* key, int& out) const {
   out = j_.at(key).get<int>();
 }
 
+std::optional<long> json_count(const nlohmann::json& v) {
+  if (!v.is_number()) return std::nullopt;
+  const double d = v.get<double>();
+  if (!(d >= 0.0 && d <= 9e18)) return std::nullopt;
+  return static_cast<long>(d);
+}
+
 void JsonFields::get(const char* key, long& out) const {
   if (!has(key)) return;
   if (!integer_in(j_.at(key), -9e18, 9e18)) wrong(key, "an integer");

@@ -4,12 +4,18 @@
 // ("result: solver.mesh.tolerance must be a number, got \"x\"").
 
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 namespace multigoal {
+
+// A count written as any JSON number (Bonmin writes its node count as a double): the
+// number truncated, or none when it is no number or outside [0, 9e18], where converting
+// it would be undefined behaviour.
+std::optional<long> json_count(const nlohmann::json& v);
 
 class JsonFields {
  public:

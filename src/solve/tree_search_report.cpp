@@ -77,11 +77,9 @@ TreeSearchReport tree_search_report_from_json(const json& j) {
   const JsonFields f(j, "result: ");
   TreeSearchReport r;
   if (f.has("nodes") && !j.at("nodes").is_null()) {
-    // A count, also where Bonmin wrote it as a double; converting one out of range is
-    // undefined behaviour.
-    const json& v = j.at("nodes");
-    if (!v.is_number() || !(v.get<double>() >= 0.0 && v.get<double>() <= 9e18)) f.wrong("nodes", "a count or null");
-    r.nodes = static_cast<long>(v.get<double>());
+    const std::optional<long> count = json_count(j.at("nodes"));
+    if (!count) f.wrong("nodes", "a count or null");
+    r.nodes = *count;
   }
   r.best_bound = r.gap = r.time_to_incumbent_s = std::nan("");
   f.get("best_bound", r.best_bound);
