@@ -272,6 +272,58 @@ TEST(EnergySurrogate, BadOptionsAndOrdersAreInputErrorsNamingTheOption) {
   EXPECT_NO_THROW(SurrogateOptions{}.validate());
 }
 
+// A neighbour's estimate may start from the durations its parent's phases had: hops the
+// two orders share keep theirs, the sum stays t_final, and the warm start lands on the
+// same optimum as the cold one (the durations' problem has one here) and never above
+// the curve energy at its own starting point.
+TEST(EnergySurrogate, InheritedDurationsKeepSharedHopsAndStartTheSameOptimum) {
+  const Instance in = random_instance(9, 8);
+  const std::vector<int> parent = {2, 7, 5, 1, 8, 3, 6, 4};
+  const SurrogateEstimate p = estimate_energy(in, parent, SurrogateOptions{});
+  ASSERT_TRUE(has_solution(p.status));
+  EXPECT_EQ(inherited_durations(in, parent, p.durations, parent), p.durations);
+  // 2-opt on positions 2..5: the stops 5 1 8 3 are visited backwards. Phases 0, 1 and
+  // 7, 8 are the same hops; phases 3..5 are the parent's 5..3 reversed; phases 2 and 6
+  // (7-3 and 5-6) are new and share the time of the parent's lost hops 7-5 and 3-6.
+  const std::vector<int> child = {2, 7, 3, 8, 1, 5, 6, 4};
+  const std::vector<double> h = inherited_durations(in, parent, p.durations, child);
+  ASSERT_EQ(h.size(), 9u);
+  for (int k : {0, 1, 7, 8}) EXPECT_EQ(h[k], p.durations[k]) << "phase " << k;
+  for (int k : {3, 4, 5}) EXPECT_EQ(h[k], p.durations[8 - k]) << "phase " << k;
+  EXPECT_NEAR(h[2] + h[6], p.durations[2] + p.durations[6], 1e-12);
+  EXPECT_GT(h[2], 0.0);
+  EXPECT_GT(h[6], 0.0);
+  EXPECT_NEAR(std::accumulate(h.begin(), h.end(), 0.0), in.t_final, 1e-12);
+
+  const SurrogateEstimate cold = estimate_energy(in, child, SurrogateOptions{});
+  const SurrogateEstimate warm = estimate_energy(in, child, SurrogateOptions{}, h);
+  ASSERT_TRUE(has_solution(cold.status));
+  ASSERT_TRUE(has_solution(warm.status));
+  EXPECT_NEAR(warm.energy, cold.energy, 1e-6 * cold.energy);
+  const RobotModel robot(in.robot);
+  EXPECT_LE(warm.energy, surrogate_curve_energy(robot, surrogate_joint_points(in, child), h, 5));
+  EXPECT_NEAR(std::accumulate(warm.durations.begin(), warm.durations.end(), 0.0), in.t_final, 1e-9);
+  EXPECT_EQ(warm.uniform_energy, cold.uniform_energy);
+  // From its own optimum an estimate has little left to do.
+  const SurrogateEstimate again = estimate_energy(in, child, SurrogateOptions{}, cold.durations);
+  EXPECT_LT(again.evaluations, cold.evaluations);
+  EXPECT_NEAR(again.energy, cold.energy, 1e-9 * cold.energy);
+
+  auto message = [&](std::vector<double> start) -> std::string {
+    try {
+      estimate_energy(in, child, SurrogateOptions{}, start);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_NE(message(std::vector<double>(8, 1.0)).find("8 initial durations for 9 phases"), std::string::npos);
+  std::vector<double> bad = h;
+  bad[4] = -1.0;
+  EXPECT_NE(message(bad).find("positive"), std::string::npos);
+  EXPECT_THROW(inherited_durations(in, parent, p.durations, {1, 2, 3}), std::invalid_argument);
+}
+
 TEST(EnergySurrogate, EvaluationLimitIsAStatusWithAUsableEnergy) {
   const Instance in = random_instance(9, 8);
   SurrogateOptions o;

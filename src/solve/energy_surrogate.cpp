@@ -6,10 +6,12 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <new>
 #include <numeric>
 #include <stdexcept>
 
+#include "base/input_error.hpp"
 #include "base/number_format.hpp"
 #include "model/torque_effort.hpp"
 
@@ -118,6 +120,46 @@ std::vector<Vec2> surrogate_joint_points(const Instance& instance, const std::ve
   for (int id : order) add(instance.waypoints[instance.index_of(id)].p, "a waypoint");
   add(instance.goal, "goal");
   return points;
+}
+
+std::vector<double> inherited_durations(const Instance& instance, const std::vector<int>& parent,
+                                        const std::vector<double>& parent_durations,
+                                        const std::vector<int>& child) {
+  if (parent_durations.size() != parent.size() + 1 || child.size() != parent.size())
+    throw std::invalid_argument("inherited_durations: the orders and durations do not fit");
+  // A phase is the hop between two consecutive stops, start and goal included; it keeps
+  // its duration when the parent made the same hop (either way round).
+  constexpr int kStart = std::numeric_limits<int>::min(), kGoal = std::numeric_limits<int>::max();
+  auto stop = [](const std::vector<int>& order, std::size_t k) {
+    return k == 0 ? kStart : k > order.size() ? kGoal : order[k - 1];
+  };
+  auto hop = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
+  std::map<std::pair<int, int>, double> parent_hops;
+  for (std::size_t p = 0; p < parent_durations.size(); ++p)
+    parent_hops.emplace(hop(stop(parent, p), stop(parent, p + 1)), parent_durations[p]);
+  std::vector<double> out(child.size() + 1, 0.0);
+  std::vector<std::size_t> fresh;
+  double kept = 0.0;
+  for (std::size_t p = 0; p < out.size(); ++p) {
+    auto it = parent_hops.find(hop(stop(child, p), stop(child, p + 1)));
+    if (it == parent_hops.end()) fresh.push_back(p);
+    else kept += out[p] = it->second;
+  }
+  if (fresh.empty()) return out;
+  // The new hops share the time the parent's lost hops had, by the square root of their
+  // joint-space length: the split that minimises sum d^2 / T^3, the effort of rest-to-rest
+  // moves over distances d.
+  const double total = std::accumulate(parent_durations.begin(), parent_durations.end(), 0.0);
+  const std::vector<Vec2> q = surrogate_joint_points(instance, child);
+  std::vector<double> weight(fresh.size());
+  double weights = 0.0;
+  for (std::size_t k = 0; k < fresh.size(); ++k) {
+    const std::size_t p = fresh[k];
+    weights += weight[k] = std::sqrt(std::hypot(q[p + 1][0] - q[p][0], q[p + 1][1] - q[p][1])) + 1e-6;
+  }
+  const double share = std::max(total - kept, 1e-6 * total);
+  for (std::size_t k = 0; k < fresh.size(); ++k) out[fresh[k]] = share * weight[k] / weights;
+  return out;
 }
 
 // Knots t_0 < ... < t_n-1 with h_p = t_p+1 - t_p; per joint the values y_i and the
@@ -297,7 +339,7 @@ Status status_of(nlopt_result r) {
 }  // namespace
 
 SurrogateEstimate estimate_energy(const Instance& instance, const std::vector<int>& order,
-                                  const SurrogateOptions& options) {
+                                  const SurrogateOptions& options, const std::vector<double>& initial_durations) {
   const auto began = std::chrono::steady_clock::now();
   options.validate(instance);
   const std::vector<Vec2> points = surrogate_joint_points(instance, order);
@@ -318,6 +360,28 @@ SurrogateEstimate estimate_energy(const Instance& instance, const std::vector<in
   softmax.min_duration = options.min_phase_duration;
   softmax.spare = t_final - phases * options.min_phase_duration;
   std::vector<double> z(phases, 0.0);  // uniform durations
+  std::vector<double> start = uniform;
+  double start_energy = uniform_energy;
+  if (!initial_durations.empty()) {
+    if (initial_durations.size() != phases)
+      throw InputError("surrogate: " + std::to_string(initial_durations.size()) + " initial durations for " +
+                       std::to_string(phases) + " phases");
+    // Rescaled to sum to t_final; the softmax needs every duration above the least, so
+    // one at or below it starts just above it.
+    const double sum = std::accumulate(initial_durations.begin(), initial_durations.end(), 0.0);
+    if (!(sum > 0.0) || !std::isfinite(sum))
+      throw InputError("surrogate: the initial durations must be positive and finite");
+    const double floor = 1e-9 * softmax.spare;
+    std::vector<double> w(phases);
+    double wsum = 0.0;
+    for (unsigned p = 0; p < phases; ++p) {
+      if (!(initial_durations[p] > 0.0)) throw InputError("surrogate: the initial durations must be positive");
+      wsum += (w[p] = std::max(initial_durations[p] * t_final / sum - options.min_phase_duration, floor));
+    }
+    for (unsigned p = 0; p < phases; ++p) z[p] = std::log(w[p] / wsum);
+    softmax_durations(softmax, z.data(), phases, start);
+    start_energy = objective(phases, start.data(), nullptr, &data);
+  }
   nlopt_opt opt = nlopt_create(NLOPT_LD_LBFGS, phases);
   if (!opt) throw std::bad_alloc();
   softmax.opt = opt;
@@ -346,10 +410,10 @@ SurrogateEstimate estimate_energy(const Instance& instance, const std::vector<in
     for (double& v : x) v *= t_final / sum;
     energy = objective(phases, x.data(), nullptr, &data);
   }
-  if (!(energy <= uniform_energy)) {  // also when NaN: fall back to the starting point
-    if (std::isfinite(uniform_energy)) {
-      x = uniform;
-      energy = uniform_energy;
+  if (!(energy <= start_energy)) {  // also when NaN: fall back to the starting point
+    if (std::isfinite(start_energy)) {
+      x = start;
+      energy = start_energy;
     }
   }
   if (!std::isfinite(energy)) estimate.status = Status::NumericalFailure;

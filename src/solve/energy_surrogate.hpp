@@ -41,8 +41,8 @@ struct SurrogateEstimate {
   // (the point is kept); IterationLimit, TimeLimit: out of evaluations or time;
   // NumericalFailure: NLopt failed or the energy was not finite.
   Status status = Status::NotRun;
-  // Energy of the returned durations, never above that of uniform durations (the
-  // starting point). Whatever the status, it is the energy of a feasible motion through
+  // Energy of the returned durations, never above that of the starting durations
+  // (uniform unless given). Whatever the status, it is the energy of a feasible motion through
   // the points; NaN only when no finite energy was found.
   double energy = 0.0;
   std::vector<double> passage_times;  // one per waypoint, in visit order [s]
@@ -55,13 +55,24 @@ struct SurrogateEstimate {
 };
 
 // Throws InputError on a bad order or bad options; a failure of NLopt is a status.
+// `initial_durations` (one per phase, positive, rescaled to sum to t_final; empty: all
+// t_final / (N + 1)) is where L-BFGS starts: a neighbour of an order starts far closer
+// to its optimum from the durations its parent's phases had (inherited_durations).
 SurrogateEstimate estimate_energy(const Instance& instance, const std::vector<int>& order,
-                                  const SurrogateOptions& options);
+                                  const SurrogateOptions& options, const std::vector<double>& initial_durations = {});
 
 // The joint points of the curve: start, each visit in order, goal, by inverse
 // kinematics on the instance's elbow branch, q1 unwrapped so that each hop turns joint 1
 // by at most pi.
 std::vector<Vec2> surrogate_joint_points(const Instance& instance, const std::vector<int>& order);
+
+// Durations for `child` from those of `parent` (same waypoints, parent_durations one per
+// phase): a phase between the same two stops as one of the parent's keeps its duration;
+// the new phases share what the parent's vanished ones had, by the square root of their
+// joint-space length. The sum is the parent's. The start of a neighbour's estimate.
+std::vector<double> inherited_durations(const Instance& instance, const std::vector<int>& parent,
+                                        const std::vector<double>& parent_durations,
+                                        const std::vector<int>& child);
 
 // The inner function: energy of the clamped cubic spline through `joint_points` (n >= 2)
 // with phase durations `durations` (n - 1, each > 0), and when `gradient` is given its
