@@ -39,6 +39,12 @@ struct LocalSearchOptions {
   // Neighbours estimated by the surrogate per step (Surrogate ranking); 0: 1100 / N
   // within [20, 60], since an estimate costs more with more waypoints (docs/heuristic.md).
   int surrogate_pool = 0;
+  // In the surrogate-only searches, the pool is the best of this many shortest-path
+  // neighbours by their curve's energy at inherited durations (0: the pool shortest;
+  // -1: 150 from 40 waypoints, 0 below). From 60 waypoints it found lower orders on most
+  // instances measured; at 18 the same orders, more slowly (docs/heuristic.md, Order
+  // improvement).
+  int surrogate_prescreen = -1;
   // Surrogate-only iterated local searches run from the starts' best order (Surrogate
   // ranking; 0: none), each until `restarts` kicks in a row bring no gain, half the time
   // left has passed (not under max_solves), or this many surrogate evaluations are spent
@@ -77,6 +83,7 @@ struct LocalSearchOptions {
   nlohmann::json to_json() const;                 // jobs as resolved (resolve_jobs)
   SurrogateOptions surrogate_options() const;  // the surrogate's, with the solve's min_phase_duration
   int resolved_surrogate_pool(int waypoints) const;
+  int resolved_surrogate_prescreen(int waypoints) const;
   int resolved_surrogate_budget(int waypoints) const;
 };
 

@@ -1,5 +1,6 @@
 #include "heuristic/surrogate_search.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <unordered_map>
@@ -7,6 +8,7 @@
 #include "base/run_control.hpp"
 #include "heuristic/neighbours_by_length.hpp"
 #include "heuristic/order_moves.hpp"
+#include "model/robot_model.hpp"
 #include "solve/energy_surrogate.hpp"
 
 namespace multigoal {
@@ -16,33 +18,78 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
                                        double deadline) {
   const SurrogateOptions surrogate = options.surrogate_options();
   const int pool = options.resolved_surrogate_pool(static_cast<int>(start.size()));
+  const int prescreen = options.resolved_surrogate_prescreen(static_cast<int>(start.size()));
   const PathLength path_length(instance);
-  std::unordered_map<std::vector<int>, double, OrderHash> known;
-  SurrogateSearchResult result;
-  auto estimate = [&](const std::vector<int>& o) -> std::optional<double> {
-    auto it = known.find(o);
-    if (it != known.end()) return it->second;
-    if (result.evaluations >= budget || (deadline > 0 && monotonic_seconds() >= deadline)) return std::nullopt;
-    ++result.evaluations;
-    double e = estimate_energy(instance, o, surrogate).energy;
-    if (!std::isfinite(e)) e = std::numeric_limits<double>::infinity();
-    return known[o] = e;
+  const RobotModel robot(instance.robot);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Every order estimated, with the durations its neighbours' estimates start from.
+  struct Estimate {
+    double energy;
+    std::vector<double> durations;
   };
-  // Each step estimates the `pool` distinct neighbours with the shortest paths, first
-  // improvement taken.
+  std::unordered_map<std::vector<int>, Estimate, OrderHash> known;
+  SurrogateSearchResult result;
+  // The estimate of `o`, started from the durations it inherits from `from` (an order
+  // estimated before) or, without one, from uniform durations; nullptr once the budget or
+  // the time is spent.
+  auto estimate = [&](const std::vector<int>& o, const std::vector<int>* from) -> const Estimate* {
+    auto it = known.find(o);
+    if (it != known.end()) return &it->second;
+    if (result.evaluations >= budget || (deadline > 0 && monotonic_seconds() >= deadline)) return nullptr;
+    ++result.evaluations;
+    std::vector<double> initial;
+    if (from) initial = inherited_durations(instance, *from, known.at(*from).durations, o);
+    SurrogateEstimate e = estimate_energy(instance, o, surrogate, initial);
+    return &(known[o] = Estimate{std::isfinite(e.energy) ? e.energy : kInf, std::move(e.durations)});
+  };
+  // The neighbours of `o` a step estimates, in the order it tries them: the `pool` with
+  // the shortest paths; or, with a prescreen, the `prescreen` shortest ranked by the
+  // energy of their curve at the durations they inherit (one evaluation each, against
+  // an optimisation of the durations for an estimate), the path length being a poor
+  // guide to the energy. Those known go by their estimate.
   const std::vector<OrderMove> moves = enumerate_moves(static_cast<int>(start.size()), options.neighbourhoods);
+  auto candidates = [&](const std::vector<int>& o) {
+    NeighboursByLength ranked(o, moves, path_length);
+    std::vector<std::vector<int>> out;
+    if (prescreen <= 0) {
+      while (static_cast<int>(out.size()) < pool) {
+        std::optional<NeighboursByLength::Ranked> next = ranked.next();
+        if (!next) break;
+        out.push_back(std::move(next->order));
+      }
+      return out;
+    }
+    const std::vector<double>& durations = known.at(o).durations;
+    std::vector<std::pair<double, std::vector<int>>> scored;
+    while (static_cast<int>(scored.size()) < prescreen) {
+      std::optional<NeighboursByLength::Ranked> next = ranked.next();
+      if (!next) break;
+      double score;
+      if (auto it = known.find(next->order); it != known.end()) {
+        score = it->second.energy;
+      } else {
+        score = surrogate_curve_energy(robot, surrogate_joint_points(instance, next->order),
+                                       inherited_durations(instance, o, durations, next->order),
+                                       surrogate.quadrature_points);
+        ++result.prescreened;
+      }
+      scored.emplace_back(std::isfinite(score) ? score : kInf, std::move(next->order));
+    }
+    std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (int k = 0; k < std::min<int>(pool, static_cast<int>(scored.size())); ++k)
+      out.push_back(std::move(scored[k].second));
+    return out;
+  };
+  // First improvement over each step's candidates.
   auto descend = [&](std::vector<int> o, double e) {
     for (bool improved = true; improved;) {
       improved = false;
-      NeighboursByLength ranked(o, moves, path_length);
-      for (int taken = 0; taken < pool; ++taken) {
-        std::optional<NeighboursByLength::Ranked> next = ranked.next();
-        if (!next) break;
-        const std::optional<double> ec = estimate(next->order);
+      for (std::vector<int>& next : candidates(o)) {
+        const Estimate* ec = estimate(next, &o);
         if (!ec) return std::make_pair(o, e);  // budget spent
-        if (*ec < e * (1.0 - options.min_improvement)) {
-          o = std::move(next->order);
-          e = *ec;
+        if (ec->energy < e * (1.0 - options.min_improvement)) {
+          o = std::move(next);
+          e = ec->energy;
           improved = true;
           break;
         }
@@ -50,10 +97,10 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
     }
     return std::make_pair(o, e);
   };
-  const std::optional<double> e0 = estimate(start);
+  const Estimate* e0 = estimate(start, nullptr);
   result.order = start;
   if (!e0) return result;
-  std::tie(result.order, result.estimate) = descend(start, *e0);
+  std::tie(result.order, result.estimate) = descend(start, e0->energy);
   const int n = static_cast<int>(start.size());
   SplitMix64 rng(seed);
   // On few waypoints every kick soon lands on known orders: stop when kicks stop
@@ -64,9 +111,9 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
     if (deadline > 0 && monotonic_seconds() >= deadline) break;
     const int spent = result.evaluations;
     const std::vector<int> kicked = apply_move(result.order, random_double_bridge(n, rng));
-    const std::optional<double> ek = estimate(kicked);
+    const Estimate* ek = estimate(kicked, &result.order);
     if (!ek) break;
-    const auto [local, e] = descend(kicked, *ek);
+    const auto [local, e] = descend(kicked, ek->energy);
     if (e < result.estimate * (1.0 - options.min_improvement)) {
       result.order = local;
       result.estimate = e;

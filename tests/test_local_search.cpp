@@ -532,7 +532,41 @@ TEST(SurrogateSearch, EndsByItsOwnRuleBeforeTheBudget) {
   EXPECT_EQ(again.evaluations, few.evaluations);
   SurrogateOptions so = o.surrogate_options();
   EXPECT_LT(few.estimate, estimate_energy(in, start, so).energy) << "the search improved on its start";
-  EXPECT_DOUBLE_EQ(few.estimate, estimate_energy(in, few.order, so).energy) << "its estimate is its order's";
+  // Estimated from the durations it inherited, not from uniform ones: the same optimum to
+  // the optimiser's tolerance.
+  EXPECT_NEAR(few.estimate, estimate_energy(in, few.order, so).energy, 1e-6 * few.estimate)
+      << "its estimate is its order's";
+}
+
+// The prescreen ranks a step's candidates by one curve evaluation each, so it costs
+// prescreened evaluations beyond the budgeted estimates; without it none are made. (What
+// it finds is measured on larger instances: docs/heuristic.md.)
+TEST(SurrogateSearch, PrescreenScoresCandidatesBeyondTheBudgetedEstimates) {
+  const Instance in = random_instance(5, 24, 8.0);
+  std::vector<int> start;
+  for (const auto& w : in.waypoints) start.push_back(w.id);
+  LocalSearchOptions o;
+  o.restarts = 4;
+  o.surrogate_prescreen = 0;
+  const SurrogateSearchResult by_length = surrogate_search(in, start, o, 1000000, 11, 0.0);
+  o.surrogate_prescreen = 150;
+  const SurrogateSearchResult screened = surrogate_search(in, start, o, 1000000, 11, 0.0);
+  const SurrogateSearchResult again = surrogate_search(in, start, o, 1000000, 11, 0.0);
+  std::printf("[ measured ] 24 points: by path length %d estimates to %.6f; prescreened %d + %d estimates to %.6f\n",
+              by_length.evaluations, by_length.estimate, screened.prescreened, screened.evaluations, screened.estimate);
+  EXPECT_EQ(by_length.prescreened, 0);
+  EXPECT_GT(screened.prescreened, screened.evaluations);
+  EXPECT_EQ(again.order, screened.order);
+  EXPECT_EQ(again.prescreened, screened.prescreened);
+  // By default only from 40 waypoints.
+  o.surrogate_prescreen = -1;
+  EXPECT_EQ(o.resolved_surrogate_prescreen(18), 0);
+  EXPECT_EQ(o.resolved_surrogate_prescreen(40), 150);
+  o.surrogate_prescreen = 150;
+  // A budget caps the estimates, not the prescreen's single evaluations.
+  const SurrogateSearchResult capped = surrogate_search(in, start, o, 50, 11, 0.0);
+  EXPECT_EQ(capped.evaluations, 50);
+  EXPECT_GT(capped.prescreened, 0);
 }
 
 }  // namespace
