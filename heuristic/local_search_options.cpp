@@ -41,11 +41,11 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
                   "Neighbour ranking")
           .number("surrogate_pool", "--ls-surrogate-pool", &O::surrogate_pool, closed(1, 100000),
                   "Neighbours per step estimated by the surrogate, shortest paths first", "1100 / N within [20, 60]")
-          .number("surrogate_prescreen", "--ls-surrogate-prescreen", &O::surrogate_prescreen, closed(-1, 100000),
+          .number("surrogate_prescreen", "--ls-surrogate-prescreen", &O::surrogate_prescreen, closed(1, 100000),
                   "In the surrogate-only searches: shortest-path neighbours per step scored by one evaluation of "
-                  "their curve at the durations they inherit; the best --ls-surrogate-pool are estimated (0: the "
-                  "pool shortest)",
-                  "150 from 40 waypoints, 0 below")
+                  "their curve at the durations they inherit; the best --ls-surrogate-pool are estimated (at most "
+                  "--ls-surrogate-pool: no prescreen, the pool shortest)",
+                  "150 from 40 waypoints, none below")
           .number("surrogate_searches", "--ls-surrogate-searches", &O::surrogate_searches, closed(0, 64),
                   "Surrogate-only iterated local searches before the NLP perturbations (0: none)")
           .number("surrogate_budget", "--ls-surrogate-budget", &O::surrogate_budget, closed(1, 100000000),
@@ -116,7 +116,7 @@ int LocalSearchOptions::resolved_surrogate_pool(int waypoints) const {
 }
 
 int LocalSearchOptions::resolved_surrogate_prescreen(int waypoints) const {
-  if (surrogate_prescreen >= 0) return surrogate_prescreen;
+  if (surrogate_prescreen > 0) return surrogate_prescreen;
   // The pool of shortest paths is 60 of about 1600 moves at 18 waypoints and 20 of about
   // 20000 at 60: the more it leaves out, the more a better ranking of them finds.
   return waypoints >= 40 ? 150 : 0;

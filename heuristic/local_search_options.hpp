@@ -40,11 +40,11 @@ struct LocalSearchOptions {
   // within [20, 60], since an estimate costs more with more waypoints (docs/heuristic.md).
   int surrogate_pool = 0;
   // In the surrogate-only searches, the pool is the best of this many shortest-path
-  // neighbours by their curve's energy at inherited durations (0: the pool shortest;
-  // -1: 150 from 40 waypoints, 0 below). From 60 waypoints it found lower orders on most
-  // instances measured; at 18 the same orders, more slowly (docs/heuristic.md, Order
-  // improvement).
-  int surrogate_prescreen = -1;
+  // neighbours by their curve's energy at inherited durations; at most the pool: no
+  // prescreen, the pool shortest (0: 150 from 40 waypoints, none below). From 60
+  // waypoints it found lower orders on most instances measured; at 18 the same orders,
+  // more slowly (docs/heuristic.md, Order improvement).
+  int surrogate_prescreen = 0;
   // Surrogate-only iterated local searches run from the starts' best order (Surrogate
   // ranking; 0: none), each until `restarts` kicks in a row bring no gain, half the time
   // left has passed (not under max_solves), or this many surrogate evaluations are spent

@@ -43,15 +43,15 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
     return &(known[o] = Estimate{std::isfinite(e.energy) ? e.energy : kInf, std::move(e.durations)});
   };
   // The neighbours of `o` a step estimates, in the order it tries them: the `pool` with
-  // the shortest paths; or, with a prescreen, the `prescreen` shortest ranked by the
-  // energy of their curve at the durations they inherit (one evaluation each, against
-  // an optimisation of the durations for an estimate), the path length being a poor
-  // guide to the energy. Those known go by their estimate.
+  // the shortest paths; or, with a prescreen larger than the pool, the best `pool` of the
+  // `prescreen` shortest by the energy of their curve at the durations they inherit (one
+  // evaluation each, against an optimisation of the durations for an estimate), the path
+  // length being a poor guide to the energy. Those known go by their estimate.
   const std::vector<OrderMove> moves = enumerate_moves(static_cast<int>(start.size()), options.neighbourhoods);
   auto candidates = [&](const std::vector<int>& o) {
     NeighboursByLength ranked(o, moves, path_length);
     std::vector<std::vector<int>> out;
-    if (prescreen <= 0) {
+    if (prescreen <= pool) {
       while (static_cast<int>(out.size()) < pool) {
         std::optional<NeighboursByLength::Ranked> next = ranked.next();
         if (!next) break;

@@ -547,7 +547,7 @@ TEST(SurrogateSearch, PrescreenScoresCandidatesBeyondTheBudgetedEstimates) {
   for (const auto& w : in.waypoints) start.push_back(w.id);
   LocalSearchOptions o;
   o.restarts = 4;
-  o.surrogate_prescreen = 0;
+  o.surrogate_prescreen = 1;  // not above the pool: none
   const SurrogateSearchResult by_length = surrogate_search(in, start, o, 1000000, 11, 0.0);
   o.surrogate_prescreen = 150;
   const SurrogateSearchResult screened = surrogate_search(in, start, o, 1000000, 11, 0.0);
@@ -559,7 +559,7 @@ TEST(SurrogateSearch, PrescreenScoresCandidatesBeyondTheBudgetedEstimates) {
   EXPECT_EQ(again.order, screened.order);
   EXPECT_EQ(again.prescreened, screened.prescreened);
   // By default only from 40 waypoints.
-  o.surrogate_prescreen = -1;
+  o.surrogate_prescreen = 0;
   EXPECT_EQ(o.resolved_surrogate_prescreen(18), 0);
   EXPECT_EQ(o.resolved_surrogate_prescreen(40), 150);
   o.surrogate_prescreen = 150;
