@@ -41,6 +41,8 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
                   "Neighbour ranking")
           .number("surrogate_pool", "--ls-surrogate-pool", &O::surrogate_pool, closed(1, 100000),
                   "Neighbours per step estimated by the surrogate, shortest paths first", "1100 / N within [20, 60]")
+          .number("ranking_tolerance", "--ls-ranking-tolerance", &O::ranking_tolerance, open_closed(0, 0.01),
+                  "Relative tolerance on the energy of the surrogate estimates that rank neighbours (NLopt ftol_rel)")
           .number("surrogate_prescreen", "--ls-surrogate-prescreen", &O::surrogate_prescreen, closed(1, 100000),
                   "In the surrogate-only searches: shortest-path neighbours per step scored by one evaluation of "
                   "their curve at the durations they inherit; the best --ls-surrogate-pool are estimated (at most "
@@ -125,6 +127,12 @@ int LocalSearchOptions::resolved_surrogate_prescreen(int waypoints) const {
 SurrogateOptions LocalSearchOptions::surrogate_options() const {
   SurrogateOptions o;
   o.min_phase_duration = solve.min_phase_duration;
+  return o;
+}
+
+SurrogateOptions LocalSearchOptions::ranking_surrogate_options() const {
+  SurrogateOptions o = surrogate_options();
+  o.relative_tolerance = ranking_tolerance;
   return o;
 }
 

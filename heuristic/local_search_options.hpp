@@ -39,6 +39,12 @@ struct LocalSearchOptions {
   // Neighbours estimated by the surrogate per step (Surrogate ranking); 0: 1100 / N
   // within [20, 60], since an estimate costs more with more waypoints (docs/heuristic.md).
   int surrogate_pool = 0;
+  // NLopt's relative tolerance on the energy for those ranking estimates. They only order
+  // neighbours and screen them by a 5% margin, so 1e-6 does the job of the surrogate's own
+  // 1e-10 in fewer evaluations: the same moves, NLP solves and energies on the seven paper
+  // instances, 4-6% less time at 18 waypoints. The surrogate-only searches compare
+  // estimates by min_improvement and keep the surrogate's own tolerance.
+  double ranking_tolerance = 1e-6;
   // In the surrogate-only searches, the pool is the best of this many shortest-path
   // neighbours by their curve's energy at inherited durations; at most the pool: no
   // prescreen, the pool shortest (0: 150 from 40 waypoints, none below). From 60
@@ -82,6 +88,7 @@ struct LocalSearchOptions {
   void validate(const Instance& instance) const;  // throws InputError naming the option
   nlohmann::json to_json() const;                 // jobs as resolved (resolve_jobs)
   SurrogateOptions surrogate_options() const;  // the surrogate's, with the solve's min_phase_duration
+  SurrogateOptions ranking_surrogate_options() const;  // the same with ranking_tolerance
   int resolved_surrogate_pool(int waypoints) const;
   int resolved_surrogate_prescreen(int waypoints) const;
   int resolved_surrogate_budget(int waypoints) const;

@@ -21,7 +21,8 @@ WorkerPool::Handler local_search_worker(const Instance& instance, const LocalSea
   const FixedOrderOptions solve = options.solve;
   // The layout depends only on the number of visits and S, the same for every task.
   auto layout = std::make_shared<std::unique_ptr<FixedOrderTranscription>>();
-  SurrogateOptions surrogate = options.surrogate_options();
+  // The "surrogate" task's estimates rank neighbours.
+  SurrogateOptions surrogate = options.ranking_surrogate_options();
   return [&instance, &options, solve, layout, surrogate, stop](const json& task) -> json {
     if (task.contains("surrogate")) {
       json energies = json::array();

@@ -538,6 +538,36 @@ TEST(SurrogateSearch, EndsByItsOwnRuleBeforeTheBudget) {
       << "its estimate is its order's";
 }
 
+// The ranking estimates stop at a looser tolerance: on random orders of 18 points they
+// agree with the surrogate's own to 1e-5 relative, never above the starting point, in no
+// more evaluations (fewer in all).
+TEST(LocalSearchOptions, RankingEstimatesAgreeWithTheSurrogatesOwnInFewerEvaluations) {
+  const Instance in = random_instance(21, 18, 8.0);
+  LocalSearchOptions o;
+  const SurrogateOptions exact = o.surrogate_options(), ranking = o.ranking_surrogate_options();
+  EXPECT_EQ(ranking.relative_tolerance, o.ranking_tolerance);
+  EXPECT_EQ(ranking.min_phase_duration, exact.min_phase_duration);
+  std::vector<int> order;
+  for (const auto& w : in.waypoints) order.push_back(w.id);
+  SplitMix64 rng(5);
+  int exact_evaluations = 0, ranking_evaluations = 0;
+  for (int k = 0; k < 8; ++k) {
+    for (std::size_t i = order.size() - 1; i > 0; --i)
+      std::swap(order[i], order[static_cast<std::size_t>(rng.uniform() * (i + 1)) % (i + 1)]);
+    const SurrogateEstimate a = estimate_energy(in, order, exact), b = estimate_energy(in, order, ranking);
+    ASSERT_TRUE(has_solution(a.status));
+    ASSERT_TRUE(has_solution(b.status));
+    EXPECT_NEAR(b.energy, a.energy, 1e-5 * a.energy);
+    EXPECT_LE(b.energy, b.uniform_energy);
+    EXPECT_LE(b.evaluations, a.evaluations);
+    exact_evaluations += a.evaluations;
+    ranking_evaluations += b.evaluations;
+  }
+  std::printf("[ measured ] 8 random orders of 18 points: %d evaluations at 1e-10, %d at %g\n", exact_evaluations,
+              ranking_evaluations, o.ranking_tolerance);
+  EXPECT_LT(ranking_evaluations, exact_evaluations);
+}
+
 // The prescreen ranks a step's candidates by one curve evaluation each, so it costs
 // prescreened evaluations beyond the budgeted estimates; without it none are made. (What
 // it finds is measured on larger instances: docs/heuristic.md.)
