@@ -40,10 +40,10 @@ struct LocalSearchOptions {
   // within [20, 60], since an estimate costs more with more waypoints (docs/heuristic.md).
   int surrogate_pool = 0;
   // NLopt's relative tolerance on the energy for those ranking estimates. They only order
-  // neighbours and screen them by a 5% margin, so 1e-6 does the job of the surrogate's own
-  // 1e-10 in fewer evaluations: the same moves, NLP solves and energies on the seven paper
-  // instances, 4-6% less time at 18 waypoints. The surrogate-only searches compare
-  // estimates by min_improvement and keep the surrogate's own tolerance.
+  // neighbours and screen them by a margin of screen_margin, so a looser tolerance than
+  // the surrogate's own does the job in fewer evaluations (docs/numerics.md, Speed). The
+  // surrogate-only searches compare estimates by min_improvement and keep the
+  // surrogate's own tolerance.
   double ranking_tolerance = 1e-6;
   // In the surrogate-only searches, the pool is the best of this many shortest-path
   // neighbours by their curve's energy at inherited durations; at most the pool: no

@@ -5,6 +5,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "base/infinity.hpp"
 #include "base/run_control.hpp"
 #include "heuristic/neighbours_by_length.hpp"
 #include "heuristic/order_moves.hpp"
@@ -21,7 +22,6 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
   const int prescreen = options.resolved_surrogate_prescreen(static_cast<int>(start.size()));
   const PathLength path_length(instance);
   const RobotModel robot(instance.robot);
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   // Every order estimated, with the durations its neighbours' estimates start from.
   struct Estimate {
     double energy;
@@ -68,8 +68,8 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
       if (auto it = known.find(next->order); it != known.end()) {
         score = it->second.energy;
       } else {
-        score = surrogate_curve_energy(robot, surrogate_joint_points(instance, next->order),
-                                       inherited_durations(instance, o, durations, next->order),
+        const std::vector<Vec2> points = surrogate_joint_points(instance, next->order);
+        score = surrogate_curve_energy(robot, points, inherited_durations(points, o, durations, next->order),
                                        surrogate.quadrature_points);
         ++result.prescreened;
       }

@@ -122,11 +122,28 @@ std::vector<Vec2> surrogate_joint_points(const Instance& instance, const std::ve
   return points;
 }
 
+namespace {
+
+void check_inheritance_fits(const std::vector<int>& parent, const std::vector<double>& parent_durations,
+                            const std::vector<int>& child) {
+  if (parent_durations.size() != parent.size() + 1 || child.size() != parent.size())
+    throw std::invalid_argument("inherited_durations: the orders and durations do not fit");
+}
+
+}  // namespace
+
 std::vector<double> inherited_durations(const Instance& instance, const std::vector<int>& parent,
                                         const std::vector<double>& parent_durations,
                                         const std::vector<int>& child) {
-  if (parent_durations.size() != parent.size() + 1 || child.size() != parent.size())
-    throw std::invalid_argument("inherited_durations: the orders and durations do not fit");
+  check_inheritance_fits(parent, parent_durations, child);
+  return inherited_durations(surrogate_joint_points(instance, child), parent, parent_durations, child);
+}
+
+std::vector<double> inherited_durations(const std::vector<Vec2>& q, const std::vector<int>& parent,
+                                        const std::vector<double>& parent_durations,
+                                        const std::vector<int>& child) {
+  check_inheritance_fits(parent, parent_durations, child);
+  if (q.size() != child.size() + 2) throw std::invalid_argument("inherited_durations: one joint point per stop");
   // A phase is the hop between two consecutive stops, start and goal included; it keeps
   // its duration when the parent made the same hop (either way round).
   constexpr int kStart = std::numeric_limits<int>::min(), kGoal = std::numeric_limits<int>::max();
@@ -150,7 +167,6 @@ std::vector<double> inherited_durations(const Instance& instance, const std::vec
   // joint-space length: the split that minimises sum d^2 / T^3, the effort of rest-to-rest
   // moves over distances d.
   const double total = std::accumulate(parent_durations.begin(), parent_durations.end(), 0.0);
-  const std::vector<Vec2> q = surrogate_joint_points(instance, child);
   std::vector<double> weight(fresh.size());
   double weights = 0.0;
   for (std::size_t k = 0; k < fresh.size(); ++k) {

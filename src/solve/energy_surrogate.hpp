@@ -42,8 +42,8 @@ struct SurrogateEstimate {
   // NumericalFailure: NLopt failed or the energy was not finite.
   Status status = Status::NotRun;
   // Energy of the returned durations, never above that of the starting durations
-  // (uniform unless given). Whatever the status, it is the energy of a feasible motion through
-  // the points; NaN only when no finite energy was found.
+  // (uniform unless given). Whatever the status, it is the energy of a feasible motion
+  // through the points; NaN only when no finite energy was found.
   double energy = 0.0;
   std::vector<double> passage_times;  // one per waypoint, in visit order [s]
   int evaluations = 0;                // energy evaluations, including the first and last
@@ -56,8 +56,8 @@ struct SurrogateEstimate {
 
 // Throws InputError on a bad order or bad options; a failure of NLopt is a status.
 // `initial_durations` (one per phase, positive, rescaled to sum to t_final; empty: all
-// t_final / (N + 1)) is where L-BFGS starts: a neighbour of an order starts far closer
-// to its optimum from the durations its parent's phases had (inherited_durations).
+// t_final / (N + 1)) is where L-BFGS starts, e.g. the durations a neighbour inherits
+// from the order it neighbours (inherited_durations).
 SurrogateEstimate estimate_energy(const Instance& instance, const std::vector<int>& order,
                                   const SurrogateOptions& options, const std::vector<double>& initial_durations = {});
 
@@ -71,6 +71,11 @@ std::vector<Vec2> surrogate_joint_points(const Instance& instance, const std::ve
 // the new phases share what the parent's vanished ones had, by the square root of their
 // joint-space length. The sum is the parent's. The start of a neighbour's estimate.
 std::vector<double> inherited_durations(const Instance& instance, const std::vector<int>& parent,
+                                        const std::vector<double>& parent_durations,
+                                        const std::vector<int>& child);
+// The same with the child's joint points (surrogate_joint_points(instance, child)) given,
+// for a caller that needs them anyway.
+std::vector<double> inherited_durations(const std::vector<Vec2>& child_joint_points, const std::vector<int>& parent,
                                         const std::vector<double>& parent_durations,
                                         const std::vector<int>& child);
 
