@@ -11,14 +11,24 @@ add_compile_options(-Wall -Wextra)
 option(MULTIGOAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 # Most sources instantiate nlohmann/json's templates, and the commands CLI11's: compiled
-# a few files to a unit, each instantiation is compiled once per unit rather than once per
-# file, which halves a clean build. A helper in an anonymous namespace must therefore have a
+# up to 16 files to a unit, each instantiation is compiled once per unit rather than once
+# per file, which halves a clean build (16 rather than 8: the command line's files in one
+# unit compile CLI11 once). A helper in an anonymous namespace must therefore have a
 # name no other file of its target uses. CI's sanitizer build turns this off, which
 # checks that every file compiles on its own includes.
 if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
 endif()
-set(CMAKE_UNITY_BUILD_BATCH_SIZE 8 CACHE STRING "Source files per unity-build unit")
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 16 CACHE STRING "Source files per unity-build unit")
+
+# Release at -O2, not CMake's -O3: the solves run as fast and give the same energies and
+# NLP counts, and a clean build takes a tenth less time. The command line, the reports,
+# the benchmark runner and the process plumbing build at -O1: their compile time goes into
+# CLI11's and nlohmann/json's templates, their run time into the solvers they call.
+string(REPLACE "-O3" "-O2" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+function(multigoal_light_optimisation target)
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
+endfunction()
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)

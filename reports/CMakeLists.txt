@@ -11,3 +11,4 @@ add_library(multigoal_reports
 )
 target_include_directories(multigoal_reports PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(multigoal_reports PUBLIC multigoal_bench multigoal_core)
+multigoal_light_optimisation(multigoal_reports)

@@ -23,6 +23,7 @@ add_custom_target(multigoal_build_info
 add_dependencies(multigoal_base multigoal_build_info)
 target_include_directories(multigoal_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(multigoal_base PUBLIC nlohmann_json::nlohmann_json)
+multigoal_light_optimisation(multigoal_base)
 
 add_library(multigoal_model
   model/robot_model.cpp
@@ -64,6 +65,7 @@ add_library(multigoal_run
   run/slurm_jobs.cpp
 )
 target_link_libraries(multigoal_run PUBLIC multigoal_base)
+multigoal_light_optimisation(multigoal_run)
 
 # What the methods build on: every core layer.
 add_library(multigoal_core INTERFACE)

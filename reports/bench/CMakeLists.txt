@@ -12,3 +12,4 @@ add_library(multigoal_bench
 )
 target_include_directories(multigoal_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(multigoal_bench PUBLIC multigoal_core PRIVATE PkgConfig::SQLITE3)
+multigoal_light_optimisation(multigoal_bench)

@@ -17,6 +17,7 @@ add_executable(multigoal
 )
 target_link_libraries(multigoal PRIVATE multigoal_bonmin multigoal_minlp multigoal_baselines multigoal_heuristic
   multigoal_reports multigoal_core CLI11::CLI11)
+multigoal_light_optimisation(multigoal)
 # The executable sits at the top of the build tree: build/multigoal.
 set_target_properties(multigoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # The shipped instances and suites, so that `paper` and `bench --suite NAME` find them from
