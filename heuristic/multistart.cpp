@@ -151,6 +151,7 @@ Result run_multistart(const Instance& instance, const MultistartOptions& options
       if (!has_solution(r.status)) ++unsolved;
       c.energy = has_solution(r.status) ? r.energy : std::nan("");
       c.iterations = r.solver.iterations;
+      c.inertia_corrections = r.solver.inertia_corrections;
       c.nlp_solves = r.nlp_solves;
       // The energy on the first (uniform) mesh, before refinement: how the candidates would
       // have ranked without it (docs/numerics.md, Mesh refinement).

@@ -16,6 +16,7 @@ json candidate_to_json(const CandidateRecord& c) {
   if (!c.origin.empty()) j["origin"] = c.origin;
   if (!c.failure.empty()) j["failure"] = c.failure;
   if (c.iterations >= 0) j["iterations"] = c.iterations;
+  if (c.inertia_corrections >= 0) j["inertia_corrections"] = c.inertia_corrections;
   if (c.nlp_solves >= 0) j["nlp_solves"] = c.nlp_solves;
   if (c.mesh_passes > 0) {
     j["first_pass_energy"] = finite_or_null(c.first_pass_energy);

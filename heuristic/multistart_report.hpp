@@ -25,6 +25,7 @@ struct CandidateRecord {
   double energy = 0.0;         // NaN without a solution
   std::string failure;         // why a task was lost or skipped; empty otherwise
   int iterations = -1;         // -1: not solved here (a lost or skipped task, a seed)
+  int inertia_corrections = -1;  // of those iterations (NlpSummary), -1 likewise
   int nlp_solves = -1;
   double first_pass_energy = 0.0;  // on the first, uniform mesh; NaN: none
   int mesh_passes = 0;

@@ -9,10 +9,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -239,6 +243,8 @@ TEST(FixedOrderSolve, NoMotionNeededGivesZeroEnergy) {
 // The default guess, the surrogate's durations, against the minimum-jerk one: the same
 // energy (0.01%) in fewer Ipopt iterations over every 2-opt neighbour of a 7-waypoint
 // order, and where the two differ the surrogate's start may only find the lower optimum.
+// Far from its optimum the reduced Hessian of the free durations is indefinite: from the
+// spline guess many steps need an inertia correction, from the surrogate's few.
 TEST(FixedOrderSolve, SurrogateGuessReachesTheSplineGuessEnergyInFewerIterations) {
   const Instance in = test_support::random_instance(21, 7);
   FixedOrderOptions spline, surrogate;
@@ -246,6 +252,7 @@ TEST(FixedOrderSolve, SurrogateGuessReachesTheSplineGuessEnergyInFewerIterations
   spline.guess = DurationGuess::Spline;
   ASSERT_EQ(surrogate.guess, DurationGuess::Surrogate);  // the default
   int spline_iterations = 0, surrogate_iterations = 0, agree = 0, total = 0;
+  int spline_corrections = 0, surrogate_corrections = 0;
   for (int i = 0; i < 7; ++i)
     for (int j = i + 1; j < 7; ++j) {
       std::vector<int> order = {1, 2, 3, 4, 5, 6, 7};
@@ -263,11 +270,64 @@ TEST(FixedOrderSolve, SurrogateGuessReachesTheSplineGuessEnergyInFewerIterations
       ++agree;
       spline_iterations += a.solver.iterations;
       surrogate_iterations += b.solver.iterations;
+      EXPECT_LE(a.solver.inertia_corrections, a.solver.iterations);
+      EXPECT_LE(b.solver.inertia_corrections, b.solver.iterations);
+      spline_corrections += a.solver.inertia_corrections;
+      surrogate_corrections += b.solver.inertia_corrections;
     }
   EXPECT_GE(agree, total * 9 / 10);
   EXPECT_LT(surrogate_iterations, spline_iterations);
-  std::printf("[ measured ] %d 2-opt neighbours, %d agree: Ipopt iterations spline guess %d, surrogate guess %d\n",
-              total, agree, spline_iterations, surrogate_iterations);
+  EXPECT_GT(spline_corrections, spline_iterations / 5);
+  EXPECT_LE(surrogate_corrections, surrogate_iterations / 5);
+  std::printf("[ measured ] %d 2-opt neighbours, %d agree: Ipopt iterations spline guess %d (%d with an inertia "
+              "correction), surrogate guess %d (%d)\n",
+              total, agree, spline_iterations, spline_corrections, surrogate_iterations, surrogate_corrections);
+}
+
+// The count is Ipopt's own: the iterations its log prints with a regularisation (lg(rg)
+// not "-"), read from that log.
+TEST(FixedOrderSolve, InertiaCorrectionsAreTheIterationsIpoptLogsARegularisationFor) {
+  const Instance in = test_support::random_instance(21, 7);
+  FixedOrderOptions options;
+  options.guess = DurationGuess::Spline;  // a start where many steps need a correction
+  TranscriptionSetup setup = fixed_order_setup(in, {1, 2, 3, 4, 5, 6, 7}, options);
+  const FixedOrderTranscription problem(setup);
+  NlpOptions nlp;
+  nlp.print_level = 5;
+  const std::string log = (test_support::make_scratch("ipopt-log") / "ipopt.log").string();
+  std::fflush(stdout);
+  const int saved = ::dup(1);
+  ASSERT_GE(saved, 0);
+  FILE* file = std::fopen(log.c_str(), "w");
+  ASSERT_NE(file, nullptr);
+  ::dup2(::fileno(file), 1);
+  const NlpSummary s = solve_nlp(problem, nlp);
+  std::fflush(stdout);
+  ::dup2(saved, 1);
+  ::close(saved);
+  std::fclose(file);
+  ASSERT_TRUE(has_solution(s.status)) << s.ipopt_status;
+
+  std::ifstream in_log(log);
+  std::string line;
+  int iterations = 0, regularised = 0;
+  bool in_table = false;
+  while (std::getline(in_log, line)) {
+    if (line.rfind("iter    objective", 0) == 0) {
+      in_table = true;
+      continue;
+    }
+    std::istringstream fields(line);
+    std::vector<std::string> f;
+    for (std::string w; fields >> w;) f.push_back(w);
+    if (!in_table || f.size() < 10 || f[0].find_first_not_of("0123456789r") != std::string::npos) continue;
+    if (f[0] == "0") continue;  // the starting point: no step
+    ++iterations;
+    if (f[6] != "-") ++regularised;
+  }
+  EXPECT_EQ(iterations, s.iterations);
+  EXPECT_EQ(regularised, s.inertia_corrections);
+  EXPECT_GT(s.inertia_corrections, 0);
 }
 
 TEST(FixedOrderSolve, IterationLimitIsReportedWithoutATrajectory) {

@@ -124,9 +124,10 @@ class IpoptAdapter : public Ipopt::TNLP {
     return true;
   }
 
-  bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number, Number,
-                             Number, Number, Index, const Ipopt::IpoptData*,
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index iteration, Number, Number, Number, Number, Number,
+                             Number regularization_size, Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
+    if (iteration > 0 && regularization_size > 0.0) ++inertia_corrections_;
     if (stop_.stop_requested()) {
       stopped_by_ = Status::Interrupted;
       return false;
@@ -160,6 +161,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   const NlpPoint& final_point() const { return final_; }
   double objective() const { return objective_; }
   double violation() const { return violation_; }
+  int inertia_corrections() const { return inertia_corrections_; }
 
  private:
   const NlpProblem& problem_;
@@ -171,6 +173,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   bool have_final_ = false;
   NlpPoint final_;
   double objective_ = 0.0, violation_ = 0.0;
+  int inertia_corrections_ = 0;
 };
 
 struct StatusName {
@@ -225,10 +228,7 @@ std::vector<IpoptOption> ipopt_options(const NlpOptions& options) {
       {"mumps_permuting_scaling", 0},
       // No second-order corrections and no minimum of iterative-refinement steps: over 22
       // orders of the paper's and a 40-waypoint instance, 23% fewer instructions and 12%
-      // fewer iterations, the same energies to 3e-15 (docs/numerics.md, Solver settings). Most
-      // iterations need an inertia correction anyway: the phase durations' coupling to the
-      // states makes the reduced Hessian indefinite away from the solution, which no
-      // option changed.
+      // fewer iterations, the same energies to 3e-15 (docs/numerics.md, Solver settings).
       {"max_soc", 0},
       {"min_refinement_steps", 0},
   };
@@ -282,6 +282,7 @@ NlpSummary solve_nlp(const NlpProblem& problem, const NlpOptions& options, const
   if (ret == Ipopt::User_Requested_Stop && adapter->stopped_by() != Status::NotRun)
     summary.status = adapter->stopped_by();
   if (Ipopt::IsValid(app->Statistics())) summary.iterations = app->Statistics()->IterationCount();
+  summary.inertia_corrections = adapter->inertia_corrections();
   if (adapter->have_final()) {
     summary.solution = adapter->final_point();
     summary.objective = adapter->objective();

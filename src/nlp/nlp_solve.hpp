@@ -42,6 +42,9 @@ struct NlpSummary {
   Status status = Status::NotRun;
   std::string ipopt_status;       // Ipopt's own name for how it ended
   int iterations = 0;
+  // Iterations whose step needed a Hessian perturbation for the right inertia (Ipopt's
+  // lg(rg) column): a measure of how far from convex the problem looked along the way.
+  int inertia_corrections = 0;
   double objective = 0.0;
   double constraint_violation = 0.0;  // max |g - bound| at the returned point
   double wall_time_s = 0.0;

@@ -197,7 +197,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
 
   NlpSummary summary = solve_nlp(*problem, options.nlp, start, stop);
   if (solution != nullptr) *solution = summary.solution;
-  int solves = 1, iterations = summary.iterations, cold_restarts = 0;
+  int solves = 1, iterations = summary.iterations, corrections = summary.inertia_corrections, cold_restarts = 0;
   double solve_time = summary.wall_time_s;
 
   // Refinement passes: each records the mesh it solved on and that solution's estimate.
@@ -261,6 +261,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
     NlpSummary next_summary = solve_nlp(*refined, pass_options.nlp, &guess, stop);
     ++solves;
     iterations += next_summary.iterations;
+    corrections += next_summary.inertia_corrections;
     solve_time += next_summary.wall_time_s;
     if (worst_ratio > kColdRestartRatio && solves < options.mesh.max_passes && limit_to_deadline(pass_options, deadline)) {
       // So far over tolerance, the coarse solution is no motion of the arm: it exploits the
@@ -270,6 +271,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
       NlpSummary cold = solve_nlp(*refined, pass_options.nlp, nullptr, stop);
       ++solves;
       iterations += cold.iterations;
+      corrections += cold.inertia_corrections;
       solve_time += cold.wall_time_s;
       ++cold_restarts;
       if (has_solution(cold.status) && (!has_solution(next_summary.status) || cold.objective < next_summary.objective))
@@ -296,6 +298,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   r.solver.name = "ipopt";
   r.solver.ipopt_status = summary.ipopt_status;
   r.solver.iterations = iterations;
+  r.solver.inertia_corrections = corrections;
   r.solver.initial_guess = start != nullptr ? "given" : to_string(options.guess);
   r.solver.objective = summary.objective;
   r.solver.constraint_violation = summary.constraint_violation;

@@ -84,6 +84,7 @@ json solve_record_to_json(const SolveRecord& s) {
     j = {{"name", s.name},
          {"ipopt_status", s.ipopt_status},
          {"iterations", s.iterations},
+         {"inertia_corrections", s.inertia_corrections},
          {"initial_guess", s.initial_guess},
          {"objective", s.objective},
          {"constraint_violation", s.constraint_violation},
@@ -124,11 +125,12 @@ json solve_record_to_json(const SolveRecord& s) {
 SolveRecord solve_record_from_json(const json& j) {
   SolveRecord s;
   const JsonFields r(j, "result: solver.");
-  r.known({"name", "ipopt_status", "iterations", "initial_guess", "objective", "constraint_violation", "variables",
-           "constraints", "solve_time_s", "options", "mesh", "branches"});
+  r.known({"name", "ipopt_status", "iterations", "inertia_corrections", "initial_guess", "objective",
+           "constraint_violation", "variables", "constraints", "solve_time_s", "options", "mesh", "branches"});
   r.get("name", s.name);
   r.get("ipopt_status", s.ipopt_status);
   r.get("iterations", s.iterations);
+  r.get("inertia_corrections", s.inertia_corrections);
   r.get("initial_guess", s.initial_guess);
   r.get("objective", s.objective);
   r.get("constraint_violation", s.constraint_violation);

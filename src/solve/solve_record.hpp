@@ -62,6 +62,7 @@ struct SolveRecord {
   std::string name;          // "ipopt"; empty when no NLP ran (an unsolved search result)
   std::string ipopt_status;  // Ipopt's own return status
   int iterations = 0;        // over all passes
+  int inertia_corrections = 0;  // of those, the iterations whose step needed one (NlpSummary)
   std::string initial_guess; // "given", "surrogate" or "spline"
   double objective = 0.0;
   double constraint_violation = 0.0;
