@@ -17,9 +17,10 @@ namespace {
 using nlohmann::json;
 
 constexpr double kPi = 3.14159265358979323846;
-// Larger instances make NLPs of tens of thousands of variables; nothing in the project
-// is meant for them, so the generator refuses instead of producing hour-long solves.
-constexpr int kMaxGeneratedWaypoints = 200;
+// Larger instances make NLPs of more than 25,000 variables and order searches that stop
+// far from converged; nothing in the project is meant for them, so the generator refuses
+// instead of producing hour-long solves.
+constexpr int kMaxGeneratedWaypoints = 500;
 constexpr int kNoiseDraws = 50;      // jitter redrawn per point before giving up
 constexpr int kRandomDraws = 5000;   // draws per random point before giving up
 constexpr int kLineAttempts = 500;   // placements per line before giving up
