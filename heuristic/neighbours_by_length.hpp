@@ -3,9 +3,12 @@
 // first filter: the path lengths of one instance tabulated once, the distinct neighbours of
 // an order, and the neighbours shortest path first, each built only when asked for.
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <stdexcept>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -49,6 +52,36 @@ class PathLength {
     for (int id : order) out.push_back(index_of_id_.at(id));
     return out;
   }
+  // What apply_move(order, move) adds to the length of `order`, from the few hops the move
+  // changes (Reversal, RunMove and Swap; the distances are symmetric): O(1) where
+  // moved_length is O(N), for the N^2 moves of a step. `indices` = indices(order).
+  double move_delta(const std::vector<int>& indices, const OrderMove& move) const {
+    const int n = static_cast<int>(indices.size());
+    // Table index of position k, the start before the first and the goal after the last.
+    auto at = [&](int k) { return k < 0 ? 0 : k >= n ? size_ - 1 : indices[k]; };
+    auto d = [&](int x, int y) { return distance_[x * size_ + y]; };
+    const int a = move.a, b = move.b;
+    switch (move.kind) {
+      case MoveKind::Reversal:
+        return d(at(a - 1), at(b)) + d(at(a), at(b + 1)) - d(at(a - 1), at(a)) - d(at(b), at(b + 1));
+      case MoveKind::Swap:
+        if (b == a + 1)
+          return d(at(a - 1), at(b)) + d(at(a), at(b + 1)) - d(at(a - 1), at(a)) - d(at(b), at(b + 1));
+        return d(at(a - 1), at(b)) + d(at(b), at(a + 1)) + d(at(b - 1), at(a)) + d(at(a), at(b + 1)) -
+               d(at(a - 1), at(a)) - d(at(a), at(a + 1)) - d(at(b - 1), at(b)) - d(at(b), at(b + 1));
+      case MoveKind::RunMove: {
+        const int run = b - a + 1;
+        // Position k of the order without the run, the start and the goal at its ends.
+        auto rest = [&](int k) { return at(k < 0 ? -1 : k < a ? k : k + run); };
+        const int first = move.reversed ? at(b) : at(a), last = move.reversed ? at(a) : at(b);
+        const int before = rest(move.c - 1), after = rest(move.c);
+        return d(at(a - 1), at(b + 1)) - d(at(a - 1), at(a)) - d(at(b), at(b + 1)) + d(before, first) +
+               d(last, after) - d(before, after);
+      }
+      case MoveKind::DoubleBridge: break;
+    }
+    throw std::invalid_argument("PathLength::move_delta: not a neighbourhood move");
+  }
   // The length of apply_move(order, move), summed in the same sequence, without building
   // it; `indices` = indices(order).
   double moved_length(const std::vector<int>& indices, const OrderMove& move) const {
@@ -84,10 +117,10 @@ struct Neighbour {
 std::vector<Neighbour> distinct_neighbours(const std::vector<int>& order, const NeighbourhoodOptions& hood);
 
 // The distinct neighbours of `order` (not itself), shortest path first, ties in
-// enumeration order: the order a stable sort of distinct_neighbours by path length gives.
-// Every move is ranked by the length it gives without building it; a neighbour is built,
-// and checked for a repeat, only when next() is asked for it, as the searches use a few
-// of the thousands a step has.
+// enumeration order. Every move is ranked by what it adds to the path length (move_delta,
+// a few hops each, so that a step costs O(N^2) and not O(N^3)); a neighbour is built, and
+// checked for a repeat, only when next() is asked for it, as the searches use a few of the
+// thousands a step has.
 class NeighboursByLength {
  public:
   struct Ranked {
@@ -98,16 +131,17 @@ class NeighboursByLength {
   NeighboursByLength(const std::vector<int>& order, const std::vector<OrderMove>& moves, const PathLength& path_length)
       : order_(order), moves_(moves), seen_({order}) {
     const std::vector<int> indices = path_length.indices(order);
+    length_ = path_length(order);
     ranked_.reserve(moves.size());
     for (std::size_t i = 0; i < moves.size(); ++i)
-      ranked_.push_back({path_length.moved_length(indices, moves[i]), static_cast<int>(i)});
+      ranked_.push_back({path_length.move_delta(indices, moves[i]), static_cast<int>(i)});
     std::sort(ranked_.begin(), ranked_.end());
   }
   std::optional<Ranked> next() {
     while (next_ < ranked_.size()) {
-      const auto [length, i] = ranked_[next_++];
+      const auto [delta, i] = ranked_[next_++];
       std::vector<int> neighbour = apply_move(order_, moves_[i]);
-      if (seen_.insert(neighbour).second) return Ranked{std::move(neighbour), moves_[i], length};
+      if (seen_.insert(neighbour).second) return Ranked{std::move(neighbour), moves_[i], length_ + delta};
     }
     return std::nullopt;
   }
@@ -115,7 +149,8 @@ class NeighboursByLength {
  private:
   const std::vector<int> order_;  // a copy: a search moves on from the order it ranked
   const std::vector<OrderMove>& moves_;
-  std::vector<std::pair<double, int>> ranked_;  // (length, move index)
+  double length_ = 0.0;                         // of order_
+  std::vector<std::pair<double, int>> ranked_;  // (length added, move index)
   std::size_t next_ = 0;
   std::unordered_set<std::vector<int>, OrderHash> seen_;
 };

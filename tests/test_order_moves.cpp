@@ -13,8 +13,10 @@
 #include <gtest/gtest.h>
 
 #include "heuristic/candidate_orders.hpp"
+#include "heuristic/neighbours_by_length.hpp"
 #include "heuristic/order_moves.hpp"
 #include "model/instance.hpp"
+#include "test_support.hpp"
 
 namespace multigoal {
 namespace {
@@ -131,6 +133,34 @@ TEST(OrderMoves, VisitingTheMovedOrderGivesWhatApplyMoveBuilds) {
     ++checked;
   }
   EXPECT_GT(checked, 100);
+}
+
+// The length a move adds, from the hops it changes, against the path length of the
+// order apply_move builds, for every move of every kind of a 9-waypoint order; and the
+// ranking by it visits every distinct neighbour once, shortest path first.
+TEST(OrderMoves, MoveDeltaIsTheChangeOfTheMovedOrdersPathLength) {
+  const Instance in = test_support::random_instance(5, 9);
+  const PathLength length(in);
+  const std::vector<int> order = {7, 3, 9, 1, 4, 8, 2, 6, 5};
+  const double base = length(order);
+  const std::vector<int> indices = length.indices(order);
+  NeighbourhoodOptions all;
+  const std::vector<OrderMove> moves = enumerate_moves(static_cast<int>(order.size()), all);
+  for (const OrderMove& m : moves)
+    EXPECT_NEAR(base + length.move_delta(indices, m), length(apply_move(order, m)), 1e-12 * base) << m.describe();
+  NeighboursByLength ranked(order, moves, length);
+  double previous = 0.0;
+  int count = 0;
+  while (const auto next = ranked.next()) {
+    EXPECT_NEAR(next->length, length(next->order), 1e-12 * base);
+    EXPECT_GE(next->length, previous - 1e-12 * base);
+    previous = next->length;
+    ++count;
+  }
+  EXPECT_EQ(count, static_cast<int>(distinct_neighbours(order, all).size()));
+  OrderMove bridge;
+  bridge.kind = MoveKind::DoubleBridge;
+  EXPECT_THROW(length.move_delta(indices, bridge), std::invalid_argument);
 }
 
 TEST(OrderMoves, MovesThatDoNotFitAreRefused) {
