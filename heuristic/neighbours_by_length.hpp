@@ -46,15 +46,15 @@ class PathLength {
     }
     return length + distance_[previous * size_ + size_ - 1];
   }
-  // The table's index of each visit of `order`, for moved_length.
+  // The table's index of each visit of `order`, for move_delta.
   std::vector<int> indices(const std::vector<int>& order) const {
     std::vector<int> out;
     for (int id : order) out.push_back(index_of_id_.at(id));
     return out;
   }
   // What apply_move(order, move) adds to the length of `order`, from the few hops the move
-  // changes (Reversal, RunMove and Swap; the distances are symmetric): O(1) where
-  // moved_length is O(N), for the N^2 moves of a step. `indices` = indices(order).
+  // changes (Reversal, RunMove and Swap; the distances are symmetric): O(1) a move, where
+  // summing the moved order was O(N), for the N^2 moves of a step. `indices` = indices(order).
   double move_delta(const std::vector<int>& indices, const OrderMove& move) const {
     const int n = static_cast<int>(indices.size());
     // Table index of position k, the start before the first and the goal after the last.
@@ -81,17 +81,6 @@ class PathLength {
       case MoveKind::DoubleBridge: break;
     }
     throw std::invalid_argument("PathLength::move_delta: not a neighbourhood move");
-  }
-  // The length of apply_move(order, move), summed in the same sequence, without building
-  // it; `indices` = indices(order).
-  double moved_length(const std::vector<int>& indices, const OrderMove& move) const {
-    double length = 0.0;
-    int previous = 0;
-    for_each_in_moved_order(indices, move, [&](int here) {
-      length += distance_[previous * size_ + here];
-      previous = here;
-    });
-    return length + distance_[previous * size_ + size_ - 1];
   }
 
  private:

@@ -40,36 +40,6 @@ struct OrderMove {
 // positions do not fit the order.
 std::vector<int> apply_move(const std::vector<int>& order, const OrderMove& move);
 
-// Calls visit(order[k]) for the elements of apply_move(order, move) in sequence, without
-// building it (the local searches rank thousands of neighbours a step by a sum along
-// them). Reversal, RunMove and Swap only; the positions are not checked.
-template <typename Visit>
-void for_each_in_moved_order(const std::vector<int>& order, const OrderMove& move, Visit&& visit) {
-  const int n = static_cast<int>(order.size());
-  switch (move.kind) {
-    case MoveKind::Reversal:
-      for (int k = 0; k < move.a; ++k) visit(order[k]);
-      for (int k = move.b; k >= move.a; --k) visit(order[k]);
-      for (int k = move.b + 1; k < n; ++k) visit(order[k]);
-      return;
-    case MoveKind::Swap:
-      for (int k = 0; k < n; ++k) visit(order[k == move.a ? move.b : k == move.b ? move.a : k]);
-      return;
-    case MoveKind::RunMove: {
-      const int run = move.b - move.a + 1;
-      auto rest = [&](int k) { return order[k < move.a ? k : k + run]; };  // the order without the run
-      for (int k = 0; k < move.c; ++k) visit(rest(k));
-      if (move.reversed)
-        for (int k = move.b; k >= move.a; --k) visit(order[k]);
-      else
-        for (int k = move.a; k <= move.b; ++k) visit(order[k]);
-      for (int k = move.c; k < n - run; ++k) visit(rest(k));
-      return;
-    }
-    case MoveKind::DoubleBridge: break;
-  }
-}
-
 struct NeighbourhoodOptions {
   bool reversals = true;  // 2-opt
   bool run_moves = true;  // or-opt

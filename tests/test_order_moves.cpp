@@ -122,19 +122,6 @@ TEST(OrderMoves, EachKindMatchesItsDescription) {
   EXPECT_EQ(apply_move(o, {MoveKind::DoubleBridge, 1, 3, 6, false}), (std::vector<int>{1, 4, 5, 6, 2, 3, 7}));
 }
 
-TEST(OrderMoves, VisitingTheMovedOrderGivesWhatApplyMoveBuilds) {
-  const std::vector<int> order = {7, 3, 9, 1, 4, 8, 2, 6};
-  NeighbourhoodOptions all;
-  int checked = 0;
-  for (const OrderMove& m : enumerate_moves(static_cast<int>(order.size()), all)) {
-    std::vector<int> visited;
-    for_each_in_moved_order(order, m, [&](int id) { visited.push_back(id); });
-    EXPECT_EQ(visited, apply_move(order, m)) << m.describe();
-    ++checked;
-  }
-  EXPECT_GT(checked, 100);
-}
-
 // The length a move adds, from the hops it changes, against the path length of the
 // order apply_move builds, for every move of every kind of a 9-waypoint order; and the
 // ranking by it visits every distinct neighbour once, shortest path first.
