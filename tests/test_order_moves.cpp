@@ -1,7 +1,8 @@
 // Order moves (heuristic/order_moves.hpp): every move of every kind turns an order into
 // a permutation of it; the neighbourhood sizes equal their closed forms; each kind does
-// what its description says, checked against a direct construction; random double
-// bridges are reproducible and valid.
+// what its description says, checked against a direct construction; what a move adds to
+// the path length equals the change of the moved order's length; random double bridges
+// are reproducible and valid.
 
 #include <algorithm>
 #include <map>
