@@ -189,7 +189,8 @@ std::vector<double> inherited_durations(const std::vector<Vec2>& q, const std::v
 // adjoint term lambda^T (dr/dh_k - dA/dh_k m) with A lambda = dE/dm (A is symmetric).
 double surrogate_curve_energy(const RobotModel& robot, const std::vector<Vec2>& joint_points,
                               const std::vector<double>& durations, int quadrature_points,
-                              std::vector<double>* gradient) {
+                              std::vector<double>* gradient, const SplineEnds& ends,
+                              std::vector<double>* phase_energies, std::vector<Vec2>* knot_velocities) {
   const std::size_t n = joint_points.size();
   if (n < 2 || durations.size() != n - 1) throw std::invalid_argument("surrogate_curve_energy: need n >= 2 points and n - 1 durations");
   if (quadrature_points < 1 || quadrature_points > 16) throw std::invalid_argument("surrogate_curve_energy: quadrature_points in [1, 16]");
@@ -209,8 +210,21 @@ double surrogate_curve_energy(const RobotModel& robot, const std::vector<Vec2>& 
       r[p] += s;
       r[p + 1] -= s;
     }
+    // The end conditions h/3 m_0 + h/6 m_1 = D_0/h_0 - v_first and its mirror.
+    r[0] -= ends.first_velocity[j];
+    r[n - 1] += ends.last_velocity[j];
     m[j] = solve_tridiagonal(diag, off, r);
   }
+  if (knot_velocities) {
+    knot_velocities->assign(n, Vec2{0.0, 0.0});
+    for (std::size_t p = 0; p + 1 < n; ++p)
+      for (int j = 0; j < 2; ++j) {
+        const double slope = (joint_points[p + 1][j] - joint_points[p][j]) / h[p];
+        (*knot_velocities)[p][j] = slope - h[p] / 6.0 * (2.0 * m[j][p] + m[j][p + 1]);
+        if (p + 2 == n) (*knot_velocities)[p + 1][j] = slope + h[p] / 6.0 * (m[j][p] + 2.0 * m[j][p + 1]);
+      }
+  }
+  if (phase_energies) phase_energies->assign(n - 1, 0.0);
 
   const Quadrature& rule = quadrature(quadrature_points);
   std::vector<double> direct(n - 1, 0.0), dE_dm[2] = {std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
@@ -232,6 +246,7 @@ double surrogate_curve_energy(const RobotModel& robot, const std::vector<Vec2>& 
       y << q[0], q[1], qd[0], qd[1], qdd[0], qdd[1];
       const EffortDerivatives phi = torque_effort(robot, y, false);
       energy += hp * w * phi.value;
+      if (phase_energies) (*phase_energies)[p] += hp * w * phi.value;
       if (!gradient) continue;
       direct[p] += w * phi.value;
       for (int j = 0; j < 2; ++j) {

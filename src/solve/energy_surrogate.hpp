@@ -79,13 +79,24 @@ std::vector<double> inherited_durations(const std::vector<Vec2>& child_joint_poi
                                         const std::vector<double>& parent_durations,
                                         const std::vector<int>& child);
 
+// The joint velocities a clamped spline has at its first and last points: at rest for
+// a whole motion; a piece of a longer curve (windowed_surrogate.hpp) takes the longer
+// curve's there.
+struct SplineEnds {
+  Vec2 first_velocity{0.0, 0.0}, last_velocity{0.0, 0.0};
+};
+
 // The inner function: energy of the clamped cubic spline through `joint_points` (n >= 2)
 // with phase durations `durations` (n - 1, each > 0), and when `gradient` is given its
 // exact derivative with respect to the durations (adjoint of the spline's tridiagonal
-// system). `quadrature_points` >= 1 Gauss-Legendre points per phase.
+// system). `quadrature_points` >= 1 Gauss-Legendre points per phase. Given
+// `phase_energies`, each phase's share of the energy; given `knot_velocities`, the
+// spline's joint velocity at each point.
 double surrogate_curve_energy(const RobotModel& robot, const std::vector<Vec2>& joint_points,
                               const std::vector<double>& durations, int quadrature_points,
-                              std::vector<double>* gradient = nullptr);
+                              std::vector<double>* gradient = nullptr, const SplineEnds& ends = {},
+                              std::vector<double>* phase_energies = nullptr,
+                              std::vector<Vec2>* knot_velocities = nullptr);
 
 // How well a predicted score ranks items the way the actual score does (lower = better
 // in both). Ties count half in the pair share; Spearman uses average ranks; Kendall is tau-b.
