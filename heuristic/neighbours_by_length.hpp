@@ -124,10 +124,10 @@ class NeighboursByLength {
     ranked_.reserve(moves.size());
     for (std::size_t i = 0; i < moves.size(); ++i)
       ranked_.push_back({path_length.move_delta(indices, moves[i]), static_cast<int>(i)});
-    std::sort(ranked_.begin(), ranked_.end());
   }
   std::optional<Ranked> next() {
     while (next_ < ranked_.size()) {
+      if (next_ == sorted_) sort_more();
       const auto [delta, i] = ranked_[next_++];
       std::vector<int> neighbour = apply_move(order_, moves_[i]);
       if (seen_.insert(neighbour).second) return Ranked{std::move(neighbour), moves_[i], length_ + delta};
@@ -136,11 +136,21 @@ class NeighboursByLength {
   }
 
  private:
+  // Sorts the next block of ranked_ (twice the last, at least 256): a search asks for a few
+  // hundred of a step's N^2 moves, and sorting them all was a sixth of the CPU of a
+  // 200-waypoint run. (delta, index) pairs are distinct, so the order is the full sort's.
+  void sort_more() {
+    const std::size_t end = std::min(ranked_.size(), sorted_ + std::max<std::size_t>(256, sorted_));
+    if (end < ranked_.size()) std::nth_element(ranked_.begin() + sorted_, ranked_.begin() + end, ranked_.end());
+    std::sort(ranked_.begin() + sorted_, ranked_.begin() + end);
+    sorted_ = end;
+  }
+
   const std::vector<int> order_;  // a copy: a search moves on from the order it ranked
   const std::vector<OrderMove>& moves_;
   double length_ = 0.0;                         // of order_
   std::vector<std::pair<double, int>> ranked_;  // (length added, move index)
-  std::size_t next_ = 0;
+  std::size_t next_ = 0, sorted_ = 0;  // ranked_[0, sorted_) is in its final order
   std::unordered_set<std::vector<int>, OrderHash> seen_;
 };
 
