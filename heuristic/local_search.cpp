@@ -76,7 +76,8 @@ class Search {
         !should_stop())
       best = from_surrogate_searches(std::move(*best));
     int in_a_row = 0;
-    while (best && n >= 3 && in_a_row < options_.restarts && !should_stop()) {
+    const int restarts = options_.resolved_restarts(n);
+    while (best && n >= 3 && in_a_row < restarts && !should_stop()) {
       ++perturbations_;
       stage_ = "perturbation " + std::to_string(perturbations_);
       OrderMove kick;
@@ -99,12 +100,16 @@ class Search {
         ++in_a_row;
       }
     }
-    outcome_ = stop_.stop_requested() ? SearchOutcome::Interrupted
-               : out_of_time()        ? SearchOutcome::TimeLimit
-               : out_of_solves()      ? SearchOutcome::SolveLimit
-                                      : SearchOutcome::Complete;
-    if (outcome_ != SearchOutcome::Complete) stop_reason_ = to_string(outcome_);
-    else stop_reason_ = best ? "local optimum and " + std::to_string(options_.restarts) + " perturbations without improvement"
+    // A surrogate search its share of the time cut short makes the answer depend on the
+    // machine's speed as much as the search's own limit does.
+    outcome_ = stop_.stop_requested()                 ? SearchOutcome::Interrupted
+               : out_of_time() || surrogate_out_of_time_ ? SearchOutcome::TimeLimit
+               : out_of_solves()                      ? SearchOutcome::SolveLimit
+                                                      : SearchOutcome::Complete;
+    if (outcome_ == SearchOutcome::TimeLimit && !out_of_time())
+      stop_reason_ = "time_limit: the surrogate searches' share of the time ran out";
+    else if (outcome_ != SearchOutcome::Complete) stop_reason_ = to_string(outcome_);
+    else stop_reason_ = best ? "local optimum and " + std::to_string(restarts) + " perturbations without improvement"
                              : "no start solved";
     return best;
   }
@@ -148,11 +153,13 @@ class Search {
     stage_ = "surrogate search";
     const int budget = options_.resolved_surrogate_budget(static_cast<int>(best.order.size()));
     // At most half the time left, so that the NLP's descents from what they find have the
-    // other; under a budget of NLP solves only the search's own limit, as a deadline of
-    // their own would make the answer depend on the machine's load.
+    // other; where they prescreen, 0.8 of it, as the NLP's part after them is then short
+    // (resolved_restarts). Under a budget of NLP solves only the search's own limit, as a
+    // deadline of their own would make the answer depend on the machine's load.
     const double now = monotonic_seconds();
+    const double share = options_.surrogate_prescreens(static_cast<int>(best.order.size())) ? 0.8 : 0.5;
     const double surrogate_deadline = options_.max_solves > 0 ? deadline_
-                                      : deadline_ > 0       ? now + 0.5 * std::max(0.0, deadline_ - now)
+                                      : deadline_ > 0       ? now + share * std::max(0.0, deadline_ - now)
                                                             : 0.0;
     std::map<int, int> search_of_ticket;
     for (int k = 0; k < options_.surrogate_searches; ++k) {
@@ -170,6 +177,7 @@ class Search {
       if (!o.ok) return;  // a dead worker: that search found nothing
       found[search_of_ticket.at(o.ticket)] = o.reply.at("order").get<Order>();
       surrogate_evaluations_ += o.reply.value("evaluations", 0);
+      surrogate_out_of_time_ = surrogate_out_of_time_ || o.reply.value("out_of_time", false);
     };
     runner_.run(limits, hooks);
     surrogate_time_s_ += monotonic_seconds() - began;
@@ -502,6 +510,7 @@ class Search {
   SearchOutcome outcome_ = SearchOutcome::Complete;
   int nlp_solves_ = 0, steps_ = 0, local_optima_ = 0, perturbations_ = 0, last_rank_ = 0;
   int started_solves_ = 0;           // NLP solves submitted, counted against max_solves
+  bool surrogate_out_of_time_ = false;  // a surrogate search ended at its deadline
   int surrogate_search_orders_ = 0;  // distinct new orders the surrogate searches ended at
   int screened_out_ = 0;             // ranked neighbours not solved because of the screen
   double last_report_;

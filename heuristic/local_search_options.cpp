@@ -44,19 +44,25 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
           .number("ranking_tolerance", "--ls-ranking-tolerance", &O::ranking_tolerance, open_closed(0, 0.01),
                   "Relative tolerance on the energy of the surrogate estimates that rank neighbours (NLopt ftol_rel)")
           .number("surrogate_prescreen", "--ls-surrogate-prescreen", &O::surrogate_prescreen, closed(1, 100000),
-                  "In the surrogate-only searches: shortest-path neighbours per step scored by one evaluation of "
-                  "their curve at the durations they inherit; the best --ls-surrogate-pool are estimated (at most "
-                  "--ls-surrogate-pool: no prescreen, the pool shortest)",
+                  "In the surrogate-only searches: shortest-path neighbours per step scored by the windowed "
+                  "estimate of their surrogate (the phases around the hops a move changes); the best "
+                  "--ls-surrogate-pool are estimated in full, none whose windowed estimate is 0.2% above the "
+                  "current order's (at most --ls-surrogate-pool: no prescreen, the pool shortest, all estimated)",
                   "150 from 40 waypoints, none below")
           .number("surrogate_searches", "--ls-surrogate-searches", &O::surrogate_searches, closed(0, 64),
                   "Surrogate-only iterated local searches before the NLP perturbations (0: none)")
           .number("surrogate_budget", "--ls-surrogate-budget", &O::surrogate_budget, closed(1, 100000000),
-                  "Most surrogate evaluations per such search (each ends first after --ls-restarts kicks in a row "
-                  "without a gain, or at half the time left unless --ls-max-solves is given)",
+                  "Most surrogate evaluations per such search (each ends first after --ls-surrogate-restarts kicks "
+                  "in a row without a gain, or at its share of the time left, half or 0.8 with the prescreen, unless "
+                  "--ls-max-solves is given: a search the share ends makes the outcome time_limit)",
                   "max(360000 / N^2, 60 N) within [100, 20000]")
+          .number("surrogate_restarts", "--ls-surrogate-restarts", &O::surrogate_restarts, closed(1, 1000000),
+                  "Kicks in a row without a gain that end a surrogate-only search",
+                  "--ls-restarts, 5x with the prescreen")
           .number("starts", "--ls-starts", &O::starts, closed(1, 1000), "Distinct multi-start orders improved, best first")
           .number("restarts", "--ls-restarts", &O::restarts, closed(0, 1000000),
-                  "Perturbations in a row without a new best before stopping")
+                  "NLP perturbations in a row without a new best before stopping (a quarter of them, at least one, "
+                  "where the surrogate searches prescreen)")
           .number("max_solves", "--ls-max-solves", &O::max_solves, closed(0, 100000000),
                   "NLP solves the search may start; then it ends with the outcome solve_limit. Unlike the "
                   "clock, the same on a loaded machine: with it the surrogate-only searches have no deadline "
@@ -122,6 +128,28 @@ int LocalSearchOptions::resolved_surrogate_prescreen(int waypoints) const {
   // The pool of shortest paths is 60 of about 1600 moves at 18 waypoints and 20 of about
   // 20000 at 60: the more it leaves out, the more a better ranking of them finds.
   return waypoints >= 40 ? 150 : 0;
+}
+
+bool LocalSearchOptions::surrogate_prescreens(int waypoints) const {
+  return resolved_surrogate_prescreen(waypoints) > resolved_surrogate_pool(waypoints);
+}
+
+// Where the surrogate searches screen by the windowed estimate a kick of theirs costs a
+// fraction of an NLP perturbation, and they find what those would: in ten-minute runs at
+// 100 and 200 waypoints, 347 and 70 NLP perturbations after them found nothing, while 100
+// kicks of patience instead of 20 in the surrogate searches found lower orders at 60-200
+// waypoints (docs/heuristic.md, Order improvement). The patience moves there.
+int LocalSearchOptions::resolved_restarts(int waypoints) const {
+  if (!surrogate_prescreens(waypoints) || restarts == 0 || surrogate_searches == 0 ||
+      ranking != NeighbourRanking::Surrogate)
+    return restarts;
+  return std::max(1, restarts / 4);
+}
+
+int LocalSearchOptions::resolved_surrogate_restarts(int waypoints) const {
+  if (surrogate_restarts > 0) return surrogate_restarts;
+  if (!surrogate_prescreens(waypoints)) return restarts;
+  return restarts > 1000000 / 5 ? restarts : 5 * restarts;
 }
 
 SurrogateOptions LocalSearchOptions::surrogate_options() const {

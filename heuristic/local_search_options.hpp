@@ -46,20 +46,27 @@ struct LocalSearchOptions {
   // surrogate's own tolerance.
   double ranking_tolerance = 1e-6;
   // In the surrogate-only searches, the pool is the best of this many shortest-path
-  // neighbours by their curve's energy at inherited durations; at most the pool: no
-  // prescreen, the pool shortest (0: 150 from 40 waypoints, none below). From 60
-  // waypoints it found lower orders on most instances measured; at 18 the same orders,
-  // more slowly (docs/heuristic.md, Order improvement).
+  // neighbours by the windowed estimate of their surrogate (windowed_surrogate.hpp), and
+  // none is estimated in full whose windowed estimate is not below the current order's
+  // (by a margin); at most the pool: no prescreen, the pool shortest, all estimated (0:
+  // 150 from 40 waypoints, none below). From 60 waypoints it found lower orders on most
+  // instances measured (docs/heuristic.md, Order improvement).
   int surrogate_prescreen = 0;
   // Surrogate-only iterated local searches run from the starts' best order (Surrogate
-  // ranking; 0: none), each until `restarts` kicks in a row bring no gain, half the time
-  // left has passed (not under max_solves), or this many surrogate evaluations are spent
+  // ranking; 0: none), each until surrogate_restarts kicks in a row bring no gain, their
+  // share of the time left has passed (half, 0.8 with the prescreen; not under
+  // max_solves), or this many full surrogate estimates are spent
   // (0: max(360000 / N^2, 60 N) within [100, 20000]: 1111 at 18 waypoints, 6000 at 100);
   // the orders they end at are solved and improved by NLP.
   int surrogate_searches = 2;
   int surrogate_budget = 0;
+  // Kicks in a row without a gain that end a surrogate-only search (0: `restarts`, five
+  // times as many where the prescreen is on).
+  int surrogate_restarts = 0;
   int starts = 1;            // distinct multi-start orders improved, best first
-  int restarts = 20;         // perturbations in a row without a new best before stopping
+  // NLP perturbations in a row without a new best before stopping; a quarter of them (at
+  // least one) where the surrogate searches prescreen (resolved_restarts).
+  int restarts = 20;
   int max_solves = 0;        // NLP solves the search may start; 0 = no such budget
   int max_neighbours = 6;    // neighbours tried per step, best ranked first; 0 = all
   // With the surrogate ranking, a neighbour is solved only when its estimate is below
@@ -76,7 +83,7 @@ struct LocalSearchOptions {
   // ... raised to this many seconds per waypoint where that is more (0: not raised): an
   // NLP and a neighbourhood cost more with more waypoints, and a fixed 20 s let the
   // search do next to nothing at 100 waypoints.
-  double time_per_waypoint_s = 0.4;
+  double time_per_waypoint_s = 0.5;
   // The limit for an instance of `waypoints` (0 = none).
   double resolved_time_limit(int waypoints) const;
   InitialGuess guess = InitialGuess::Surrogate;
@@ -92,6 +99,9 @@ struct LocalSearchOptions {
   int resolved_surrogate_pool(int waypoints) const;
   int resolved_surrogate_prescreen(int waypoints) const;
   int resolved_surrogate_budget(int waypoints) const;
+  int resolved_surrogate_restarts(int waypoints) const;
+  int resolved_restarts(int waypoints) const;  // of the NLP perturbations
+  bool surrogate_prescreens(int waypoints) const;  // the prescreen is above the pool
 };
 
 // Its own options with the neighbourhoods beside them. Seed, jobs and solve have no flags:

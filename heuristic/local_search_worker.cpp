@@ -41,7 +41,8 @@ WorkerPool::Handler local_search_worker(const Instance& instance, const LocalSea
                                                        task.value("deadline", 0.0));
       return {{"order", r.order},
               {"estimate", std::isfinite(r.estimate) ? json(r.estimate) : json(nullptr)},
-              {"evaluations", r.evaluations}};
+              {"evaluations", r.evaluations},
+              {"out_of_time", r.out_of_time}};
     }
     return solve_reply_to_json(run_solve_task(instance, solve, solve_task_from_json(task), stop, layout.get()));
   };

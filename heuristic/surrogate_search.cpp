@@ -9,10 +9,19 @@
 #include "base/run_control.hpp"
 #include "heuristic/neighbours_by_length.hpp"
 #include "heuristic/order_moves.hpp"
-#include "model/robot_model.hpp"
+#include "heuristic/windowed_surrogate.hpp"
 #include "solve/energy_surrogate.hpp"
 
 namespace multigoal {
+
+namespace {
+
+// A neighbour whose windowed estimate is this share above the current energy or more is
+// not estimated in full: where a move changes the energy little, the windowed estimate was
+// within about 0.1% of the energy of the full one (tests/test_windowed_surrogate.cpp).
+constexpr double kWindowScreen = 0.002;
+
+}  // namespace
 
 SurrogateSearchResult surrogate_search(const Instance& instance, const std::vector<int>& start,
                                        const LocalSearchOptions& options, int budget, std::uint64_t seed,
@@ -20,8 +29,8 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
   const SurrogateOptions surrogate = options.surrogate_options();
   const int pool = options.resolved_surrogate_pool(static_cast<int>(start.size()));
   const int prescreen = options.resolved_surrogate_prescreen(static_cast<int>(start.size()));
+  const int restarts = options.resolved_surrogate_restarts(static_cast<int>(start.size()));
   const PathLength path_length(instance);
-  const RobotModel robot(instance.robot);
   // Every order estimated, with the durations its neighbours' estimates start from.
   struct Estimate {
     double energy;
@@ -35,32 +44,38 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
   auto estimate = [&](const std::vector<int>& o, const std::vector<int>* from) -> const Estimate* {
     auto it = known.find(o);
     if (it != known.end()) return &it->second;
-    if (result.evaluations >= budget || (deadline > 0 && monotonic_seconds() >= deadline)) return nullptr;
+    if (result.evaluations >= budget) return nullptr;
+    if (deadline > 0 && monotonic_seconds() >= deadline) {
+      result.out_of_time = true;
+      return nullptr;
+    }
     ++result.evaluations;
     std::vector<double> initial;
     if (from) initial = inherited_durations(instance, *from, known.at(*from).durations, o);
     SurrogateEstimate e = estimate_energy(instance, o, surrogate, initial);
     return &(known[o] = Estimate{std::isfinite(e.energy) ? e.energy : kInf, std::move(e.durations)});
   };
-  // The neighbours of `o` a step estimates, in the order it tries them: the `pool` with
-  // the shortest paths; or, with a prescreen larger than the pool, the best `pool` of the
-  // `prescreen` shortest by the energy of their curve at the durations they inherit (one
-  // evaluation each, against an optimisation of the durations for an estimate), the path
-  // length being a poor guide to the energy. Those known go by their estimate.
+  // The neighbours of `o` a step estimates, in the order it tries them, each with the
+  // score it is tried by: the `pool` with the shortest paths (score -inf: all tried); or,
+  // with a prescreen larger than the pool, the best `pool` of the `prescreen` shortest by
+  // the windowed estimate of their surrogate (windowed_surrogate.hpp: about 20x cheaper
+  // than an estimate at 100 waypoints, and ranking a local optimum's neighbours as the
+  // estimates do), the path length being a poor guide to the energy. Those known go by
+  // their estimate.
   const std::vector<OrderMove> moves = enumerate_moves(static_cast<int>(start.size()), options.neighbourhoods);
   auto candidates = [&](const std::vector<int>& o) {
     NeighboursByLength ranked(o, moves, path_length);
-    std::vector<std::vector<int>> out;
+    std::vector<std::pair<double, std::vector<int>>> scored;
     if (prescreen <= pool) {
-      while (static_cast<int>(out.size()) < pool) {
+      while (static_cast<int>(scored.size()) < pool) {
         std::optional<NeighboursByLength::Ranked> next = ranked.next();
         if (!next) break;
-        out.push_back(std::move(next->order));
+        scored.emplace_back(-kInf, std::move(next->order));
       }
-      return out;
+      return scored;
     }
-    const std::vector<double>& durations = known.at(o).durations;
-    std::vector<std::pair<double, std::vector<int>>> scored;
+    const Estimate& here = known.at(o);
+    const WindowedSurrogate windowed(instance, o, here.durations, surrogate);
     while (static_cast<int>(scored.size()) < prescreen) {
       std::optional<NeighboursByLength::Ranked> next = ranked.next();
       if (!next) break;
@@ -68,23 +83,23 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
       if (auto it = known.find(next->order); it != known.end()) {
         score = it->second.energy;
       } else {
-        const std::vector<Vec2> points = surrogate_joint_points(instance, next->order);
-        score = surrogate_curve_energy(robot, points, inherited_durations(points, o, durations, next->order),
-                                       surrogate.quadrature_points);
+        score = here.energy + windowed.delta(next->order);
         ++result.prescreened;
       }
       scored.emplace_back(std::isfinite(score) ? score : kInf, std::move(next->order));
     }
     std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (int k = 0; k < std::min<int>(pool, static_cast<int>(scored.size())); ++k)
-      out.push_back(std::move(scored[k].second));
-    return out;
+    scored.resize(std::min<std::size_t>(pool, scored.size()));
+    return scored;
   };
-  // First improvement over each step's candidates.
+  // First improvement over each step's candidates; those whose windowed estimate is not
+  // below the current energy by the screen are not estimated, so that a local optimum
+  // costs windowed estimates and no full ones.
   auto descend = [&](std::vector<int> o, double e) {
     for (bool improved = true; improved;) {
       improved = false;
-      for (std::vector<int>& next : candidates(o)) {
+      for (auto& [score, next] : candidates(o)) {
+        if (score >= e * (1.0 + kWindowScreen)) break;
         const Estimate* ec = estimate(next, &o);
         if (!ec) return std::make_pair(o, e);  // budget spent
         if (ec->energy < e * (1.0 - options.min_improvement)) {
@@ -107,8 +122,11 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
   // costing evaluations, as they then teach nothing.
   constexpr int kStaleKicks = 20;
   int without_gain = 0;
-  for (int stale = 0; n >= 3 && stale < kStaleKicks && result.evaluations < budget && without_gain < options.restarts;) {
-    if (deadline > 0 && monotonic_seconds() >= deadline) break;
+  for (int stale = 0; n >= 3 && stale < kStaleKicks && result.evaluations < budget && without_gain < restarts;) {
+    if (deadline > 0 && monotonic_seconds() >= deadline) {
+      result.out_of_time = true;
+      break;
+    }
     const int spent = result.evaluations;
     const std::vector<int> kicked = apply_move(result.order, random_double_bridge(n, rng));
     const Estimate* ek = estimate(kicked, &result.order);

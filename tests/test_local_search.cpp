@@ -26,6 +26,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "base/run_control.hpp"
 #include "heuristic/local_search.hpp"
 #include "heuristic/multistart.hpp"
 #include "heuristic/order_moves.hpp"
@@ -375,6 +376,9 @@ TEST(LocalSearch, OptionsAreValidated) {
   o.surrogate_budget = -5;
   rejects(o, "ls-surrogate-budget");
   o = {};
+  o.surrogate_restarts = -1;
+  rejects(o, "ls-surrogate-restarts");
+  o = {};
   o.kick_candidates = 0;
   rejects(o, "ls-kick-candidates");
   o = {};
@@ -538,6 +542,22 @@ TEST(SurrogateSearch, EndsByItsOwnRuleBeforeTheBudget) {
       << "its estimate is its order's";
 }
 
+// A search its deadline ended says so (the local search then reports a time limit), one
+// its own rule or its budget ended does not.
+TEST(SurrogateSearch, SaysWhenItsDeadlineEndedIt) {
+  const Instance in = random_instance(5, 24, 8.0);
+  std::vector<int> start;
+  for (const auto& w : in.waypoints) start.push_back(w.id);
+  LocalSearchOptions o;
+  o.restarts = 2;
+  EXPECT_FALSE(surrogate_search(in, start, o, 1000000, 11, 0.0).out_of_time);
+  EXPECT_FALSE(surrogate_search(in, start, o, 5, 11, 0.0).out_of_time);
+  const SurrogateSearchResult late = surrogate_search(in, start, o, 1000000, 11, monotonic_seconds());
+  EXPECT_TRUE(late.out_of_time);
+  EXPECT_EQ(late.evaluations, 0);
+  EXPECT_EQ(late.order, start);
+}
+
 // The ranking estimates stop at a looser tolerance: on random orders of 18 points they
 // agree with the surrogate's own to 1e-5 relative, never above the starting point, in no
 // more evaluations (fewer in all).
@@ -568,15 +588,18 @@ TEST(LocalSearchOptions, RankingEstimatesAgreeWithTheSurrogatesOwnInFewerEvaluat
   EXPECT_LT(ranking_evaluations, exact_evaluations);
 }
 
-// The prescreen ranks a step's candidates by one curve evaluation each, so it costs
-// prescreened evaluations beyond the budgeted estimates; without it none are made. (What
-// it finds is measured on larger instances: docs/heuristic.md.)
+// The prescreen ranks a step's candidates by their windowed estimates, so it costs
+// prescreened estimates beyond the budgeted full ones; without it none are made. Its screen
+// leaves out the candidates the windowed estimate finds no better, so that the same
+// patience spends fewer full estimates. (What it finds is measured on larger instances:
+// docs/heuristic.md.)
 TEST(SurrogateSearch, PrescreenScoresCandidatesBeyondTheBudgetedEstimates) {
   const Instance in = random_instance(5, 24, 8.0);
   std::vector<int> start;
   for (const auto& w : in.waypoints) start.push_back(w.id);
   LocalSearchOptions o;
   o.restarts = 4;
+  o.surrogate_restarts = 4;
   o.surrogate_prescreen = 1;  // not above the pool: none
   const SurrogateSearchResult by_length = surrogate_search(in, start, o, 1000000, 11, 0.0);
   o.surrogate_prescreen = 150;
@@ -586,12 +609,27 @@ TEST(SurrogateSearch, PrescreenScoresCandidatesBeyondTheBudgetedEstimates) {
               by_length.evaluations, by_length.estimate, screened.prescreened, screened.evaluations, screened.estimate);
   EXPECT_EQ(by_length.prescreened, 0);
   EXPECT_GT(screened.prescreened, screened.evaluations);
+  EXPECT_LT(screened.evaluations, by_length.evaluations);
   EXPECT_EQ(again.order, screened.order);
   EXPECT_EQ(again.prescreened, screened.prescreened);
   // By default only from 40 waypoints.
   o.surrogate_prescreen = 0;
   EXPECT_EQ(o.resolved_surrogate_prescreen(18), 0);
   EXPECT_EQ(o.resolved_surrogate_prescreen(40), 150);
+  // The searches' patience: their own when given, else the NLP search's, five times it
+  // where the prescreen is on; the NLP perturbations then have a quarter of theirs.
+  EXPECT_EQ(o.resolved_surrogate_restarts(40), 4);
+  o.surrogate_restarts = 0;
+  EXPECT_EQ(o.resolved_surrogate_restarts(18), 4);
+  EXPECT_EQ(o.resolved_surrogate_restarts(40), 20);
+  EXPECT_EQ(o.resolved_restarts(18), 4);
+  EXPECT_EQ(o.resolved_restarts(40), 1);
+  o.restarts = 100000;
+  EXPECT_EQ(o.resolved_surrogate_restarts(40), 500000);
+  EXPECT_EQ(o.resolved_restarts(40), 25000);
+  o.restarts = 0;  // descent only, at every size
+  EXPECT_EQ(o.resolved_restarts(40), 0);
+  o.restarts = 100000;
   o.surrogate_prescreen = 150;
   // A budget caps the estimates, not the prescreen's single evaluations.
   const SurrogateSearchResult capped = surrogate_search(in, start, o, 50, 11, 0.0);
