@@ -21,7 +21,8 @@
 //   that the NLP perturbations alone reached only with some seeds.
 // - Iterated local search: then a random double bridge of the best order (seeded by
 //   `seed`), solved, a descent from there, and the best kept; until
-//   `restarts` perturbations in a row found nothing better, or the time limit.
+//   `restarts` perturbations in a row found nothing better (a quarter of them where the
+//   surrogate searches prescreen: resolved_restarts), or the time limit.
 // - A cache of every order solved: none is solved twice.
 // A time limit or SIGINT ends the search with the best order so far; only they make a
 // run depend on the machine.

@@ -68,6 +68,8 @@ WindowedSurrogate::WindowedSurrogate(const Instance& instance, const std::vector
   time_price_ = weight > 0.0 ? -weighted / weight : 0.0;
   cost_.resize(durations_.size());
   for (std::size_t p = 0; p < durations_.size(); ++p) cost_[p] = phase_energy[p] + time_price_ * durations_[p];
+  total_cost_ = std::accumulate(cost_.begin(), cost_.end(), 0.0);
+  total_time_ = std::accumulate(durations_.begin(), durations_.end(), 0.0);
 }
 
 int WindowedSurrogate::position(int id) const {
@@ -96,8 +98,7 @@ double WindowedSurrogate::delta(const std::vector<int>& neighbour) const {
   if (windows.empty()) return 0.0;
   // The base's cost that the windows replace: all of it but the neighbour's phases
   // outside them, which are base hops (phase min(a, b) of the base between a and b).
-  double replaced = std::accumulate(cost_.begin(), cost_.end(), 0.0);
-  double time_freed = std::accumulate(durations_.begin(), durations_.end(), 0.0);
+  double replaced = total_cost_, time_freed = total_time_;
   std::size_t w = 0;
   for (int p = 0; p <= n_; ++p) {
     while (w < windows.size() && windows[w].second < p) ++w;
@@ -162,7 +163,6 @@ double WindowedSurrogate::delta(const std::vector<int>& neighbour) const {
     if (!left || !right) return std::numeric_limits<double>::quiet_NaN();
     problem.ends = {*left, *right};
     const unsigned m = static_cast<unsigned>(last - first + 1);
-    window_phases_ += m;
     std::vector<double> z(m);
     for (unsigned j = 0; j < m; ++j) z[j] = std::log(std::max(initial[i][j] - problem.min_duration, 1e-12));
     nlopt_opt opt = nlopt_create(NLOPT_LD_LBFGS, m);

@@ -42,8 +42,6 @@ class WindowedSurrogate {
 
   double energy() const { return energy_; }          // the base curve's, at its durations
   double time_price() const { return time_price_; }  // -dE/dh shared by its free phases
-  // Phases a delta re-optimised, summed over the calls: the work it did.
-  long long window_phases() const { return window_phases_; }
 
  private:
   int position(int stop) const;  // 0 start, 1..N the base's visits, N + 1 goal
@@ -58,7 +56,7 @@ class WindowedSurrogate {
   std::vector<Vec2> points_, velocities_;  // the base curve's, per stop
   std::vector<double> durations_, cost_;   // per phase: h and E_phase + price h
   double energy_ = 0.0, time_price_ = 0.0;
-  mutable long long window_phases_ = 0;
+  double total_cost_ = 0.0, total_time_ = 0.0;  // sums of cost_ and durations_
 };
 
 }  // namespace multigoal
