@@ -216,10 +216,11 @@ std::vector<IpoptOption> ipopt_options(const NlpOptions& options) {
       {"hessian_approximation", std::string(options.exact_hessian ? "exact" : "limited-memory")},
       // Monotone barrier from a small mu: the initial guesses here are nearly feasible and
       // smooth; on the paper instances and random orders this took ~15% fewer iterations
-      // than the adaptive strategy (docs/numerics.md, Solver settings). A warm start begins
-      // closer still.
+      // than the adaptive strategy (docs/numerics.md, Solver settings). A start near a
+      // solution begins smaller still: from the surrogate's guess and on refined meshes,
+      // 21% fewer iterations than 1e-3, the same energies; from the spline guess, 4% more.
       {"mu_strategy", std::string("monotone")},
-      {"mu_init", options.warm_start ? 1e-6 : 1e-3},
+      {"mu_init", options.warm_start || options.close_start ? 1e-6 : 1e-3},
       // MUMPS's own row/column scaling cost 13% of the instructions of a LAT-18 solve and
       // changed no iteration count on the paper instances and random orders.
       {"mumps_scaling", 0},

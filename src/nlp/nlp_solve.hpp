@@ -25,12 +25,16 @@ struct NlpOptions {
   int print_level = 0;                 // Ipopt print_level, 0..12
   // Warm start: when `warm_start` is set, Ipopt starts from these primal and dual values.
   bool warm_start = false;
+  // The starting point is near a solution (the surrogate's durations, a coarser mesh's
+  // solution, a neighbouring order's): the barrier starts as small as for a warm start.
+  bool close_start = false;
 
   // Throws InputError naming the option when a value is out of its range.
   void validate() const;
   nlohmann::json to_json() const;
 };
-// The options above but warm_start (set by the callers that have a point to start from).
+// The options above but warm_start and close_start (set by the callers that know their
+// starting point).
 const OptionTable<NlpOptions>& nlp_option_table();
 
 // Primal and dual point of a solve, enough to warm-start a related one.

@@ -195,7 +195,12 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   // One wall-clock budget for all passes.
   const double deadline = options.nlp.time_limit_s > 0 ? monotonic_seconds() + options.nlp.time_limit_s : 0.0;
 
-  NlpSummary summary = solve_nlp(*problem, options.nlp, start, stop);
+  NlpOptions first_pass = options.nlp;
+  first_pass.close_start =
+      start != nullptr || (!setup.initial_durations.empty() &&
+                           std::all_of(setup.initial_durations.begin(), setup.initial_durations.end(),
+                                       [](double h) { return std::isfinite(h); }));
+  NlpSummary summary = solve_nlp(*problem, first_pass, start, stop);
   if (solution != nullptr) *solution = summary.solution;
   int solves = 1, iterations = summary.iterations, corrections = summary.inertia_corrections, cold_restarts = 0;
   double solve_time = summary.wall_time_s;
@@ -258,6 +263,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
     NlpPoint guess;
     guess.x = transfer_solution(*problem, x, *refined);
     pass_options.nlp.warm_start = false;  // the primal point only: the duals do not carry over
+    pass_options.nlp.close_start = true;
     NlpSummary next_summary = solve_nlp(*refined, pass_options.nlp, &guess, stop);
     ++solves;
     iterations += next_summary.iterations;
@@ -268,6 +274,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
       // gaps between collocation points (a joint spinning where the cost does not look), and
       // a fine mesh started from it stays in that basin. A cold start on the refined mesh
       // does not (docs/numerics.md, Mesh refinement); the better of the two goes on.
+      pass_options.nlp.close_start = first_pass.close_start && start == nullptr;
       NlpSummary cold = solve_nlp(*refined, pass_options.nlp, nullptr, stop);
       ++solves;
       iterations += cold.iterations;
