@@ -24,6 +24,7 @@
 #include "model/instance.hpp"
 #include "model/robot_model.hpp"
 #include "nlp/nlp_solve.hpp"
+#include "solve/energy_surrogate.hpp"
 #include "solve/fixed_order_solver.hpp"
 #include "solve/verify.hpp"
 #include "test_support.hpp"
@@ -282,6 +283,39 @@ TEST(FixedOrderSolve, SurrogateGuessReachesTheSplineGuessEnergyInFewerIterations
   std::printf("[ measured ] %d 2-opt neighbours, %d agree: Ipopt iterations spline guess %d (%d with an inertia "
               "correction), surrogate guess %d (%d)\n",
               total, agree, spline_iterations, spline_corrections, surrogate_iterations, surrogate_corrections);
+}
+
+// From the surrogate's durations the start is near the optimum, and the solve begins with
+// the small barrier of a warm start: the same optima in fewer iterations.
+TEST(FixedOrderSolve, ACloseStartReachesTheSameOptimumInFewerIterations) {
+  const Instance in = test_support::random_instance(21, 7);
+  FixedOrderOptions options;
+  int far_iterations = 0, close_iterations = 0, agree = 0, total = 0;
+  for (int i = 0; i < 7; ++i)
+    for (int j = i + 1; j < 7; ++j) {
+      std::vector<int> order = {1, 2, 3, 4, 5, 6, 7};
+      std::reverse(order.begin() + i, order.begin() + j + 1);
+      TranscriptionSetup setup = fixed_order_setup(in, order, options);
+      SurrogateOptions surrogate;
+      surrogate.min_phase_duration = options.min_phase_duration;
+      setup.initial_durations = estimate_energy(in, order, surrogate).durations;
+      const FixedOrderTranscription problem(setup);
+      NlpOptions far = options.nlp, close = options.nlp;
+      close.close_start = true;
+      const NlpSummary a = solve_nlp(problem, far);
+      const NlpSummary b = solve_nlp(problem, close);
+      ASSERT_TRUE(has_solution(a.status) && has_solution(b.status)) << "reversal " << i << ".." << j;
+      ++total;
+      if (std::abs(b.objective - a.objective) > 1e-8 * a.objective) continue;
+      ++agree;
+      far_iterations += a.iterations;
+      close_iterations += b.iterations;
+    }
+  EXPECT_GE(agree, total * 9 / 10);
+  EXPECT_LT(close_iterations, far_iterations);
+  std::printf("[ measured ] %d 2-opt neighbours, %d agree to 1e-8: Ipopt iterations from mu 1e-3 %d, from the close "
+              "start's %d\n",
+              total, agree, far_iterations, close_iterations);
 }
 
 // The count is Ipopt's own: the iterations its log prints with a regularisation (lg(rg)
