@@ -227,6 +227,12 @@ std::vector<IpoptOption> ipopt_options(const NlpOptions& options) {
       // Nor its maximum-transversal permutation, which with no scaling to feed was 7% of
       // the CPU of a heuristic run and changed no iteration count and no energy beyond 4e-15.
       {"mumps_permuting_scaling", 0},
+      // The approximate minimum fill ordering at every size. MUMPS's automatic choice is
+      // this one up to 100 waypoints but SCOTCH at 200, whose analysis of these banded
+      // matrices took 27% of the CPU of a 200-waypoint heuristic run, for no less fill: a
+      // 200-waypoint solve 0.16 -> 0.12 s, a 500-waypoint one 0.46 -> 0.29 s, the same
+      // energies to 1e-15 (docs/numerics.md, Solver settings).
+      {"mumps_pivot_order", 2},
       // No second-order corrections and no minimum of iterative-refinement steps: over 22
       // orders of the paper's and a 40-waypoint instance, 23% fewer instructions and 12%
       // fewer iterations, the same energies to 3e-15 (docs/numerics.md, Solver settings).
