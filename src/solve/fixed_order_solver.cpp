@@ -195,11 +195,12 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
   // One wall-clock budget for all passes.
   const double deadline = options.nlp.time_limit_s > 0 ? monotonic_seconds() + options.nlp.time_limit_s : 0.0;
 
+  // The transcription's own start is near the optimum when it has the surrogate's durations.
+  const bool surrogate_start = !setup.initial_durations.empty() &&
+                               std::all_of(setup.initial_durations.begin(), setup.initial_durations.end(),
+                                           [](double h) { return std::isfinite(h); });
   NlpOptions first_pass = options.nlp;
-  first_pass.close_start =
-      start != nullptr || (!setup.initial_durations.empty() &&
-                           std::all_of(setup.initial_durations.begin(), setup.initial_durations.end(),
-                                       [](double h) { return std::isfinite(h); }));
+  first_pass.close_start = start != nullptr || surrogate_start;
   NlpSummary summary = solve_nlp(*problem, first_pass, start, stop);
   if (solution != nullptr) *solution = summary.solution;
   int solves = 1, iterations = summary.iterations, corrections = summary.inertia_corrections, cold_restarts = 0;
@@ -274,7 +275,7 @@ Result solve_fixed_order(const Instance& instance, const std::vector<int>& order
       // gaps between collocation points (a joint spinning where the cost does not look), and
       // a fine mesh started from it stays in that basin. A cold start on the refined mesh
       // does not (docs/numerics.md, Mesh refinement); the better of the two goes on.
-      pass_options.nlp.close_start = first_pass.close_start && start == nullptr;
+      pass_options.nlp.close_start = surrogate_start;
       NlpSummary cold = solve_nlp(*refined, pass_options.nlp, nullptr, stop);
       ++solves;
       iterations += cold.iterations;
