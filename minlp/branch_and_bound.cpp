@@ -284,6 +284,7 @@ class BranchAndBoundSearch {
           restricted, ro, [&](const std::string& line) { say("restriction: " + line); }, stop_token_, &restricted_tree);
       nlp_solves_ += rr.nlp_solves;
       restriction_.emplace(restricted_tree);
+      restricted_certificate_ = std::make_shared<const TreeCertificate>(std::move(restricted_tree));
       restriction_record_ = {{"waypoints", kept},
                              {"search_outcome", rr.search ? to_string(*rr.search) : "-"},
                              {"energy", has_solution(rr.status) ? nlohmann::json(rr.energy) : nlohmann::json(nullptr)},
@@ -779,6 +780,9 @@ class BranchAndBoundSearch {
     for (const Node& node : open_)
       c.nodes.push_back(
           CertificateNode{prefix_ids(node.state), false, node.bound, node.source.enumeration, node.source.first});
+    for (CertificateNode& leaf : c.nodes)
+      if (leaf.enumeration == kRestriction) leaf.enumeration = -1, leaf.first = -1, leaf.restricted = true;
+    c.restriction = restricted_certificate_;
   }
 
   // After the search: the bound, the gap, the projection, the certificate and the result.
@@ -897,6 +901,7 @@ class BranchAndBoundSearch {
   std::optional<SharedIncumbent> shared_;
   double next_shared_look_ = 0.0;
   std::optional<RestrictionBound> restriction_;
+  std::shared_ptr<const TreeCertificate> restricted_certificate_;  // what restriction_ rests on
   nlohmann::json restriction_record_;
   std::vector<Node> open_;
   long seq_ = 0;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 
@@ -54,10 +55,17 @@ struct Resolved {
   bool known = false;    // false: no accurate solve and no proof of infeasibility
 };
 
+// The checks of one certificate, and of the restricted tree's it nests (its bounds read
+// by the restricted nodes) by a Checker of its own that shares the re-solves.
 class Checker {
  public:
-  Checker(const TreeCertificate& c, const CertificateCheckOptions& o, CertificateCheck& out)
-      : c_(c), o_(o), out_(out), n_(static_cast<int>(c.instance.waypoints.size())) {}
+  Checker(const TreeCertificate& c, const CertificateCheckOptions& o, CertificateCheck& out,
+          std::map<Ids, Resolved>& resolved, std::string where = "")
+      : c_(c), o_(o), out_(out), n_(static_cast<int>(c.instance.waypoints.size())), resolved_(resolved),
+        where_(std::move(where)) {
+    if (c.restriction)
+      restricted_ = std::make_unique<Checker>(*c.restriction, o, restricted_out_, resolved, where_ + "restriction: ");
+  }
 
   bool structure();
   bool evidence();
@@ -67,9 +75,16 @@ class Checker {
  private:
   bool fail(int node, const std::string& why) {
     out_.failing_node = node;
-    out_.failure = node >= 0 ? "node " + std::to_string(node) + " " + ids_text(c_.nodes[node].prefix) + ": " + why : why;
+    out_.failure = where_ + (node >= 0 ? "node " + std::to_string(node) + " " + ids_text(c_.nodes[node].prefix) + ": " + why : why);
     return false;
   }
+  // A failure of the restricted tree's own checks, as this certificate's.
+  bool fail_restricted() {
+    out_.failing_node = -1;
+    out_.failure = restricted_out_.failure;
+    return false;
+  }
+  bool restricted_structure();
   // The orders of a node's enumeration its bound is the least of (the full orders, prefix included).
   std::vector<Ids> relevant_orders(const CertificateNode& node) const {
     std::vector<Ids> orders;
@@ -85,12 +100,108 @@ class Checker {
 
   bool in_part(int node) const { return node % o_.parts == o_.part; }
 
+  // The leaves compatible with `prefix` (ids, some of this certificate's waypoints): the
+  // one it extends, or every one extending it. Their prefixes partition the orders
+  // (structure), so every order beginning with `prefix` lies below one of them.
+  std::vector<int> compatible_leaves(const Ids& prefix) const {
+    std::vector<int> leaves;
+    for (int i = 0; i < out_.nodes; ++i) {
+      const Ids& p = c_.nodes[i].prefix;
+      if (has_prefix(prefix, p)) return {i};
+      if (has_prefix(p, prefix)) leaves.push_back(i);
+    }
+    return leaves;
+  }
+  // `prefix` (ids of the instance that nests this certificate) restricted to this
+  // certificate's waypoints.
+  Ids restricted_prefix(const Ids& prefix) const {
+    Ids q;
+    for (int id : prefix)
+      if (c_.instance.index_of(id) >= 0) q.push_back(id);
+    return q;
+  }
+  // The least stated bound of the leaves compatible with `prefix`, and the least bound
+  // re-derived from their re-solved orders (nullopt naming an order not solved again).
+  double stated_floor(const Ids& prefix) const {
+    double least = kInf;
+    for (int i : compatible_leaves(restricted_prefix(prefix))) least = std::min(least, c_.nodes[i].bound);
+    return least;
+  }
+  std::optional<double> resolved_floor(const Ids& prefix, Ids& unsolved) const;
+  // The orders the floor of `prefix` rests on.
+  void floor_orders(const Ids& prefix, std::set<Ids>& wanted) const {
+    for (int i : compatible_leaves(restricted_prefix(prefix)))
+      if (c_.nodes[i].enumeration >= 0)
+        for (Ids& order : relevant_orders(c_.nodes[i])) wanted.insert(std::move(order));
+  }
+  // The largest relative change of a stated energy in its re-solve, over this certificate
+  // and the one it nests.
+  double largest_energy_difference() const;
+
   const TreeCertificate& c_;
   const CertificateCheckOptions& o_;
   CertificateCheck& out_;
   const int n_;
-  std::map<Ids, Resolved> resolved_;
+  std::map<Ids, Resolved>& resolved_;
+  const std::string where_;  // "" or "restriction: ", before every failure
+  CertificateCheck restricted_out_;
+  std::unique_ptr<Checker> restricted_;
 };
+
+std::optional<double> Checker::resolved_floor(const Ids& prefix, Ids& unsolved) const {
+  double least = kInf;
+  for (int i : compatible_leaves(restricted_prefix(prefix))) {
+    if (c_.nodes[i].enumeration < 0) return -kInf;  // an open leaf without a bound
+    for (const Ids& order : relevant_orders(c_.nodes[i])) {
+      const auto it = resolved_.find(order);
+      if (it == resolved_.end() || !it->second.known) {
+        unsolved = order;
+        return std::nullopt;
+      }
+      least = std::min(least, it->second.energy);
+    }
+  }
+  return least;
+}
+
+double Checker::largest_energy_difference() const {
+  double largest = restricted_ ? restricted_->largest_energy_difference() : 0.0;
+  for (const CertificateEnumeration& e : c_.enumerations)
+    for (const auto& [perm, energy] : e.orders) {
+      Ids order = e.prefix;
+      order.insert(order.end(), perm.begin(), perm.end());
+      const auto it = resolved_.find(order);
+      if (it != resolved_.end() && it->second.known && std::isfinite(energy) && std::isfinite(it->second.energy))
+        largest = std::max(largest, std::abs(it->second.energy - energy) / std::abs(energy));
+    }
+  return largest;
+}
+
+// The nested certificate is of this instance restricted to fewer of its waypoints, solved
+// as this one was (its orders are re-solved as this certificate's are), and of its whole tree.
+bool Checker::restricted_structure() {
+  for (int i = 0; i < out_.nodes; ++i)
+    if (c_.nodes[i].restricted && !restricted_) return fail(i, "rests on a restricted tree, but the certificate nests none");
+  if (!restricted_) return true;
+  const TreeCertificate& r = *c_.restriction;
+  Ids kept;
+  for (const Waypoint& w : r.instance.waypoints) {
+    if (c_.instance.index_of(w.id) < 0)
+      return fail(-1, "restriction: waypoint " + std::to_string(w.id) + " is not one of the instance's");
+    kept.push_back(w.id);
+  }
+  if (kept.size() >= c_.instance.waypoints.size()) return fail(-1, "restriction: it keeps every waypoint");
+  if (instance_fingerprint(r.instance) != instance_fingerprint(instance_restricted_to(c_.instance, kept)))
+    return fail(-1, "restriction: its instance is not this one restricted to its waypoints");
+  if (r.segments != c_.segments || r.min_phase_duration != c_.min_phase_duration ||
+      r.mesh_tolerance != c_.mesh_tolerance || r.energy_tolerance != c_.energy_tolerance)
+    return fail(-1, "restriction: solved with other settings (segments, minimum phase duration, mesh or energy "
+                    "tolerance) than the tree it bounds");
+  if (!restricted_->structure()) return fail_restricted();
+  out_.restriction_waypoints = static_cast<int>(kept.size());
+  out_.restriction_nodes = restricted_out_.nodes;
+  return true;
+}
 
 bool Checker::structure() {
   std::set<int> ids;
@@ -144,15 +255,28 @@ bool Checker::structure() {
   } else if (std::isfinite(c_.incumbent_energy)) {
     return fail(-1, "an incumbent energy without an order");
   }
-  return true;
+  return restricted_structure();
 }
 
 bool Checker::evidence() {
+  if (restricted_ && !restricted_->evidence()) return fail_restricted();
   const double level = c_.incumbent_energy * (1.0 - c_.prune_tolerance);
   double least_open = kInf;
   std::set<int> used;
   for (int i = 0; i < out_.nodes; ++i) {
     const CertificateNode& node = c_.nodes[i];
+    if (node.restricted) {
+      ++out_.restricted_nodes;
+      const double floor = restricted_->stated_floor(node.prefix);
+      if (node.bound > -kInf && !(node.bound <= floor + kSameValue * std::abs(floor)))
+        return fail(i, "bound " + format_number(node.bound, 10) + " is above the least bound of the restricted tree's "
+                       "leaves compatible with it, " + format_number(floor, 10));
+      if (node.closed && !(node.bound >= level))
+        return fail(i, "closed, but its bound " + format_number(node.bound, 10) + " is below the incumbent's pruning level " +
+                           format_number(level, 10));
+      if (!node.closed) least_open = std::min(least_open, node.bound);
+      continue;
+    }
     if (node.enumeration < 0) {
       if (node.closed) return fail(i, "closed without an enumeration to bound it");
       if (node.bound > -kInf) return fail(i, "a bound without an enumeration");
@@ -217,9 +341,13 @@ bool Checker::evidence() {
 bool Checker::resolve_all(const std::function<void(const std::string&)>& log) {
   std::set<Ids> wanted;
   if (!c_.incumbent_order.empty()) wanted.insert(c_.incumbent_order);
-  for (int i = 0; i < out_.nodes; ++i)
-    if (c_.nodes[i].enumeration >= 0 && in_part(i))
+  for (int i = 0; i < out_.nodes; ++i) {
+    if (!in_part(i)) continue;
+    if (c_.nodes[i].enumeration >= 0)
       for (Ids& order : relevant_orders(c_.nodes[i])) wanted.insert(std::move(order));
+    else if (c_.nodes[i].restricted)
+      restricted_->floor_orders(c_.nodes[i].prefix, wanted);
+  }
   std::vector<nlohmann::json> tasks;
   std::vector<Ids> orders(wanted.begin(), wanted.end());
   for (const Ids& order : orders) tasks.push_back({{"order", order}});
@@ -259,15 +387,7 @@ bool Checker::resolve_all(const std::function<void(const std::string&)>& log) {
     return fail(-1, "time limit: " + std::to_string(done) + " of " + std::to_string(tasks.size()) +
                     " orders re-solved, the rest not checked");
   }
-  for (const CertificateEnumeration& e : c_.enumerations)
-    for (const auto& [perm, energy] : e.orders) {
-      Ids order = e.prefix;
-      order.insert(order.end(), perm.begin(), perm.end());
-      const auto it = resolved_.find(order);
-      if (it != resolved_.end() && it->second.known && std::isfinite(energy) && std::isfinite(it->second.energy))
-        out_.largest_energy_difference =
-            std::max(out_.largest_energy_difference, std::abs(it->second.energy - energy) / std::abs(energy));
-    }
+  out_.largest_energy_difference = largest_energy_difference();
   return true;
 }
 
@@ -289,15 +409,21 @@ bool Checker::bounds() {
   for (int i = 0; i < out_.nodes; ++i) {
     const CertificateNode& node = c_.nodes[i];
     if (!in_part(i)) continue;
-    if (node.enumeration < 0) {
+    double least = kInf;
+    if (node.restricted) {
+      Ids unsolved;
+      const std::optional<double> floor = restricted_->resolved_floor(node.prefix, unsolved);
+      if (!floor) return fail(i, "order " + ids_text(unsolved) + " of the restricted tree's bound could not be solved again");
+      least = *floor;
+    } else if (node.enumeration < 0) {
       lower = -kInf;
       continue;
-    }
-    double least = kInf;
-    for (const Ids& order : relevant_orders(node)) {
-      const Resolved& r = resolved_.at(order);
-      if (!r.known) return fail(i, "order " + ids_text(order) + " of its bound could not be solved again");
-      least = std::min(least, r.energy);
+    } else {
+      for (const Ids& order : relevant_orders(node)) {
+        const Resolved& r = resolved_.at(order);
+        if (!r.known) return fail(i, "order " + ids_text(order) + " of its bound could not be solved again");
+        least = std::min(least, r.energy);
+      }
     }
     if (node.closed) {
       const double level = incumbent * (1.0 - out_.tolerance);
@@ -349,7 +475,8 @@ CertificateCheck check_certificate(const TreeCertificate& certificate, const Cer
   out.part = options.part;
   out.parts = options.parts;
   const double started = monotonic_seconds();
-  Checker checker(certificate, options, out);
+  std::map<Ids, Resolved> resolved;
+  Checker checker(certificate, options, out, resolved);
   out.holds = checker.structure() && checker.evidence() && checker.resolve_all(log) && checker.bounds();
   out.wall_time_s = monotonic_seconds() - started;
   return out;

@@ -39,6 +39,9 @@ struct CertificateCheck {
   long double completions = 0;  // orders the leaves stand for: the sum of (n - |prefix|)!
   long double orders = 0;       // n!
   int enumerations_used = 0;
+  // The restricted tree the certificate nests (0: none), and the leaves resting on it.
+  int restriction_waypoints = 0, restriction_nodes = 0;
+  int restricted_nodes = 0;
   int orders_resolved = 0;      // distinct orders solved again (the incumbent's among them)
   int infeasible_orders = 0;    // of them, found infeasible again
   double largest_energy_difference = 0;  // relative, a stated energy against its re-solve

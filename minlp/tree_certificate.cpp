@@ -44,9 +44,10 @@ json certificate_to_json(const TreeCertificate& c) {
     json node = {{"prefix", n.prefix}, {"closed", n.closed}, {"bound", finite_or_null(n.bound)}};
     if (n.enumeration >= 0) node["enumeration"] = n.enumeration;
     if (n.first >= 0) node["first"] = n.first;
+    if (n.restricted) node["restricted"] = true;
     nodes.push_back(std::move(node));
   }
-  return {{"certificate", "multigoal branch-and-bound"},
+  json j = {{"certificate", "multigoal branch-and-bound"},
           {"instance", instance_to_json(c.instance)},
           {"instance_fingerprint", instance_fingerprint(c.instance)},
           {"segments", c.segments},
@@ -59,26 +60,32 @@ json certificate_to_json(const TreeCertificate& c) {
           {"lower_bound", finite_or_null(c.lower_bound)},
           {"enumerations", enumerations},
           {"nodes", nodes}};
+  if (c.restriction) j["restriction"] = certificate_to_json(*c.restriction);
+  return j;
 }
 
-TreeCertificate certificate_from_json(const json& j) {
+namespace {
+
+// `at` names where the certificate is in its file, for the errors: the file's own, or
+// the restricted tree's nested in it.
+TreeCertificate parse_certificate(const json& j, const std::string& at) {
   if (!j.is_object() || j.value("certificate", "") != "multigoal branch-and-bound")
-    throw InputError("not a certificate (its \"certificate\" is not \"multigoal branch-and-bound\")");
+    throw InputError(at == "certificate: " ? "not a certificate (its \"certificate\" is not \"multigoal branch-and-bound\")"
+                                            : at + "not a certificate");
   reject_unknown_keys(j,
                       {"certificate", "instance", "instance_fingerprint", "segments", "min_phase_duration",
                        "mesh_tolerance", "prune_tolerance", "energy_tolerance", "subtrees", "incumbent", "lower_bound",
-                       "enumerations", "nodes"},
-                      "certificate: ");
+                       "enumerations", "nodes", "restriction"},
+                      at);
   TreeCertificate c;
-  if (!j.contains("instance")) throw InputError("certificate: instance: missing");
+  if (!j.contains("instance")) throw InputError(at + "instance: missing");
   try {
     c.instance = instance_from_json(j.at("instance"));
   } catch (const InputError& e) {
-    throw InputError(std::string("certificate: instance: ") + e.what());
+    throw InputError(at + "instance: " + e.what());
   }
   if (j.contains("instance_fingerprint") && j["instance_fingerprint"] != instance_fingerprint(c.instance))
-    throw InputError("certificate: instance_fingerprint does not match its instance (the instance was edited)");
-  const std::string at = "certificate: ";
+    throw InputError(at + "instance_fingerprint does not match its instance (the instance was edited)");
   const double segments = number_at(j, "segments", -1, at);
   if (segments < 1 || segments != std::floor(segments)) throw InputError(at + "segments: not a positive integer");
   c.segments = static_cast<int>(segments);
@@ -124,7 +131,7 @@ TreeCertificate certificate_from_json(const json& j) {
     const json& n = j["nodes"][i];
     const std::string where = at + "nodes[" + std::to_string(i) + "]: ";
     if (!n.is_object()) throw InputError(where + "not an object");
-    reject_unknown_keys(n, {"prefix", "closed", "bound", "enumeration", "first"}, where);
+    reject_unknown_keys(n, {"prefix", "closed", "bound", "enumeration", "first", "restricted"}, where);
     CertificateNode node;
     node.prefix = ids_at(n, "prefix", where);
     if (!n.contains("closed") || !n["closed"].is_boolean()) throw InputError(where + "closed: missing or not true/false");
@@ -140,10 +147,22 @@ TreeCertificate certificate_from_json(const json& j) {
       if (!n["first"].is_number_integer()) throw InputError(where + "first: not a waypoint id");
       node.first = n["first"].get<int>();
     }
+    if (n.contains("restricted")) {
+      if (!n["restricted"].is_boolean()) throw InputError(where + "restricted: not true/false");
+      node.restricted = n["restricted"].get<bool>();
+      if (node.restricted && (node.enumeration >= 0 || node.first >= 0))
+        throw InputError(where + "restricted, and an enumeration too: a bound rests on one of the two");
+    }
     c.nodes.push_back(std::move(node));
   }
+  if (j.contains("restriction"))
+    c.restriction = std::make_shared<TreeCertificate>(parse_certificate(j["restriction"], at + "restriction: "));
   return c;
 }
+
+}  // namespace
+
+TreeCertificate certificate_from_json(const json& j) { return parse_certificate(j, "certificate: "); }
 
 TreeCertificate load_certificate(const std::string& path) {
   const json j = read_json_file(path, "certificate");

@@ -13,8 +13,16 @@
 // prefix + subset (minlp/subset_bound.hpp: any completion of a node extending that
 // prefix passes through the subset in one of those orders). With `first`, only the
 // orders visiting that waypoint first: a bound of the nodes whose next visit it is.
+//
+// Or a bound rests on a restricted tree (minlp/restriction_bound.hpp), whose own
+// certificate the certificate nests: a tree on the instance restricted to some of its
+// waypoints. Every completion of a node restricts to an order of those waypoints that
+// begins with the node's prefix restricted to them, so the least bound of the restricted
+// leaves compatible with that (the leaf it extends, or the leaves extending it) bounds
+// the node.
 
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,6 +47,9 @@ struct CertificateNode {
   double bound = -std::numeric_limits<double>::infinity();  // -inf: none (an open node)
   int enumeration = -1;     // index into TreeCertificate::enumerations; -1 with no bound
   int first = -1;           // a waypoint id: only the enumeration's orders beginning with it
+  // The bound rests on the restricted tree's leaves compatible with the prefix, not on
+  // an enumeration (enumeration -1).
+  bool restricted = false;
 };
 
 struct TreeCertificate {
@@ -60,6 +71,9 @@ struct TreeCertificate {
   double lower_bound = -std::numeric_limits<double>::infinity();  // as the search stated it
   std::vector<CertificateEnumeration> enumerations;
   std::vector<CertificateNode> nodes;
+  // The certificate of the restricted tree the restricted nodes rest on (its instance
+  // this one restricted to some waypoints, the ids kept), or none.
+  std::shared_ptr<const TreeCertificate> restriction;
 };
 
 nlohmann::json certificate_to_json(const TreeCertificate& certificate);

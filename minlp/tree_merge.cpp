@@ -25,6 +25,8 @@ std::string prefix_text(const Ids& ids) { return "[" + format_order(ids) + "]"; 
 void check_same_settings(const TreeCertificate& ramp_up, const TreeCertificate& part, const std::string& name) {
   if (instance_fingerprint(part.instance) != instance_fingerprint(ramp_up.instance))
     throw InputError(name + ": a certificate of another instance ('" + part.instance.name + "')");
+  if (part.restriction || ramp_up.restriction)
+    throw InputError(name + ": its bounds rest on a restricted tree, which a merge of parts does not nest");
   if (part.segments != ramp_up.segments || part.min_phase_duration != ramp_up.min_phase_duration ||
       part.mesh_tolerance != ramp_up.mesh_tolerance || part.prune_tolerance != ramp_up.prune_tolerance ||
       part.energy_tolerance != ramp_up.energy_tolerance)

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -193,6 +194,152 @@ TEST(Certificate, StoppedSearchHoldsItsBoundAndAFakedClosureFails) {
   bad.part = 3;
   bad.parts = 3;
   EXPECT_THROW(bad.validate(), InputError);
+}
+
+// A tree floored by a restricted tree (4 of the 6 waypoints): its certificate nests the
+// restricted tree's, and the leaves the floor closed rest on that one's leaves.
+const Proof& restricted() {
+  static const Proof proof = [] {
+    Proof p;
+    BranchAndBoundOptions options = small_tree();
+    options.restriction_size = 4;
+    p.result = run_branch_and_bound(test_support::random_instance(5, 6, 2.0), options, {}, StopToken::signals(),
+                                    &p.certificate);
+    return p;
+  }();
+  return proof;
+}
+
+int restricted_node(const TreeCertificate& c, bool closed) {
+  for (std::size_t i = 0; i < c.nodes.size(); ++i)
+    if (c.nodes[i].restricted && c.nodes[i].closed == closed && std::isfinite(c.nodes[i].bound))
+      return static_cast<int>(i);
+  return -1;
+}
+
+// The restricted tree's leaves whose prefix is compatible with that of `node` restricted
+// to its waypoints (written here apart from the checker's own).
+std::vector<int> nested_leaves_under(const TreeCertificate& c, const CertificateNode& node) {
+  std::vector<int> q;
+  for (int id : node.prefix)
+    if (c.restriction->instance.index_of(id) >= 0) q.push_back(id);
+  std::vector<int> leaves;
+  for (std::size_t i = 0; i < c.restriction->nodes.size(); ++i) {
+    const std::vector<int>& p = c.restriction->nodes[i].prefix;
+    const std::size_t k = std::min(p.size(), q.size());
+    if (std::equal(p.begin(), p.begin() + k, q.begin())) leaves.push_back(static_cast<int>(i));
+  }
+  return leaves;
+}
+
+TEST(Certificate, RestrictionFlooredTreeHoldsWithTheRestrictedTreeNested) {
+  const Proof& p = restricted();
+  ASSERT_EQ(p.result.search, SearchOutcome::Complete);
+  const TreeCertificate& c = p.certificate;
+  ASSERT_TRUE(c.restriction);
+  EXPECT_EQ(c.restriction->instance.waypoints.size(), 4u);
+  const int closed = restricted_node(c, true);
+  ASSERT_GE(closed, 0) << "no leaf the restricted tree closed";
+  const CertificateCheck k = check(c);
+  ASSERT_TRUE(k.holds) << k.failure;
+  EXPECT_TRUE(k.complete);
+  EXPECT_EQ(k.completions, 720.0L);
+  EXPECT_EQ(k.restriction_waypoints, 4);
+  EXPECT_EQ(k.restriction_nodes, static_cast<int>(c.restriction->nodes.size()));
+  EXPECT_GT(k.restricted_nodes, 0);
+  EXPECT_NEAR(k.incumbent_energy, p.result.energy, 1e-4 * p.result.energy);
+  // The same optimum as the tree without the restriction.
+  EXPECT_NEAR(p.result.energy, exhausted().result.energy, 1e-6 * p.result.energy);
+
+  const TreeCertificate back = certificate_from_json(certificate_to_json(c));
+  EXPECT_EQ(certificate_to_json(back), certificate_to_json(c));
+  nlohmann::json typo = certificate_to_json(c);
+  typo["restriction"]["nodes"][0]["bonud"] = 1.0;
+  EXPECT_THROW(certificate_from_json(typo), InputError);
+}
+
+TEST(Certificate, RestrictedLeafRemovedFails) {
+  TreeCertificate c = restricted().certificate;
+  ASSERT_TRUE(c.restriction);
+  TreeCertificate nested = *c.restriction;
+  ASSERT_GT(nested.nodes.size(), 2u);
+  nested.nodes.erase(nested.nodes.begin() + 1);
+  c.restriction = std::make_shared<const TreeCertificate>(nested);
+  const CertificateCheck k = check(c);
+  EXPECT_FALSE(k.holds);
+  EXPECT_EQ(k.failure.rfind("restriction: ", 0), 0u) << k.failure;
+  EXPECT_NE(k.failure.find("covered by no node"), std::string::npos) << k.failure;
+  EXPECT_EQ(k.orders_resolved, 0);
+}
+
+// The restricted leaves under a closed leaf given lower bounds (and opened, so that the
+// restricted tree's own checks pass): the closed leaf's stated bound is then above what
+// it rests on.
+TEST(Certificate, RestrictedBoundLoweredFails) {
+  TreeCertificate c = restricted().certificate;
+  const int i = restricted_node(c, true);
+  ASSERT_GE(i, 0);
+  TreeCertificate nested = *c.restriction;
+  const std::vector<int> under = nested_leaves_under(c, c.nodes[i]);
+  ASSERT_FALSE(under.empty());
+  const double lowered = 0.5 * c.nodes[i].bound;
+  for (int j : under) {
+    CertificateNode& leaf = nested.nodes[j];
+    ASSERT_GE(leaf.enumeration, 0);
+    leaf.closed = false;
+    leaf.bound = lowered;  // still at most the least energy of its orders
+  }
+  nested.lower_bound = std::min(nested.lower_bound, lowered);
+  c.restriction = std::make_shared<const TreeCertificate>(nested);
+  const CertificateCheck k = check(c);
+  EXPECT_FALSE(k.holds);
+  EXPECT_EQ(k.failing_node, i) << k.failure;
+  EXPECT_NE(k.failure.find("restricted tree's leaves compatible with it"), std::string::npos) << k.failure;
+}
+
+// A leaf closed by its own enumeration, whose restricted leaves bound it below the
+// incumbent, made to rest on them instead, with their bounds and energies raised over the
+// incumbent: every check of the file passes, the re-solve of those orders fails it.
+TEST(Certificate, RestrictedClosureFakedFailsWhenSolvedAgain) {
+  TreeCertificate c = restricted().certificate;
+  TreeCertificate nested = *c.restriction;
+  int faked = -1;
+  for (std::size_t i = 0; i < c.nodes.size() && faked < 0; ++i) {
+    if (c.nodes[i].restricted || !c.nodes[i].closed) continue;
+    for (int j : nested_leaves_under(c, c.nodes[i]))
+      if (nested.nodes[j].bound < 0.9 * c.incumbent_energy && nested.nodes[j].enumeration >= 0) faked = static_cast<int>(i);
+  }
+  ASSERT_GE(faked, 0) << "no leaf with a restricted floor below the incumbent";
+  const double raised = 1.5 * c.incumbent_energy;
+  for (int j : nested_leaves_under(c, c.nodes[faked])) {
+    CertificateNode& leaf = nested.nodes[j];
+    ASSERT_GE(leaf.enumeration, 0);
+    leaf.bound = std::max(leaf.bound, raised);
+    for (auto& [perm, energy] : nested.enumerations[leaf.enumeration].orders)
+      if (leaf.first < 0 || perm.front() == leaf.first) energy = std::max(energy, raised);
+  }
+  c.restriction = std::make_shared<const TreeCertificate>(nested);
+  CertificateNode& node = c.nodes[faked];
+  node.restricted = true;
+  node.enumeration = -1;
+  node.first = -1;
+  node.bound = raised;
+  const CertificateCheck k = check(c);
+  EXPECT_FALSE(k.holds);
+  EXPECT_EQ(k.failing_node, faked) << k.failure;
+  EXPECT_NE(k.failure.find("re-solved, its bound"), std::string::npos) << k.failure;
+  EXPECT_GT(k.orders_resolved, 0);
+}
+
+// A nested instance that is not the instance restricted (a waypoint moved) fails.
+TEST(Certificate, RestrictionOfAnotherInstanceFails) {
+  TreeCertificate c = restricted().certificate;
+  TreeCertificate nested = *c.restriction;
+  nested.instance.waypoints[0].p[0] += 0.01;
+  c.restriction = std::make_shared<const TreeCertificate>(nested);
+  const CertificateCheck k = check(c);
+  EXPECT_FALSE(k.holds);
+  EXPECT_NE(k.failure.find("not this one restricted"), std::string::npos) << k.failure;
 }
 
 TEST(TreeSizeEstimate, ExhaustedSearchEstimatesItsOwnCount) {

@@ -194,8 +194,6 @@ Action register_bnb(CLI::App& root) {
     if (!args->certificate.empty()) {
       if (o.bound != BranchAndBoundOptions::Bound::Subset)
         throw InputError("--certificate needs --bound subset (a local solve of the relaxation proves nothing)");
-      if (o.restriction_size > 0)
-        throw InputError("--certificate cannot nest the restricted tree's proof yet: drop --restriction-size");
       check_output_file(args->certificate);
     }
     std::function<void(const std::string&)> log;

@@ -47,6 +47,9 @@ Action register_check_certificate(CLI::App& root) {
                   k.closed_nodes, k.open_nodes, count_text(k.completions).c_str(), count_text(k.orders).c_str());
     else
       std::printf("leaves:         %d; their coverage failed (below)\n", k.nodes);
+    if (k.restriction_waypoints > 0)
+      std::printf("restriction:    a tree on %d of the waypoints, %d leaves, nested; %d leaves rest on it\n",
+                  k.restriction_waypoints, k.restriction_nodes, k.restricted_nodes);
     if (k.parts > 1)
       std::printf("part:           %d of %d: the leaves i with i %% %d == %d re-solved and held against the "
                   "incumbent; the whole check is every part holding\n",
