@@ -330,7 +330,7 @@ bool Checker::evidence() {
                          format_number(level, 10));
     if (!node.closed) least_open = std::min(least_open, node.bound);
   }
-  out_.enumerations_used = static_cast<int>(used.size());
+  out_.enumerations_used = static_cast<int>(used.size()) + (restricted_ ? restricted_out_.enumerations_used : 0);
   const double stated = std::min(least_open, c_.incumbent_energy);
   if (std::isfinite(c_.lower_bound) && c_.lower_bound > stated * (1 + kSameValue))
     return fail(-1, "its lower bound " + format_number(c_.lower_bound, 10) + " is above the least of its open nodes and "
