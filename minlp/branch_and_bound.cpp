@@ -272,7 +272,13 @@ class BranchAndBoundSearch {
       Instance restricted = instance_restricted_to(instance_, kept);
       restricted.name = instance_.name + " restricted";
       BranchAndBoundOptions ro = options_;
-      ro.restriction_size = 0;
+      // The next level, by the same ratio; none where that keeps too few to bound anything.
+      const int n = static_cast<int>(kept.size());
+      const int next = options_.restriction_levels > 1
+                           ? static_cast<int>(std::lround(static_cast<double>(n) * n / static_cast<double>(n_)))
+                           : 0;
+      ro.restriction_size = next >= 3 && next < n ? next : 0;
+      ro.restriction_levels = ro.restriction_size > 0 ? options_.restriction_levels - 1 : 1;
       ro.incumbent = Options::IncumbentSource::RootSearch;
       ro.log_interval_s = std::max(options_.log_interval_s, 30.0);
       if (deadline_ > 0)
@@ -291,6 +297,8 @@ class BranchAndBoundSearch {
                              {"bound", finite_or_null(restriction_->root())},
                              {"nodes", nodes_of(rr)},
                              {"wall_time_s", rr.wall_time_s}};
+      if (const auto* inner = report_as<TreeSearchReport>(rr); inner && inner->bnb && !inner->bnb->restriction.is_null())
+        restriction_record_["restriction"] = inner->bnb->restriction;
       if (stop_token_.stop_requested()) stop_ = SearchOutcome::Interrupted;
     }
   }

@@ -59,6 +59,9 @@ const OptionTable<BranchAndBoundOptions>& branch_and_bound_option_table() {
                   "none; fewer than the instance's; chosen from the order found before the tree)")
           .number("restriction_share", "--restriction-share", &Options::restriction_share, closed(0.01, 0.9),
                   "Share of the time left after the root search for the restricted tree")
+          .number("restriction_levels", "--restriction-levels", &Options::restriction_levels, closed(1, 8),
+                  "Restricted trees nested in all: each floored by a restriction of its own, R * R / N waypoints of "
+                  "its N (1: the restricted tree has none)")
           .number("prune_tolerance", "--prune-tol", &Options::prune_tolerance, closed(0, 0.5),
                   "Prune a node whose bound is at least incumbent * (1 - this): the largest relative gap left")
           .choice("branching", "--branching", &Options::branching,
@@ -106,6 +109,8 @@ void BranchAndBoundOptions::validate(const Instance& instance) const {
     if (restriction_size >= static_cast<int>(instance.waypoints.size()))
       throw InputError("--restriction-size " + std::to_string(restriction_size) + ": must be below the instance's " +
                        std::to_string(instance.waypoints.size()) + " waypoints");
+  } else if (restriction_levels > 1) {
+    throw InputError("--restriction-levels needs --restriction-size");
   }
   if (!subtrees.empty()) {
     if (bound != Bound::Subset) throw InputError("--subtree needs --bound subset (its nodes are partial orders)");
@@ -135,7 +140,7 @@ nlohmann::json BranchAndBoundOptions::to_json() const {
   if (incumbent != IncumbentSource::Multistart) j.erase("multistart");
   if (incumbent != IncumbentSource::RootSearch) j.erase("root_search");
   if (bound != Bound::Subset) j.erase("subset_size"), j.erase("root_subset_size"), j.erase("subset_cutoff");
-  if (restriction_size == 0) j.erase("restriction_share");
+  if (restriction_size == 0) j.erase("restriction_share"), j.erase("restriction_levels");
   if (!subtrees.empty()) j["subtrees"] = subtrees;
   return j;
 }

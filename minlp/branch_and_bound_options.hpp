@@ -38,6 +38,10 @@ struct BranchAndBoundOptions {
   // restriction_share of the time left; its leaves floor every node's bound. 0 = off.
   int restriction_size = 0;
   double restriction_share = 0.4;
+  // The restricted tree is itself floored by a restriction, restriction_levels deep in
+  // all, each level's size R * R / N of its instance's N (the same ratio again: 18, 14,
+  // 11, 9), each with restriction_share of its own tree's time.
+  int restriction_levels = 1;
   // A node is pruned when its bound is at least incumbent * (1 - prune_tolerance): the
   // gap of a completed search is at most this, relative.
   double prune_tolerance = 1e-4;

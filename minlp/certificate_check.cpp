@@ -128,11 +128,17 @@ class Checker {
     return least;
   }
   std::optional<double> resolved_floor(const Ids& prefix, Ids& unsolved) const;
-  // The orders the floor of `prefix` rests on.
+  // The least re-solved energy a leaf's bound rests on (for a restricted leaf, its floor
+  // in the certificate this one nests); nullopt naming an order not solved again.
+  std::optional<double> resolved_bound(int leaf, Ids& unsolved) const;
+  // The orders a leaf's bound rests on, and those the floor of `prefix` does.
+  void leaf_orders(int leaf, std::set<Ids>& wanted) const {
+    if (c_.nodes[leaf].restricted) restricted_->floor_orders(c_.nodes[leaf].prefix, wanted);
+    else if (c_.nodes[leaf].enumeration >= 0)
+      for (Ids& order : relevant_orders(c_.nodes[leaf])) wanted.insert(std::move(order));
+  }
   void floor_orders(const Ids& prefix, std::set<Ids>& wanted) const {
-    for (int i : compatible_leaves(restricted_prefix(prefix)))
-      if (c_.nodes[i].enumeration >= 0)
-        for (Ids& order : relevant_orders(c_.nodes[i])) wanted.insert(std::move(order));
+    for (int i : compatible_leaves(restricted_prefix(prefix))) leaf_orders(i, wanted);
   }
   // The largest relative change of a stated energy in its re-solve, over this certificate
   // and the one it nests.
@@ -148,18 +154,28 @@ class Checker {
   std::unique_ptr<Checker> restricted_;
 };
 
+std::optional<double> Checker::resolved_bound(int leaf, Ids& unsolved) const {
+  const CertificateNode& node = c_.nodes[leaf];
+  if (node.restricted) return restricted_->resolved_floor(node.prefix, unsolved);
+  if (node.enumeration < 0) return -kInf;  // an open leaf without a bound
+  double least = kInf;
+  for (const Ids& order : relevant_orders(node)) {
+    const auto it = resolved_.find(order);
+    if (it == resolved_.end() || !it->second.known) {
+      unsolved = order;
+      return std::nullopt;
+    }
+    least = std::min(least, it->second.energy);
+  }
+  return least;
+}
+
 std::optional<double> Checker::resolved_floor(const Ids& prefix, Ids& unsolved) const {
   double least = kInf;
   for (int i : compatible_leaves(restricted_prefix(prefix))) {
-    if (c_.nodes[i].enumeration < 0) return -kInf;  // an open leaf without a bound
-    for (const Ids& order : relevant_orders(c_.nodes[i])) {
-      const auto it = resolved_.find(order);
-      if (it == resolved_.end() || !it->second.known) {
-        unsolved = order;
-        return std::nullopt;
-      }
-      least = std::min(least, it->second.energy);
-    }
+    const std::optional<double> bound = resolved_bound(i, unsolved);
+    if (!bound) return std::nullopt;
+    least = std::min(least, *bound);
   }
   return least;
 }
@@ -341,13 +357,8 @@ bool Checker::evidence() {
 bool Checker::resolve_all(const std::function<void(const std::string&)>& log) {
   std::set<Ids> wanted;
   if (!c_.incumbent_order.empty()) wanted.insert(c_.incumbent_order);
-  for (int i = 0; i < out_.nodes; ++i) {
-    if (!in_part(i)) continue;
-    if (c_.nodes[i].enumeration >= 0)
-      for (Ids& order : relevant_orders(c_.nodes[i])) wanted.insert(std::move(order));
-    else if (c_.nodes[i].restricted)
-      restricted_->floor_orders(c_.nodes[i].prefix, wanted);
-  }
+  for (int i = 0; i < out_.nodes; ++i)
+    if (in_part(i)) leaf_orders(i, wanted);
   std::vector<nlohmann::json> tasks;
   std::vector<Ids> orders(wanted.begin(), wanted.end());
   for (const Ids& order : orders) tasks.push_back({{"order", order}});
@@ -409,22 +420,14 @@ bool Checker::bounds() {
   for (int i = 0; i < out_.nodes; ++i) {
     const CertificateNode& node = c_.nodes[i];
     if (!in_part(i)) continue;
-    double least = kInf;
-    if (node.restricted) {
-      Ids unsolved;
-      const std::optional<double> floor = restricted_->resolved_floor(node.prefix, unsolved);
-      if (!floor) return fail(i, "order " + ids_text(unsolved) + " of the restricted tree's bound could not be solved again");
-      least = *floor;
-    } else if (node.enumeration < 0) {
+    if (!node.restricted && node.enumeration < 0) {
       lower = -kInf;
       continue;
-    } else {
-      for (const Ids& order : relevant_orders(node)) {
-        const Resolved& r = resolved_.at(order);
-        if (!r.known) return fail(i, "order " + ids_text(order) + " of its bound could not be solved again");
-        least = std::min(least, r.energy);
-      }
     }
+    Ids unsolved;
+    const std::optional<double> bound = resolved_bound(i, unsolved);
+    if (!bound) return fail(i, "order " + ids_text(unsolved) + " of its bound could not be solved again");
+    const double least = *bound;
     if (node.closed) {
       const double level = incumbent * (1.0 - out_.tolerance);
       if (!(least >= level))

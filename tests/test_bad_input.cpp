@@ -122,6 +122,8 @@ TEST_F(BadInput, CommandLineCasesExitTwoNamingTheProblem) {
       {"bnb " + lin + " --bound relaxation --branching most-fractional --certificate " + quote(path("c.json")),
        "--certificate needs --bound subset"},
       {"bnb " + lin + " --restriction-size 12", "--restriction-size 12: must be below"},
+      {"bnb " + lin + " --restriction-levels 2", "--restriction-levels needs --restriction-size"},
+      {"bnb " + lin + " --restriction-size 9 --restriction-levels 9", "--restriction-levels"},
       {"bnb " + lin + " --certificate " + quote(path("dir")), "is a folder"},
       {"bnb " + lin + " --subtree 12,99", "99 is not a waypoint"},
       {"bnb " + lin + " --subtree 12 --subtree 12,11", "one extends the other"},

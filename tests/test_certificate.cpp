@@ -331,6 +331,38 @@ TEST(Certificate, RestrictedClosureFakedFailsWhenSolvedAgain) {
   EXPECT_GT(k.orders_resolved, 0);
 }
 
+// Two levels: the restricted tree (5 of the 6 waypoints) floored by its own restriction
+// (4 of those 5); the check re-derives the floors through both.
+TEST(Certificate, TwoLevelsOfRestrictionHold) {
+  BranchAndBoundOptions options = small_tree();
+  options.restriction_size = 5;
+  options.restriction_levels = 2;
+  TreeCertificate c;
+  const Result r = run_branch_and_bound(test_support::random_instance(5, 6, 2.0), options, {}, StopToken::signals(), &c);
+  ASSERT_EQ(r.search, SearchOutcome::Complete);
+  EXPECT_NEAR(r.energy, exhausted().result.energy, 1e-6 * r.energy);
+  ASSERT_TRUE(c.restriction);
+  ASSERT_TRUE(c.restriction->restriction);
+  EXPECT_EQ(c.restriction->restriction->instance.waypoints.size(), 4u);
+  const bool inner_rests = std::any_of(c.restriction->nodes.begin(), c.restriction->nodes.end(),
+                                       [](const CertificateNode& n) { return n.restricted; });
+  EXPECT_TRUE(inner_rests) << "no leaf of the restricted tree rests on its own restriction";
+  EXPECT_EQ(file_fields(r)["restriction"]["restriction"]["waypoints"].size(), 4u);
+  const CertificateCheck k = check(c);
+  ASSERT_TRUE(k.holds) << k.failure;
+  EXPECT_TRUE(k.complete);
+
+  TreeCertificate inner = *c.restriction->restriction;
+  ASSERT_GT(inner.nodes.size(), 1u);
+  inner.nodes.pop_back();
+  TreeCertificate middle = *c.restriction;
+  middle.restriction = std::make_shared<const TreeCertificate>(inner);
+  c.restriction = std::make_shared<const TreeCertificate>(middle);
+  const CertificateCheck broken = check(c);
+  EXPECT_FALSE(broken.holds);
+  EXPECT_EQ(broken.failure.rfind("restriction: restriction: ", 0), 0u) << broken.failure;
+}
+
 // A nested instance that is not the instance restricted (a waypoint moved) fails.
 TEST(Certificate, RestrictionOfAnotherInstanceFails) {
   TreeCertificate c = restricted().certificate;
