@@ -120,8 +120,9 @@ class Checker {
       if (c_.instance.index_of(id) >= 0) q.push_back(id);
     return q;
   }
-  // The least stated bound of the leaves compatible with `prefix`, and the least bound
-  // re-derived from their re-solved orders (nullopt naming an order not solved again).
+  // The least stated bound of the leaves compatible with `prefix` (the floor the search
+  // gave a node of that prefix), and the same re-derived from their re-solved orders
+  // (nullopt naming an order not solved again).
   double stated_floor(const Ids& prefix) const {
     double least = kInf;
     for (int i : compatible_leaves(restricted_prefix(prefix))) least = std::min(least, c_.nodes[i].bound);
