@@ -201,12 +201,8 @@ bool Checker::restricted_structure() {
     if (c_.nodes[i].restricted && !restricted_) return fail(i, "rests on a restricted tree, but the certificate nests none");
   if (!restricted_) return true;
   const TreeCertificate& r = *c_.restriction;
-  Ids kept;
-  for (const Waypoint& w : r.instance.waypoints) {
-    if (c_.instance.index_of(w.id) < 0)
-      return fail(-1, "restriction: waypoint " + std::to_string(w.id) + " is not one of the instance's");
-    kept.push_back(w.id);
-  }
+  Ids kept;  // a waypoint the instance has not fails the fingerprint below
+  for (const Waypoint& w : r.instance.waypoints) kept.push_back(w.id);
   if (kept.size() >= c_.instance.waypoints.size()) return fail(-1, "restriction: it keeps every waypoint");
   if (instance_fingerprint(r.instance) != instance_fingerprint(instance_restricted_to(c_.instance, kept)))
     return fail(-1, "restriction: its instance is not this one restricted to its waypoints");

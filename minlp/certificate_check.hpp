@@ -5,6 +5,9 @@
 // least of a whole enumeration, and every energy a bound or the incumbent rests on is
 // solved again, on a finer mesh and from another initial guess, before the closed leaves
 // are held against the incumbent.
+// A certificate that nests a restricted tree's (the restriction bound) is checked with
+// it: the nested tree's leaves must cover its instance's orders too, and a leaf resting
+// on them gets its bound re-derived from their orders solved again.
 
 #include <functional>
 #include <string>

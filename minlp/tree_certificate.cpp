@@ -48,18 +48,18 @@ json certificate_to_json(const TreeCertificate& c) {
     nodes.push_back(std::move(node));
   }
   json j = {{"certificate", "multigoal branch-and-bound"},
-          {"instance", instance_to_json(c.instance)},
-          {"instance_fingerprint", instance_fingerprint(c.instance)},
-          {"segments", c.segments},
-          {"min_phase_duration", c.min_phase_duration},
-          {"mesh_tolerance", c.mesh_tolerance},
-          {"prune_tolerance", c.prune_tolerance},
-          {"energy_tolerance", c.energy_tolerance},
-          {"subtrees", c.subtrees},
-          {"incumbent", {{"order", c.incumbent_order}, {"energy", finite_or_null(c.incumbent_energy)}}},
-          {"lower_bound", finite_or_null(c.lower_bound)},
-          {"enumerations", enumerations},
-          {"nodes", nodes}};
+            {"instance", instance_to_json(c.instance)},
+            {"instance_fingerprint", instance_fingerprint(c.instance)},
+            {"segments", c.segments},
+            {"min_phase_duration", c.min_phase_duration},
+            {"mesh_tolerance", c.mesh_tolerance},
+            {"prune_tolerance", c.prune_tolerance},
+            {"energy_tolerance", c.energy_tolerance},
+            {"subtrees", c.subtrees},
+            {"incumbent", {{"order", c.incumbent_order}, {"energy", finite_or_null(c.incumbent_energy)}}},
+            {"lower_bound", finite_or_null(c.lower_bound)},
+            {"enumerations", enumerations},
+            {"nodes", nodes}};
   if (c.restriction) j["restriction"] = certificate_to_json(*c.restriction);
   return j;
 }
