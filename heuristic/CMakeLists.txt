@@ -9,6 +9,7 @@ add_library(multigoal_heuristic
   local_search_worker.cpp
   neighbours_by_length.cpp
   surrogate_search.cpp
+  window_cache.cpp
   windowed_surrogate.cpp
   local_search_options.cpp
   heuristic.cpp

@@ -49,6 +49,10 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
                   "--ls-surrogate-pool are estimated in full, none whose windowed estimate is 0.2% above the "
                   "current order's (at most --ls-surrogate-pool: no prescreen, the pool shortest, all estimated)",
                   "150 from 40 waypoints, none below")
+          .number("window_cache_from", "--ls-window-cache-from", &O::window_cache_from, closed(1, 100000000),
+                  "From this many waypoints, with the prescreen: the windowed estimates reuse the windows optimised "
+                  "under earlier steps' orders, a neighbour so scored within 1% of the current energy scored "
+                  "again without them (above the instance's size: every window of every step optimised)")
           .number("surrogate_searches", "--ls-surrogate-searches", &O::surrogate_searches, closed(0, 64),
                   "Surrogate-only iterated local searches before the NLP perturbations (0: none)")
           .number("surrogate_budget", "--ls-surrogate-budget", &O::surrogate_budget, closed(1, 100000000),
@@ -132,6 +136,10 @@ int LocalSearchOptions::resolved_surrogate_prescreen(int waypoints) const {
 
 bool LocalSearchOptions::surrogate_prescreens(int waypoints) const {
   return resolved_surrogate_prescreen(waypoints) > resolved_surrogate_pool(waypoints);
+}
+
+bool LocalSearchOptions::window_cache(int waypoints) const {
+  return surrogate_prescreens(waypoints) && waypoints >= window_cache_from;
 }
 
 // Where the surrogate searches screen by the windowed estimate a kick of theirs costs a

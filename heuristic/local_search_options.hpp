@@ -52,6 +52,13 @@ struct LocalSearchOptions {
   // 150 from 40 waypoints, none below). From 60 waypoints it found lower orders on most
   // instances measured (docs/heuristic.md, Order improvement).
   int surrogate_prescreen = 0;
+  // From this many waypoints, with the prescreen: windows optimised under one step's base
+  // are kept and reused by the next steps' windowed estimates (window_cache.hpp), and a
+  // neighbour so scored within 1% of the current energy is scored again without them.
+  // Searches 1.3-2x faster, the same or lower orders from 100 waypoints; at 60, where the
+  // searches end by their own rule in seconds anyway, two of three instances ended 1.6%
+  // higher (docs/heuristic.md, Order improvement).
+  int window_cache_from = 100;
   // Surrogate-only iterated local searches run from the starts' best order (Surrogate
   // ranking; 0: none), each until surrogate_restarts kicks in a row bring no gain, their
   // share of the time left has passed (half, 0.8 with the prescreen; not under
@@ -102,6 +109,7 @@ struct LocalSearchOptions {
   int resolved_surrogate_restarts(int waypoints) const;
   int resolved_restarts(int waypoints) const;  // of the NLP perturbations
   bool surrogate_prescreens(int waypoints) const;  // the prescreen is above the pool
+  bool window_cache(int waypoints) const;          // prescreens and window_cache_from is reached
 };
 
 // Its own options with the neighbourhoods beside them. Seed, jobs and solve have no flags:

@@ -9,6 +9,7 @@
 #include "base/run_control.hpp"
 #include "heuristic/neighbours_by_length.hpp"
 #include "heuristic/order_moves.hpp"
+#include "heuristic/window_cache.hpp"
 #include "heuristic/windowed_surrogate.hpp"
 #include "solve/energy_surrogate.hpp"
 
@@ -20,6 +21,12 @@ namespace {
 // not estimated in full: where a move changes the energy little, the windowed estimate was
 // within about 0.1% of the energy of the full one (tests/test_windowed_surrogate.cpp).
 constexpr double kWindowScreen = 0.002;
+
+// A neighbour scored with windows kept from an earlier base (window_cache.hpp) is scored
+// again without them when that score is this share above the current energy or less: the
+// ranking and the screen decide among those, and a kept window is only right to first
+// order in the change of base.
+constexpr double kRescoreBelow = 0.01;
 
 }  // namespace
 
@@ -37,6 +44,8 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
     std::vector<double> durations;
   };
   std::unordered_map<std::vector<int>, Estimate, OrderHash> known;
+  WindowCache windows;
+  WindowCache* const cache = options.window_cache(static_cast<int>(start.size())) ? &windows : nullptr;
   SurrogateSearchResult result;
   // The estimate of `o`, started from the durations it inherits from `from` (an order
   // estimated before) or, without one, from uniform durations; nullptr once the budget or
@@ -83,7 +92,12 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
       if (auto it = known.find(next->order); it != known.end()) {
         score = it->second.energy;
       } else {
-        score = here.energy + windowed.delta(next->order);
+        bool reused = false;
+        score = here.energy + windowed.delta(next->order, cache, &reused);
+        if (reused && score < here.energy * (1.0 + kRescoreBelow)) {
+          score = here.energy + windowed.delta(next->order);
+          ++result.rescored;
+        }
         ++result.prescreened;
       }
       scored.emplace_back(std::isfinite(score) ? score : kInf, std::move(next->order));
@@ -145,6 +159,7 @@ SurrogateSearchResult surrogate_search(const Instance& instance, const std::vect
     }
     stale = result.evaluations == spent ? stale + 1 : 0;
   }
+  result.windows_reused = windows.hits();
   return result;
 }
 

@@ -38,12 +38,16 @@ double window_objective(unsigned n, const double* z, double* grad, void* data) {
   return std::isfinite(e) ? e + w->price * time : HUGE_VAL;
 }
 
+// The base stops either side of a window's end that its cache key names: the spline's
+// influence decays by about 0.27 a knot, so beyond two the end velocity hardly changes.
+constexpr int kKeyContext = 2;
+
 }  // namespace
 
 WindowedSurrogate::WindowedSurrogate(const Instance& instance, const std::vector<int>& order,
                                      const std::vector<double>& durations, const SurrogateOptions& options, int reach)
     : instance_(instance), robot_(instance.robot), options_(options), reach_(reach),
-      n_(static_cast<int>(order.size())) {
+      n_(static_cast<int>(order.size())), order_(order) {
   if (durations.size() != order.size() + 1) throw std::invalid_argument("WindowedSurrogate: one duration per phase");
   if (reach < 1) throw std::invalid_argument("WindowedSurrogate: reach >= 1");
   places_.push_back(instance.start);
@@ -78,7 +82,12 @@ int WindowedSurrogate::position(int id) const {
   return it->second;
 }
 
-double WindowedSurrogate::delta(const std::vector<int>& neighbour) const {
+int WindowedSurrogate::stop_id(int position) const {
+  return position == 0 ? -1 : position == n_ + 1 ? -2 : order_[position - 1];
+}
+
+double WindowedSurrogate::delta(const std::vector<int>& neighbour, WindowCache* cache, bool* reused) const {
+  if (reused) *reused = false;
   if (static_cast<int>(neighbour.size()) != n_) throw std::invalid_argument("WindowedSurrogate: not a neighbour");
   const int stops = n_ + 2;
   // The base position of each of the neighbour's stops.
@@ -161,6 +170,21 @@ double WindowedSurrogate::delta(const std::vector<int>& neighbour) const {
     };
     const std::optional<Vec2> left = velocity(first, first + 1), right = velocity(last + 1, last);
     if (!left || !right) return std::numeric_limits<double>::quiet_NaN();
+    // The key: the stops in the window, then the base's stops around each of its ends.
+    std::vector<int> key;
+    if (cache) {
+      for (int k = first; k <= last + 1; ++k) key.push_back(stop_id(at[k]));
+      for (int end : {at[first], at[last + 1]}) {
+        key.push_back(-3);  // a separator no stop has
+        for (int b = std::max(end - kKeyContext, 0); b <= std::min(end + kKeyContext, stops - 1); ++b)
+          key.push_back(stop_id(b));
+      }
+      if (const WindowCache::Window* kept = cache->find(key)) {
+        estimate += kept->energy + time_price_ * kept->time;
+        if (reused) *reused = true;
+        continue;
+      }
+    }
     problem.ends = {*left, *right};
     const unsigned m = static_cast<unsigned>(last - first + 1);
     std::vector<double> z(m);
@@ -176,6 +200,11 @@ double WindowedSurrogate::delta(const std::vector<int>& neighbour) const {
     if (result < 0 && result != NLOPT_ROUNDOFF_LIMITED) value = window_objective(m, z.data(), nullptr, &problem);
     if (!std::isfinite(value)) return std::numeric_limits<double>::quiet_NaN();
     estimate += value;
+    if (cache) {
+      double time = 0.0;
+      for (unsigned j = 0; j < m; ++j) time += problem.min_duration + std::exp(z[j]);
+      cache->keep(std::move(key), {value - time_price_ * time, time});
+    }
   }
   return estimate;
 }

@@ -24,6 +24,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "heuristic/window_cache.hpp"
 #include "model/instance.hpp"
 #include "model/robot_model.hpp"
 #include "solve/energy_surrogate.hpp"
@@ -37,14 +38,17 @@ class WindowedSurrogate {
                     const SurrogateOptions& options, int reach = 2);
 
   // The estimated change of the surrogate from the base to `neighbour`, a permutation of
-  // the base's waypoints; NaN when a window's optimisation fails.
-  double delta(const std::vector<int>& neighbour) const;
+  // the base's waypoints; NaN when a window's optimisation fails. With a cache, a window
+  // kept there is not optimised again and the ones optimised are kept; `reused` then
+  // says whether any was taken from it.
+  double delta(const std::vector<int>& neighbour, WindowCache* cache = nullptr, bool* reused = nullptr) const;
 
   double energy() const { return energy_; }          // the base curve's, at its durations
   double time_price() const { return time_price_; }  // -dE/dh shared by its free phases
 
  private:
   int position(int stop) const;  // 0 start, 1..N the base's visits, N + 1 goal
+  int stop_id(int position) const;  // the waypoint at a base position; -1 the start, -2 the goal
 
   const Instance& instance_;
   RobotModel robot_;
@@ -52,6 +56,7 @@ class WindowedSurrogate {
   int reach_;
   int n_;  // waypoints
   std::unordered_map<int, int> position_of_id_;
+  std::vector<int> order_;
   std::vector<Vec2> places_;               // workspace point of each stop
   std::vector<Vec2> points_, velocities_;  // the base curve's, per stop
   std::vector<double> durations_, cost_;   // per phase: h and E_phase + price h

@@ -637,5 +637,38 @@ TEST(SurrogateSearch, PrescreenScoresCandidatesBeyondTheBudgetedEstimates) {
   EXPECT_GT(capped.prescreened, 0);
 }
 
+// With the window cache a search reuses windows and scores again the neighbours near the
+// current energy that it scored from kept windows; it is as reproducible as without, and
+// without it none is reused. By default it is on from 100 waypoints.
+TEST(SurrogateSearch, TheWindowCacheIsReusedAndReproducible) {
+  const Instance in = random_instance(9, 40, 14.0);
+  std::vector<int> start;
+  for (const auto& w : in.waypoints) start.push_back(w.id);
+  LocalSearchOptions o;
+  EXPECT_FALSE(o.window_cache(40));
+  EXPECT_TRUE(o.window_cache(100));
+  o.surrogate_restarts = 3;
+  o.window_cache_from = 40;
+  ASSERT_TRUE(o.window_cache(40));
+  const SurrogateSearchResult cached = surrogate_search(in, start, o, 1000000, 5, 0.0);
+  const SurrogateSearchResult again = surrogate_search(in, start, o, 1000000, 5, 0.0);
+  o.window_cache_from = 41;
+  const SurrogateSearchResult plain = surrogate_search(in, start, o, 1000000, 5, 0.0);
+  std::printf("[ measured ] 40 points: cached %d estimates, %d scored, %lld windows reused, %d scored again, "
+              "to %.6f; without %d estimates, %d scored, to %.6f\n",
+              cached.evaluations, cached.prescreened, cached.windows_reused, cached.rescored, cached.estimate,
+              plain.evaluations, plain.prescreened, plain.estimate);
+  EXPECT_GT(cached.windows_reused, cached.prescreened / 2);
+  EXPECT_GT(cached.rescored, 0);
+  EXPECT_EQ(again.order, cached.order);
+  EXPECT_EQ(again.windows_reused, cached.windows_reused);
+  EXPECT_EQ(plain.windows_reused, 0);
+  EXPECT_EQ(plain.rescored, 0);
+  // Each is a local optimum of the surrogate well below the start.
+  const double start_estimate = estimate_energy(in, start, o.surrogate_options()).energy;
+  EXPECT_LT(cached.estimate, 0.8 * start_estimate);
+  EXPECT_LT(plain.estimate, 0.8 * start_estimate);
+}
+
 }  // namespace
 }  // namespace multigoal

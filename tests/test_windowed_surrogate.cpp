@@ -2,7 +2,8 @@
 // (heuristic/windowed_surrogate.hpp) and the spline pieces it rests on. References: the
 // spline of ClampedCubicSpline (its slopes at the knots), the uniqueness of the cubic
 // spline (a piece of a spline, clamped to the whole spline's slopes at its ends, is that
-// spline), and the full surrogate estimate of every neighbour (estimate_energy).
+// spline), and the full surrogate estimate of every neighbour (estimate_energy); a window
+// kept in the window cache against the same window optimised again under the next base.
 
 #include <algorithm>
 #include <cmath>
@@ -13,6 +14,7 @@
 
 #include "collocation/clamped_spline.hpp"
 #include "heuristic/order_moves.hpp"
+#include "heuristic/window_cache.hpp"
 #include "heuristic/windowed_surrogate.hpp"
 #include "model/instance.hpp"
 #include "model/robot_model.hpp"
@@ -27,6 +29,17 @@ using test_support::random_instance;
 std::vector<int> ascending(int n) {
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 1);
+  return order;
+}
+
+// A base a search could stand on: the waypoints swept by their angle about the arm's base.
+std::vector<int> swept(const Instance& in) {
+  std::vector<int> order = ascending(static_cast<int>(in.waypoints.size()));
+  auto angle = [&](int id) {
+    const Vec2& p = in.waypoints[in.index_of(id)].p;
+    return std::atan2(p[1], p[0]);
+  };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return angle(a) > angle(b); });
   return order;
 }
 
@@ -89,13 +102,7 @@ TEST(WindowedSurrogate, TracksTheFullEstimateOfEveryNeighbour) {
   const int n = 30;
   const Instance in = random_instance(5, n, 6.0);
   SurrogateOptions options;
-  // A base a search could stand on: the waypoints swept by their angle about the base.
-  std::vector<int> base = ascending(n);
-  auto angle = [&](int id) {
-    const Vec2& p = in.waypoints[in.index_of(id)].p;
-    return std::atan2(p[1], p[0]);
-  };
-  std::sort(base.begin(), base.end(), [&](int a, int b) { return angle(a) > angle(b); });
+  const std::vector<int> base = swept(in);
   const SurrogateEstimate e0 = estimate_energy(in, base, options);
   const WindowedSurrogate windowed(in, base, e0.durations, options);
   EXPECT_NEAR(windowed.energy(), e0.energy, 1e-9 * e0.energy);
@@ -122,6 +129,64 @@ TEST(WindowedSurrogate, TracksTheFullEstimateOfEveryNeighbour) {
   // Measured: rho 0.981, the worst error near the base 0.13% of its energy.
   EXPECT_GT(agreement.spearman, 0.95);
   EXPECT_LT(worst_near, 0.005);
+}
+
+// Under its own base a kept window gives what its optimisation gave, and a neighbour scored
+// twice is scored the second time from the cache alone; under the next base
+// (a step's accepted move) the windows away from the move are found again, and the
+// estimates made of them stay within 0.2% of the energy of those the windows' own
+// optimisations give, for the neighbours the screen decides on (those that change the
+// energy little).
+TEST(WindowCache, AKeptWindowTracksItsOwnOptimisationUnderTheNextBase) {
+  const int n = 30;
+  const Instance in = random_instance(5, n, 6.0);
+  SurrogateOptions options;
+  const std::vector<int> base = swept(in);
+  const std::vector<OrderMove> moves = enumerate_moves(n, NeighbourhoodOptions{});
+  auto sampled = [&](const OrderMove& move) { return (move.a * 7 + move.b * 3 + move.c) % 5 == 0; };
+  WindowCache cache;
+  const SurrogateEstimate e0 = estimate_energy(in, base, options);
+  const WindowedSurrogate first(in, base, e0.durations, options);
+  double worst_first = 0.0;
+  int near_first = 0;
+  for (const OrderMove& move : moves) {
+    if (!sampled(move)) continue;
+    const std::vector<int> neighbour = apply_move(base, move);
+    // A window another neighbour opened was optimised from another start; where the
+    // move changes the energy little (the screen's concern), that is the same optimum to
+    // the optimiser's tolerance.
+    const double fresh = first.delta(neighbour), cached = first.delta(neighbour, &cache);
+    if (std::abs(fresh) <= 0.05 * e0.energy) {
+      ++near_first;
+      worst_first = std::max(worst_first, std::abs(cached - fresh) / e0.energy);
+    }
+    bool again = false;
+    EXPECT_NEAR(first.delta(neighbour, &cache, &again), cached, 1e-12 * e0.energy) << move.describe();
+    EXPECT_TRUE(again) << move.describe();
+  }
+  std::printf("[ measured ] the same base: worst of %d near moves %.2e\n", near_first, worst_first);
+  ASSERT_GT(near_first, 50);
+  EXPECT_LT(worst_first, 1e-6);
+  ASSERT_GT(cache.misses(), 500);
+  const std::vector<int> next = apply_move(base, OrderMove{MoveKind::Reversal, 12, 15, 0, false});
+  const SurrogateEstimate e1 = estimate_energy(in, next, options, inherited_durations(in, base, e0.durations, next));
+  const WindowedSurrogate second(in, next, e1.durations, options);
+  const long long hits_before = cache.hits();
+  double worst = 0.0;
+  int near = 0;
+  for (const OrderMove& move : moves) {
+    if (!sampled(move)) continue;
+    const std::vector<int> neighbour = apply_move(next, move);
+    const double kept = second.delta(neighbour, &cache), own = second.delta(neighbour);
+    if (std::abs(own) > 0.05 * e1.energy) continue;
+    ++near;
+    worst = std::max(worst, std::abs(kept - own) / e1.energy);
+  }
+  std::printf("[ measured ] %lld windows found again under the next base; worst of %d near moves %.2e\n",
+              cache.hits() - hits_before, near, worst);
+  EXPECT_GT(cache.hits() - hits_before, 300);
+  ASSERT_GT(near, 50);
+  EXPECT_LT(worst, 0.002);
 }
 
 }  // namespace
