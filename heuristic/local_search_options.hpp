@@ -55,9 +55,10 @@ struct LocalSearchOptions {
   // From this many waypoints, with the prescreen: windows optimised under one step's base
   // are kept and reused by the next steps' windowed estimates (window_cache.hpp), and a
   // neighbour so scored within 1% of the current energy is scored again without them.
-  // Searches 1.3-2x faster, the same or lower orders from 100 waypoints; at 60, where the
-  // searches end by their own rule in seconds anyway, two of three instances ended 1.6%
-  // higher (docs/heuristic.md, Order improvement).
+  // Faster searches, with the same or lower orders where the clock binds; below 100,
+  // where the searches end by their own rule in seconds anyway, the changed scores led
+  // them to higher orders more often than to lower ones (docs/heuristic.md, Order
+  // improvement).
   int window_cache_from = 100;
   // Surrogate-only iterated local searches run from the starts' best order (Surrogate
   // ranking; 0: none), each until surrogate_restarts kicks in a row bring no gain, their
