@@ -9,6 +9,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "heuristic/window_cache.hpp"
+
 namespace multigoal {
 
 namespace {

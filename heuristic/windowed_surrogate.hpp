@@ -24,12 +24,13 @@
 #include <unordered_map>
 #include <vector>
 
-#include "heuristic/window_cache.hpp"
 #include "model/instance.hpp"
 #include "model/robot_model.hpp"
 #include "solve/energy_surrogate.hpp"
 
 namespace multigoal {
+
+class WindowCache;  // window_cache.hpp
 
 class WindowedSurrogate {
  public:
