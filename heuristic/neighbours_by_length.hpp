@@ -46,19 +46,23 @@ class PathLength {
     }
     return length + distance_[previous * size_ + size_ - 1];
   }
-  // The table's index of each visit of `order`, for move_delta.
+  // The table's index of each visit of `order`, for move_delta: entry k + 1 for position
+  // k, with the start's before the first and the goal's after the last, so that a move's
+  // hops at the ends need no test.
   std::vector<int> indices(const std::vector<int>& order) const {
-    std::vector<int> out;
+    std::vector<int> out = {0};
+    out.reserve(order.size() + 2);
     for (int id : order) out.push_back(index_of_id_.at(id));
+    out.push_back(size_ - 1);
     return out;
   }
   // What apply_move(order, move) adds to the length of `order`, from the few hops the move
   // changes (Reversal, RunMove and Swap; the distances are symmetric): O(1) a move, where
   // summing the moved order was O(N), for the N^2 moves of a step. `indices` = indices(order).
   double move_delta(const std::vector<int>& indices, const OrderMove& move) const {
-    const int n = static_cast<int>(indices.size());
-    // Table index of position k, the start before the first and the goal after the last.
-    auto at = [&](int k) { return k < 0 ? 0 : k >= n ? size_ - 1 : indices[k]; };
+    // Table index of position k in -1..n: the start before the first, the goal after the last.
+    const int* const at_ = indices.data() + 1;
+    auto at = [at_](int k) { return at_[k]; };
     auto d = [&](int x, int y) { return distance_[x * size_ + y]; };
     const int a = move.a, b = move.b;
     switch (move.kind) {
@@ -72,7 +76,7 @@ class PathLength {
       case MoveKind::RunMove: {
         const int run = b - a + 1;
         // Position k of the order without the run, the start and the goal at its ends.
-        auto rest = [&](int k) { return at(k < 0 ? -1 : k < a ? k : k + run); };
+        auto rest = [&](int k) { return at(k < a ? k : k + run); };
         const int first = move.reversed ? at(b) : at(a), last = move.reversed ? at(a) : at(b);
         const int before = rest(move.c - 1), after = rest(move.c);
         return d(at(a - 1), at(b + 1)) - d(at(a - 1), at(a)) - d(at(b), at(b + 1)) + d(before, first) +
@@ -117,14 +121,8 @@ class NeighboursByLength {
     OrderMove move;
     double length;
   };
-  NeighboursByLength(const std::vector<int>& order, const std::vector<OrderMove>& moves, const PathLength& path_length)
-      : order_(order), moves_(moves), seen_({order}) {
-    const std::vector<int> indices = path_length.indices(order);
-    length_ = path_length(order);
-    ranked_.reserve(moves.size());
-    for (std::size_t i = 0; i < moves.size(); ++i)
-      ranked_.push_back({path_length.move_delta(indices, moves[i]), static_cast<int>(i)});
-  }
+  NeighboursByLength(const std::vector<int>& order, const std::vector<OrderMove>& moves,
+                     const PathLength& path_length);
   std::optional<Ranked> next() {
     while (next_ < ranked_.size()) {
       if (next_ == sorted_) sort_more();
@@ -136,21 +134,14 @@ class NeighboursByLength {
   }
 
  private:
-  // Sorts the next block of ranked_ (twice the last, at least 256): a search asks for a few
-  // hundred of a step's N^2 moves, and sorting them all was a sixth of the CPU of a
-  // 200-waypoint run. (delta, index) pairs are distinct, so the order is the full sort's.
-  void sort_more() {
-    const std::size_t end = std::min(ranked_.size(), sorted_ + std::max<std::size_t>(256, sorted_));
-    if (end < ranked_.size()) std::nth_element(ranked_.begin() + sorted_, ranked_.begin() + end, ranked_.end());
-    std::sort(ranked_.begin() + sorted_, ranked_.begin() + end);
-    sorted_ = end;
-  }
+  void sort_more();
 
   const std::vector<int> order_;  // a copy: a search moves on from the order it ranked
   const std::vector<OrderMove>& moves_;
   double length_ = 0.0;                         // of order_
   std::vector<std::pair<double, int>> ranked_;  // (length added, move index)
   std::size_t next_ = 0, sorted_ = 0;  // ranked_[0, sorted_) is in its final order
+  std::size_t part_ = 0;  // ranked_[0, part_) holds only moves shorter than those after it
   std::unordered_set<std::vector<int>, OrderHash> seen_;
 };
 

@@ -151,6 +151,37 @@ TEST(OrderMoves, MoveDeltaIsTheChangeOfTheMovedOrdersPathLength) {
   EXPECT_THROW(length.move_delta(indices, bridge), std::invalid_argument);
 }
 
+// Past a few thousand moves the ranking sorts the shortest part first (a sample's quantile
+// splits it off): the neighbours still come in the order of a full sort of every move by
+// (length added, enumeration index), through the split and to the last one.
+TEST(OrderMoves, TheRankingOfManyMovesIsTheFullSortsOrder) {
+  const Instance in = test_support::random_instance(11, 45);
+  const PathLength length(in);
+  std::vector<int> order;
+  for (const Waypoint& w : in.waypoints) order.push_back(w.id);
+  std::swap(order[3], order[30]);
+  const std::vector<OrderMove> moves = enumerate_moves(static_cast<int>(order.size()), NeighbourhoodOptions{});
+  ASSERT_GT(moves.size(), 8192u);  // enough to be split
+  const std::vector<int> indices = length.indices(order);
+  std::vector<std::pair<double, int>> full;
+  for (std::size_t i = 0; i < moves.size(); ++i) full.push_back({length.move_delta(indices, moves[i]), static_cast<int>(i)});
+  std::sort(full.begin(), full.end());
+  std::vector<std::vector<int>> expected;
+  std::set<std::vector<int>> seen = {order};
+  for (const auto& [delta, i] : full) {
+    std::vector<int> next = apply_move(order, moves[i]);
+    if (seen.insert(next).second) expected.push_back(std::move(next));
+  }
+  NeighboursByLength ranked(order, moves, length);
+  std::size_t k = 0;
+  while (const auto next = ranked.next()) {
+    ASSERT_LT(k, expected.size());
+    ASSERT_EQ(next->order, expected[k]) << "neighbour " << k;
+    ++k;
+  }
+  EXPECT_EQ(k, expected.size());
+}
+
 TEST(OrderMoves, MovesThatDoNotFitAreRefused) {
   const std::vector<int> o = {1, 2, 3, 4};
   EXPECT_THROW(apply_move(o, {MoveKind::Reversal, 2, 2, 0, false}), std::invalid_argument);

@@ -11,6 +11,8 @@
 
 #include "collocation/transcription.hpp"
 #include "heuristic/candidate_orders.hpp"
+#include "heuristic/neighbours_by_length.hpp"
+#include "heuristic/order_moves.hpp"
 #include "model/instance.hpp"
 #include "model/instance_families.hpp"
 #include "model/robot_model.hpp"
@@ -176,6 +178,29 @@ void BM_SurrogateEstimateRandom(benchmark::State& state) {
   state.counters["evaluations"] = evaluations;
 }
 BENCHMARK(BM_SurrogateEstimateRandom)->Arg(18)->Arg(40)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+
+// One step's ranking of the neighbours of the ascending order of `generate random
+// --points N --seed 7` by path length, and the first 300 of them built, as a surrogate
+// search's step asks for its prescreen: at 200 waypoints a step ranks about 237000 moves.
+void BM_NeighboursByLengthRandom(benchmark::State& state) {
+  FamilySpec spec;
+  spec.points = static_cast<int>(state.range(0));
+  spec.seed = 7;
+  const Instance instance = generate_instance(spec);
+  std::vector<int> order;
+  for (const Waypoint& w : instance.waypoints) order.push_back(w.id);
+  const PathLength path_length(instance);
+  const std::vector<OrderMove> moves = enumerate_moves(static_cast<int>(order.size()), NeighbourhoodOptions{});
+  double last = 0.0;
+  for (auto _ : state) {
+    NeighboursByLength ranked(order, moves, path_length);
+    for (int k = 0; k < 300; ++k)
+      if (auto next = ranked.next()) last = next->length;
+    benchmark::DoNotOptimize(last);
+  }
+  state.counters["moves"] = static_cast<double>(moves.size());
+}
+BENCHMARK(BM_NeighboursByLengthRandom)->Arg(40)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
