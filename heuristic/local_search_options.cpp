@@ -63,6 +63,10 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
           .number("surrogate_restarts", "--ls-surrogate-restarts", &O::surrogate_restarts, closed(1, 1000000),
                   "Kicks in a row without a gain that end a surrogate-only search",
                   "--ls-restarts, 5x with the prescreen")
+          .number("surrogate_search_tolerance", "--ls-surrogate-search-tolerance", &O::surrogate_search_tolerance,
+                  closed(0, 0.01),
+                  "Relative tolerance on the energy of a surrogate-only search's full estimates (NLopt ftol_rel)",
+                  "1e-7 with the prescreen, 1e-10 without")
           .number("starts", "--ls-starts", &O::starts, closed(1, 1000), "Distinct multi-start orders improved, best first")
           .number("restarts", "--ls-restarts", &O::restarts, closed(0, 1000000),
                   "NLP perturbations in a row without a new best before stopping (a quarter of them, at least one, "
@@ -158,6 +162,13 @@ int LocalSearchOptions::resolved_surrogate_restarts(int waypoints) const {
   if (surrogate_restarts > 0) return surrogate_restarts;
   if (!surrogate_prescreens(waypoints)) return restarts;
   return restarts > 1000000 / 5 ? restarts : 5 * restarts;
+}
+
+SurrogateOptions LocalSearchOptions::surrogate_search_options(int waypoints) const {
+  SurrogateOptions o = surrogate_options();
+  if (surrogate_search_tolerance > 0) o.relative_tolerance = surrogate_search_tolerance;
+  else if (surrogate_prescreens(waypoints)) o.relative_tolerance = 1e-7;
+  return o;
 }
 
 SurrogateOptions LocalSearchOptions::surrogate_options() const {

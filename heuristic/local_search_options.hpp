@@ -42,8 +42,8 @@ struct LocalSearchOptions {
   // NLopt's relative tolerance on the energy for those ranking estimates. They only order
   // neighbours and screen them by a margin of screen_margin, so a looser tolerance than
   // the surrogate's own does the job in fewer evaluations (docs/numerics.md, Speed). The
-  // surrogate-only searches compare estimates by min_improvement and keep the
-  // surrogate's own tolerance.
+  // surrogate-only searches compare estimates by min_improvement and have their own
+  // (surrogate_search_tolerance).
   double ranking_tolerance = 1e-6;
   // In the surrogate-only searches, the pool is the best of this many shortest-path
   // neighbours by the windowed estimate of their surrogate (windowed_surrogate.hpp), and
@@ -71,6 +71,12 @@ struct LocalSearchOptions {
   // Kicks in a row without a gain that end a surrogate-only search (0: `restarts`, five
   // times as many where the prescreen is on).
   int surrogate_restarts = 0;
+  // NLopt's relative tolerance on the energy of a surrogate-only search's full estimates
+  // (0: 1e-7 where the prescreen is on, the surrogate's own 1e-10 below). The searches
+  // compare estimates by min_improvement (1e-6), and a tighter tolerance only spends
+  // L-BFGS iterations on digits no comparison reads: at 200 waypoints 1e-7 gives the same
+  // searches to 1e-7 with a third fewer curve evaluations.
+  double surrogate_search_tolerance = 0.0;
   int starts = 1;            // distinct multi-start orders improved, best first
   // NLP perturbations in a row without a new best before stopping; a quarter of them (at
   // least one) where the surrogate searches prescreen (resolved_restarts).
@@ -104,6 +110,7 @@ struct LocalSearchOptions {
   nlohmann::json to_json() const;                 // jobs as resolved (resolve_jobs)
   SurrogateOptions surrogate_options() const;  // the surrogate's, with the solve's min_phase_duration
   SurrogateOptions ranking_surrogate_options() const;  // the same with ranking_tolerance
+  SurrogateOptions surrogate_search_options(int waypoints) const;  // with the resolved surrogate_search_tolerance
   int resolved_surrogate_pool(int waypoints) const;
   int resolved_surrogate_prescreen(int waypoints) const;
   int resolved_surrogate_budget(int waypoints) const;

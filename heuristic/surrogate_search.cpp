@@ -33,7 +33,7 @@ constexpr double kRescoreBelow = 0.01;
 SurrogateSearchResult surrogate_search(const Instance& instance, const std::vector<int>& start,
                                        const LocalSearchOptions& options, int budget, std::uint64_t seed,
                                        double deadline) {
-  const SurrogateOptions surrogate = options.surrogate_options();
+  const SurrogateOptions surrogate = options.surrogate_search_options(static_cast<int>(start.size()));
   const int pool = options.resolved_surrogate_pool(static_cast<int>(start.size()));
   const int prescreen = options.resolved_surrogate_prescreen(static_cast<int>(start.size()));
   const int restarts = options.resolved_surrogate_restarts(static_cast<int>(start.size()));

@@ -588,6 +588,37 @@ TEST(LocalSearchOptions, RankingEstimatesAgreeWithTheSurrogatesOwnInFewerEvaluat
   EXPECT_LT(ranking_evaluations, exact_evaluations);
 }
 
+// Where they prescreen, the surrogate searches' full estimates stop at 1e-7 instead of the
+// surrogate's own 1e-10: on random orders of 60 points they agree with those to 1e-6
+// relative (the searches' min_improvement), in fewer evaluations. Below 40 waypoints
+// nothing changes.
+TEST(LocalSearchOptions, SurrogateSearchEstimatesAgreeWithTheSurrogatesOwnInFewerEvaluations) {
+  const Instance in = random_instance(23, 60, 14.0);
+  LocalSearchOptions o;
+  const SurrogateOptions exact = o.surrogate_options(), search = o.surrogate_search_options(60);
+  EXPECT_EQ(o.surrogate_search_options(18).relative_tolerance, exact.relative_tolerance);
+  EXPECT_EQ(search.relative_tolerance, 1e-7);
+  o.surrogate_search_tolerance = 1e-5;
+  EXPECT_EQ(o.surrogate_search_options(18).relative_tolerance, 1e-5);
+  std::vector<int> order;
+  for (const auto& w : in.waypoints) order.push_back(w.id);
+  SplitMix64 rng(3);
+  int exact_evaluations = 0, search_evaluations = 0;
+  for (int k = 0; k < 4; ++k) {
+    for (std::size_t i = order.size() - 1; i > 0; --i)
+      std::swap(order[i], order[static_cast<std::size_t>(rng.uniform() * (i + 1)) % (i + 1)]);
+    const SurrogateEstimate a = estimate_energy(in, order, exact), b = estimate_energy(in, order, search);
+    ASSERT_TRUE(has_solution(a.status));
+    ASSERT_TRUE(has_solution(b.status));
+    EXPECT_NEAR(b.energy, a.energy, 1e-6 * a.energy);
+    exact_evaluations += a.evaluations;
+    search_evaluations += b.evaluations;
+  }
+  std::printf("[ measured ] 4 random orders of 60 points: %d evaluations at 1e-10, %d at 1e-7\n", exact_evaluations,
+              search_evaluations);
+  EXPECT_LT(search_evaluations, exact_evaluations);
+}
+
 // The prescreen ranks a step's candidates by their windowed estimates, so it costs
 // prescreened estimates beyond the budgeted full ones; without it none are made. Its screen
 // leaves out the candidates the windowed estimate finds no better, so that the same
