@@ -62,7 +62,7 @@ const OptionTable<LocalSearchOptions>& local_search_option_table() {
                   "max(360000 / N^2, 60 N) within [100, 20000]")
           .number("surrogate_restarts", "--ls-surrogate-restarts", &O::surrogate_restarts, closed(1, 1000000),
                   "Kicks in a row without a gain that end a surrogate-only search",
-                  "--ls-restarts, 5x with the prescreen")
+                  "--ls-restarts; 5x with the prescreen, and past 100 waypoints 5x (N + 100) / 200")
           .number("surrogate_search_tolerance", "--ls-surrogate-search-tolerance", &O::surrogate_search_tolerance,
                   closed(0, 0.01),
                   "Relative tolerance on the energy of a surrogate-only search's full estimates (NLopt ftol_rel)",
@@ -161,7 +161,11 @@ int LocalSearchOptions::resolved_restarts(int waypoints) const {
 int LocalSearchOptions::resolved_surrogate_restarts(int waypoints) const {
   if (surrogate_restarts > 0) return surrogate_restarts;
   if (!surrogate_prescreens(waypoints)) return restarts;
-  return restarts > 1000000 / 5 ? restarts : 5 * restarts;
+  if (restarts > 1000000 / 5) return restarts;
+  // Past 100 waypoints a search with the same seed and more patience goes on where the
+  // shorter one stopped, so it ends no higher; 150 at 200 waypoints costs about a tenth
+  // more time there.
+  return static_cast<int>(std::min<long long>(1000000, 5LL * restarts * std::max(waypoints + 100, 200) / 200));
 }
 
 SurrogateOptions LocalSearchOptions::surrogate_search_options(int waypoints) const {

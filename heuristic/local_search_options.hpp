@@ -69,7 +69,8 @@ struct LocalSearchOptions {
   int surrogate_searches = 2;
   int surrogate_budget = 0;
   // Kicks in a row without a gain that end a surrogate-only search (0: `restarts`, five
-  // times as many where the prescreen is on).
+  // times as many where the prescreen is on, and past 100 waypoints 5 (N + 100) / 200
+  // times: 150 kicks at 200 waypoints by default).
   int surrogate_restarts = 0;
   // NLopt's relative tolerance on the energy of a surrogate-only search's full estimates
   // (0: 1e-7 where the prescreen is on, the surrogate's own 1e-10 below). The searches

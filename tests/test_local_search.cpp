@@ -655,6 +655,10 @@ TEST(SurrogateSearch, PrescreenScoresCandidatesBeyondTheBudgetedEstimates) {
   EXPECT_EQ(o.resolved_surrogate_restarts(40), 20);
   EXPECT_EQ(o.resolved_restarts(18), 4);
   EXPECT_EQ(o.resolved_restarts(40), 1);
+  // Past 100 waypoints it grows: 5 (N + 100) / 200 times restarts.
+  EXPECT_EQ(o.resolved_surrogate_restarts(100), 20);
+  EXPECT_EQ(o.resolved_surrogate_restarts(200), 30);
+  EXPECT_EQ(o.resolved_surrogate_restarts(500), 60);
   o.restarts = 100000;
   EXPECT_EQ(o.resolved_surrogate_restarts(40), 500000);
   EXPECT_EQ(o.resolved_restarts(40), 25000);
