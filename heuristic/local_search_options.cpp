@@ -163,8 +163,8 @@ int LocalSearchOptions::resolved_surrogate_restarts(int waypoints) const {
   if (!surrogate_prescreens(waypoints)) return restarts;
   if (restarts > 1000000 / 5) return restarts;
   // Past 100 waypoints a search with the same seed and more patience goes on where the
-  // shorter one stopped, so it ends no higher; 150 at 200 waypoints costs about a tenth
-  // more time there.
+  // shorter one stopped, so it ends no higher, and the steps there are cheap enough that
+  // it still ends by its own rule (docs/heuristic.md, Order improvement).
   return static_cast<int>(std::min<long long>(1000000, 5LL * restarts * std::max(waypoints + 100, 200) / 200));
 }
 

@@ -75,8 +75,8 @@ struct LocalSearchOptions {
   // NLopt's relative tolerance on the energy of a surrogate-only search's full estimates
   // (0: 1e-7 where the prescreen is on, the surrogate's own 1e-10 below). The searches
   // compare estimates by min_improvement (1e-6), and a tighter tolerance only spends
-  // L-BFGS iterations on digits no comparison reads: at 200 waypoints 1e-7 gives the same
-  // searches to 1e-7 with a third fewer curve evaluations.
+  // L-BFGS iterations on digits no comparison reads (docs/heuristic.md, Order
+  // improvement).
   double surrogate_search_tolerance = 0.0;
   int starts = 1;            // distinct multi-start orders improved, best first
   // NLP perturbations in a row without a new best before stopping; a quarter of them (at

@@ -21,7 +21,7 @@ NeighboursByLength::NeighboursByLength(const std::vector<int>& order, const std:
   for (std::size_t i = 0; i < moves.size(); ++i)
     ranked_[i] = {path_length.move_delta(indices, moves[i]), static_cast<int>(i)};
   // The searches ask for a few hundred of a step's N^2 moves, and selecting those from all
-  // of them was half the cost of a step: a sample's quantile splits off the moves at or
+  // of them was most of a step's cost: a sample's quantile splits off the moves at or
   // below it (about kFirstPart of them), which are ranked first. Whatever the split, each
   // side is sorted in full before the next, so the order is the full sort's.
   constexpr std::size_t kFirstPart = 1024, kSample = 2048;

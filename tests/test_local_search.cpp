@@ -379,6 +379,9 @@ TEST(LocalSearch, OptionsAreValidated) {
   o.surrogate_restarts = -1;
   rejects(o, "ls-surrogate-restarts");
   o = {};
+  o.surrogate_search_tolerance = 0.5;
+  rejects(o, "ls-surrogate-search-tolerance");
+  o = {};
   o.kick_candidates = 0;
   rejects(o, "ls-kick-candidates");
   o = {};
