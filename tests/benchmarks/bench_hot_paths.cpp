@@ -159,15 +159,24 @@ void BM_CandidateGenerationLat18(benchmark::State& state) {
 }
 BENCHMARK(BM_CandidateGenerationLat18)->Unit(benchmark::kMillisecond);
 
+Instance random_seed7(int points) {  // `generate random --points N --seed 7`
+  FamilySpec spec;
+  spec.points = points;
+  spec.seed = 7;
+  return generate_instance(spec);
+}
+
+std::vector<int> ascending_order(const Instance& instance) {
+  std::vector<int> order;
+  for (const Waypoint& w : instance.waypoints) order.push_back(w.id);
+  return order;
+}
+
 // One surrogate estimate (the durations' optimisation) of the ascending order of
 // `generate random --points N --seed 7`, the local search's inner cost.
 void BM_SurrogateEstimateRandom(benchmark::State& state) {
-  FamilySpec spec;
-  spec.points = static_cast<int>(state.range(0));
-  spec.seed = 7;
-  const Instance instance = generate_instance(spec);
-  std::vector<int> order;
-  for (const Waypoint& w : instance.waypoints) order.push_back(w.id);
+  const Instance instance = random_seed7(static_cast<int>(state.range(0)));
+  const std::vector<int> order = ascending_order(instance);
   const SurrogateOptions options;
   int evaluations = 0;
   for (auto _ : state) {
@@ -183,12 +192,8 @@ BENCHMARK(BM_SurrogateEstimateRandom)->Arg(18)->Arg(40)->Arg(100)->Arg(200)->Uni
 // --points N --seed 7` by path length, and the first 300 of them built, as a surrogate
 // search's step asks for its prescreen: at 200 waypoints a step ranks about 237000 moves.
 void BM_NeighboursByLengthRandom(benchmark::State& state) {
-  FamilySpec spec;
-  spec.points = static_cast<int>(state.range(0));
-  spec.seed = 7;
-  const Instance instance = generate_instance(spec);
-  std::vector<int> order;
-  for (const Waypoint& w : instance.waypoints) order.push_back(w.id);
+  const Instance instance = random_seed7(static_cast<int>(state.range(0)));
+  const std::vector<int> order = ascending_order(instance);
   const PathLength path_length(instance);
   const std::vector<OrderMove> moves = enumerate_moves(static_cast<int>(order.size()), NeighbourhoodOptions{});
   double last = 0.0;
