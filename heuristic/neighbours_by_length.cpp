@@ -17,9 +17,9 @@ NeighboursByLength::NeighboursByLength(const std::vector<int>& order, const std:
     : order_(order), moves_(moves), seen_({order}) {
   const std::vector<int> indices = path_length.indices(order);
   length_ = path_length(order);
-  ranked_.resize(moves.size());
+  ranked_.reserve(moves.size());
   for (std::size_t i = 0; i < moves.size(); ++i)
-    ranked_[i] = {path_length.move_delta(indices, moves[i]), static_cast<int>(i)};
+    ranked_.emplace_back(path_length.move_delta(indices, moves[i]), static_cast<int>(i));
   // The searches ask for a few hundred of a step's N^2 moves, and selecting those from all
   // of them was most of a step's cost: a sample's quantile splits off the moves at or
   // below it (about kFirstPart of them), which are ranked first. Whatever the split, each
